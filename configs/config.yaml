@@ -1,0 +1,16 @@
+# Hydra root config of uavmarl. Override anything from the command line, e.g.
+#   python scripts/train.py method=comp1 env=fomdp seed=3 num_envs=128
+defaults:
+  - env: pomdp
+  - _self_
+
+seed: 0
+device: cpu          # cpu | cuda | cuda:N
+num_envs: 64         # parallel worlds stepped together
+
+hydra:
+  run:
+    dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.override_dirname}

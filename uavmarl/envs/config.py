@@ -1,0 +1,117 @@
+"""The environment's configuration: defaults from ``configs/env/pomdp.yaml``, merged and checked.
+
+``load_env_config(cfg)`` accepts the ``env`` node of the composed Hydra config, a plain
+dict with any subset of its keys, or ``None``; unknown keys and bad values raise a
+``ValueError`` that names the field and what is allowed, before anything is built.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any, Mapping
+
+from omegaconf import DictConfig, OmegaConf
+
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
+
+CHOICES = {
+    "observability": ("partial", "full"),
+    "ue_placement": ("exponential", "uniform"),
+    "blade_profile": ("zeng2019", "paper_printed"),
+    "pattern_log": ("log10", "ln"),
+    "interferer_boresight": ("nadir",),
+    "rate_model": ("shannon", "mcs"),
+    "overlap": ("union_ratio", "paper_printed"),
+    "obs_features": ("offset", "distance"),
+}
+POSITIVE_INTS = ("n_ues", "n_agents", "episode_steps", "overlap_raster_rows")
+NONNEGATIVE_INTS = ("n_nonagents", "agent_start_level")
+POSITIVE_FLOATS = (
+    "dt_s", "map_size_m", "max_altitude_m", "ue_distance_mean_m", "uav_speed_mps", "battery_mah",
+    "battery_v", "air_density", "rotor_solidity", "rotor_disc_area_m2", "blade_angular_velocity",
+    "rotor_radius_m", "uav_mass_kg", "gravity_mps2", "tip_speed_mps", "hover_induced_velocity_mps",
+    "carrier_ghz", "bandwidth_hz", "antenna_3db_deg", "video_qos_slope", "obs_radius_m",
+)
+NONNEGATIVE_FLOATS = (
+    "nonagent_radius_m", "ue_altitude_mean_m", "ue_max_speed_kmh", "profile_drag_coef",
+    "induced_power_factor", "fuselage_drag_ratio",
+)
+
+
+def default_env_dict() -> dict[str, Any]:
+    """The defaults of ``configs/env/pomdp.yaml`` as a plain dict."""
+    path = CONFIG_DIR / "env" / "pomdp.yaml"
+    if not path.is_file():
+        raise FileNotFoundError(f"default env config not found at {path}; install uavmarl from its repository (pip install -e .)")
+    return OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+
+
+def _fail(field: str, msg: str) -> None:
+    raise ValueError(f"env.{field}: {msg}")
+
+
+def load_env_config(cfg: Mapping[str, Any] | DictConfig | None = None) -> SimpleNamespace:
+    """Merge ``cfg`` over the defaults, validate every field and return it as a namespace."""
+    merged = default_env_dict()
+    if cfg is not None:
+        user = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+        user.pop("defaults", None)
+        unknown = sorted(set(user) - set(merged))
+        if unknown:
+            raise ValueError(f"env: unknown key(s) {unknown}; known keys are {sorted(merged)}")
+        merged.update(user)
+    _validate(merged)
+    return SimpleNamespace(**merged)
+
+
+def _validate(c: dict[str, Any]) -> None:
+    for field, allowed in CHOICES.items():
+        if c[field] not in allowed:
+            _fail(field, f"must be one of {list(allowed)}, got {c[field]!r}")
+    for field in POSITIVE_INTS + NONNEGATIVE_INTS:
+        v = c[field]
+        if isinstance(v, bool) or not isinstance(v, int):
+            _fail(field, f"must be an integer, got {v!r}")
+        if field in POSITIVE_INTS and v <= 0:
+            _fail(field, f"must be > 0, got {v}")
+        if v < 0:
+            _fail(field, f"must be >= 0, got {v}")
+    for field in POSITIVE_FLOATS + NONNEGATIVE_FLOATS:
+        v = c[field]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            _fail(field, f"must be a finite number, got {v!r}")
+        if field in POSITIVE_FLOATS and v <= 0:
+            _fail(field, f"must be > 0, got {v}")
+        if v < 0:
+            _fail(field, f"must be >= 0, got {v}")
+    p = c["nonagent_failure_prob"]
+    if not isinstance(p, (int, float)) or not 0.0 <= p <= 1.0:
+        _fail("nonagent_failure_prob", f"must be a probability in [0, 1], got {p!r}")
+    probs = c["ue_service_probs"]
+    if len(probs) != 4 or any(not 0.0 <= q <= 1.0 for q in probs) or abs(sum(probs) - 1.0) > 1e-6:
+        _fail("ue_service_probs", f"must be 4 probabilities in [0, 1] (video, gaming, web, voip) summing to 1, got {probs}")
+    levels = c["altitude_levels_m"]
+    if len(levels) == 0:
+        _fail("altitude_levels_m", "must list at least one altitude")
+    if any(b <= a for a, b in zip(levels, levels[1:])):
+        _fail("altitude_levels_m", f"must be strictly increasing, got {levels}")
+    if levels[0] <= 0 or levels[-1] > c["max_altitude_m"]:
+        _fail("altitude_levels_m", f"must lie in (0, max_altitude_m={c['max_altitude_m']}], got {levels}")
+    if c["agent_start_level"] >= len(levels):
+        _fail("agent_start_level", f"must index altitude_levels_m (0..{len(levels) - 1}), got {c['agent_start_level']}")
+    size = c["map_size_m"]
+    xy = c["agent_start_xy_m"]
+    if len(xy) != 2 or any(not 0.0 <= v <= size for v in xy):
+        _fail("agent_start_xy_m", f"must be [x, y] inside [0, {size}], got {xy}")
+    if not 0.0 < c["nonagent_altitude_m"] <= c["max_altitude_m"]:
+        _fail("nonagent_altitude_m", f"must lie in (0, max_altitude_m={c['max_altitude_m']}], got {c['nonagent_altitude_m']}")
+    if not 0.0 < c["beamwidth_deg"] < 180.0:
+        _fail("beamwidth_deg", f"must lie in (0, 180), got {c['beamwidth_deg']}")
+    sens, rates = c["mcs_sensitivity_dbm"], c["mcs_rate_mbps"]
+    if len(sens) == 0 or len(sens) != len(rates):
+        _fail("mcs_rate_mbps", f"must have one rate per entry of mcs_sensitivity_dbm ({len(sens)}), got {len(rates)}")
+    if any(b <= a for a, b in zip(sens, sens[1:])):
+        _fail("mcs_sensitivity_dbm", f"must be strictly increasing, got {sens}")
+    if not isinstance(c["obs_time"], bool):
+        _fail("obs_time", f"must be true or false, got {c['obs_time']!r}")

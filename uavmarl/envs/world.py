@@ -1,0 +1,170 @@
+"""State and dynamics of a batch of multi-UAV access worlds (SPEC.md sections 1-6).
+
+Everything the world does per step is here, as torch ops on the whole batch: UE and UAV
+motion, battery discharge, non-agent failures, association, SINR, rates, QoS, support
+rate, overlap and rewards. Shapes: ``E`` envs, ``M`` agents, ``K`` non-agents,
+``J = M + K`` UAVs (agents first), ``N`` UEs. Positions in metres, ``z`` up.
+"""
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import torch
+from torch import Tensor
+
+from uavmarl import physics
+
+# action -> (dx, dy, d_level): 0 hover, 1 +x, 2 -x, 3 +y, 4 -y, 5 +z (one level up), 6 -z
+ACTION_DELTAS = ((0, 0, 0), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
+N_ACTIONS = len(ACTION_DELTAS)
+
+
+class World:
+    """A batch of ``E`` worlds on one device, with its own random generator.
+
+    State (all batch-first): ``ue_pos [E,N,3]``, ``ue_service [E,N]`` int64,
+    ``uav_pos [E,J,3]``, ``energy [E,M]`` battery fraction, ``nonagent_ok [E,K]`` bool,
+    ``step [E]`` int64. :meth:`links` derives the rest from it.
+    """
+
+    def __init__(self, cfg: SimpleNamespace, num_envs: int, device: torch.device, generator: torch.Generator):
+        self.cfg, self.E, self.device, self.gen = cfg, num_envs, device, generator
+        self.M, self.K, self.N = cfg.n_agents, cfg.n_nonagents, cfg.n_ues
+        self.J = self.M + self.K
+        f32 = dict(device=device, dtype=torch.float32)
+        self.levels = torch.tensor(cfg.altitude_levels_m, **f32)
+        self.deltas = torch.tensor(ACTION_DELTAS, device=device, dtype=torch.int64)
+        self.step_m = cfg.uav_speed_mps * cfg.dt_s
+        self.noise_dbm = physics.noise_dbm(
+            bandwidth_hz=cfg.bandwidth_hz, thermal_noise_dbm_hz=cfg.thermal_noise_dbm_hz, noise_figure_db=cfg.noise_figure_db
+        )
+        power = dict(
+            profile_drag_coef=cfg.profile_drag_coef, air_density=cfg.air_density, rotor_solidity=cfg.rotor_solidity,
+            rotor_disc_area_m2=cfg.rotor_disc_area_m2, blade_angular_velocity=cfg.blade_angular_velocity,
+            rotor_radius_m=cfg.rotor_radius_m, induced_power_factor=cfg.induced_power_factor,
+            weight_n=cfg.uav_mass_kg * cfg.gravity_mps2, tip_speed_mps=cfg.tip_speed_mps,
+            hover_induced_velocity_mps=cfg.hover_induced_velocity_mps, fuselage_drag_ratio=cfg.fuselage_drag_ratio,
+            blade_profile=cfg.blade_profile,
+        )
+        self.hover_w = physics.rotary_wing_power(0.0, **power)
+        self.move_w = physics.rotary_wing_power(cfg.uav_speed_mps, **power)
+        self.battery_j = cfg.battery_mah / 1000.0 * 3600.0 * cfg.battery_v
+        self.mcs_sens = torch.tensor(cfg.mcs_sensitivity_dbm, **f32)
+        self.mcs_rate = torch.tensor(cfg.mcs_rate_mbps, **f32)
+        self.service_probs = torch.tensor(cfg.ue_service_probs, **f32)
+        angles = torch.deg2rad(cfg.nonagent_first_angle_deg + 360.0 / max(self.K, 1) * torch.arange(self.K, **f32))
+        c = cfg.map_size_m / 2.0
+        self.nonagent_pos = torch.stack(
+            [c + cfg.nonagent_radius_m * torch.cos(angles), c + cfg.nonagent_radius_m * torch.sin(angles),
+             torch.full_like(angles, cfg.nonagent_altitude_m)], dim=-1)  # [K, 3]
+        xy = self.nonagent_pos[:, :2]
+        if ((xy < -1e-3) | (xy > cfg.map_size_m + 1e-3)).any():
+            raise ValueError(f"env.nonagent_radius_m: non-agents at radius {cfg.nonagent_radius_m} m leave the {cfg.map_size_m} m map")
+        self.nonagent_pos[:, :2] = xy.clamp(0.0, cfg.map_size_m)
+        self.agent_start = torch.tensor([*cfg.agent_start_xy_m, cfg.altitude_levels_m[cfg.agent_start_level]], **f32)
+        self.ue_pos = torch.zeros(self.E, self.N, 3, **f32)
+        self.ue_service = torch.zeros(self.E, self.N, dtype=torch.int64, device=device)
+        self.uav_pos = torch.zeros(self.E, self.J, 3, **f32)
+        self.energy = torch.zeros(self.E, self.M, **f32)
+        self.nonagent_ok = torch.zeros(self.E, self.K, dtype=torch.bool, device=device)
+        self.step = torch.zeros(self.E, dtype=torch.int64, device=device)
+        self.reset(torch.ones(self.E, dtype=torch.bool, device=device))
+
+    # ------------------------------------------------------------------ sampling
+    def _rand(self, *shape: int) -> Tensor:
+        return torch.rand(*shape, generator=self.gen, device=self.device)
+
+    def _sample_ue_xy(self, E: int) -> Tensor:
+        """UE ground positions ``[E, N, 2]``: exponential distance from the centre, redrawn off-map."""
+        size, c = self.cfg.map_size_m, self.cfg.map_size_m / 2.0
+        if self.cfg.ue_placement == "uniform":
+            return self._rand(E, self.N, 2) * size
+        xy = torch.full((E, self.N, 2), -1.0, device=self.device)
+        bad = torch.ones(E, self.N, dtype=torch.bool, device=self.device)
+        while bad.any():  # rejection over the whole batch at once; P(off-map) < 0.5 per draw
+            dist = -self.cfg.ue_distance_mean_m * torch.log1p(-self._rand(E, self.N))
+            ang = 2.0 * math.pi * self._rand(E, self.N)
+            cand = torch.stack([c + dist * torch.cos(ang), c + dist * torch.sin(ang)], dim=-1)
+            xy = torch.where(bad.unsqueeze(-1), cand, xy)
+            bad = ((xy < 0.0) | (xy > size)).any(-1)
+        return xy
+
+    def reset(self, mask: Tensor) -> None:
+        """Re-initialise the worlds where ``mask [E]`` is True; the others are left as they are."""
+        E = self.E
+        alt = (-self.cfg.ue_altitude_mean_m * torch.log1p(-self._rand(E, self.N))).clamp(max=self.cfg.max_altitude_m)
+        ue_pos = torch.cat([self._sample_ue_xy(E), alt.unsqueeze(-1)], dim=-1)
+        service = torch.multinomial(self.service_probs, E * self.N, replacement=True, generator=self.gen).view(E, self.N)
+        uav_pos = torch.cat([self.agent_start.expand(E, self.M, 3), self.nonagent_pos.expand(E, self.K, 3)], dim=1)
+        m1, m2 = mask.view(E, 1), mask.view(E, 1, 1)
+        self.ue_pos = torch.where(m2, ue_pos, self.ue_pos)
+        self.ue_service = torch.where(m1, service, self.ue_service)
+        self.uav_pos = torch.where(m2, uav_pos, self.uav_pos)
+        self.energy = torch.where(m1, 1.0, self.energy)
+        self.nonagent_ok = self.nonagent_ok | m1
+        self.step = torch.where(mask, 0, self.step)
+
+    # ------------------------------------------------------------------ dynamics
+    def advance(self, action: Tensor) -> None:
+        """One step of ``dt_s``: agents act (``action [E, M]`` int64), batteries drain,
+        non-agents may fail, UEs walk."""
+        cfg = self.cfg
+        alive = self.energy > 0.0
+        pos = self.uav_pos[:, : self.M]
+        d = self.deltas[action]  # [E, M, 3]
+        xy = (pos[..., :2] + d[..., :2] * self.step_m).clamp(0.0, cfg.map_size_m)
+        level = (pos[..., 2:3] - self.levels).abs().argmin(-1, keepdim=True)
+        z = self.levels[(level + d[..., 2:3]).clamp(0, len(self.levels) - 1)]
+        new = torch.where(alive.unsqueeze(-1), torch.cat([xy, z], dim=-1), pos)
+        moved = (new != pos).any(-1)  # a clamped move is hovering
+        power = torch.where(moved, self.move_w, self.hover_w)
+        self.energy = torch.where(alive, (self.energy - power * cfg.dt_s / self.battery_j).clamp_min(0.0), self.energy)
+        self.uav_pos = torch.cat([new, self.uav_pos[:, self.M :]], dim=1)
+        self.nonagent_ok = self.nonagent_ok & (self._rand(self.E, self.K) >= cfg.nonagent_failure_prob)
+        step_len = self._rand(self.E, self.N) * (cfg.ue_max_speed_kmh / 3.6 * cfg.dt_s)
+        heading = 2.0 * math.pi * self._rand(self.E, self.N)
+        xy = self.ue_pos[..., :2] + step_len.unsqueeze(-1) * torch.stack([torch.cos(heading), torch.sin(heading)], -1)
+        xy = xy.abs()  # reflect at 0
+        xy = cfg.map_size_m - (cfg.map_size_m - xy).abs()  # reflect at the far edge
+        self.ue_pos = torch.cat([xy, self.ue_pos[..., 2:]], dim=-1)
+        self.step = self.step + 1
+
+    # ------------------------------------------------------------------ service
+    @property
+    def uav_active(self) -> Tensor:
+        """``[E, J]`` bool: agents with charge left, non-agents still working."""
+        return torch.cat([self.energy > 0.0, self.nonagent_ok], dim=1)
+
+    def links(self) -> dict[str, Tensor]:
+        """Association, rates, QoS, support rate, overlap and rewards of the current state."""
+        cfg, M = self.cfg, self.M
+        active = self.uav_active
+        delta = self.ue_pos.unsqueeze(-2) - self.uav_pos.unsqueeze(-3)  # [E, N, J, 3]
+        horizontal = delta[..., :2].norm(dim=-1)
+        dist = torch.sqrt(horizontal.square() + delta[..., 2].square())
+        loss = physics.pathloss_db(dist, carrier_ghz=cfg.carrier_ghz, pathloss_const_db=cfg.pathloss_const_db)
+        rx = cfg.tx_gain_dbi + cfg.tx_power_dbm + cfg.rx_gain_dbi - loss  # [E, N, J] dBm
+        radius = physics.coverage_radius_m(self.uav_pos[..., 2], self.ue_pos[..., 2], beamwidth_deg=cfg.beamwidth_deg)
+        serving = physics.associate(horizontal, radius, rx, active)  # [E, N]
+        psi = physics.off_boresight_deg(horizontal, -delta[..., 2])
+        gain = physics.antenna_gain_dbi(psi, max_gain_dbi=cfg.tx_gain_dbi, beamwidth_3db_deg=cfg.antenna_3db_deg, log=cfg.pattern_log)
+        rx_serving = rx.gather(-1, serving.clamp_min(0).unsqueeze(-1)).squeeze(-1)
+        sinr, interference_mw = physics.sinr_and_interference(rx_serving, gain + cfg.tx_power_dbm - loss, serving, active, self.noise_dbm)
+        if cfg.rate_model == "shannon":
+            rate = physics.shannon_rate_mbps(sinr, bandwidth_hz=cfg.bandwidth_hz)
+        else:
+            effective = rx_serving - 10.0 * torch.log10(1.0 + interference_mw / 10.0 ** (self.noise_dbm / 10.0))
+            rate = physics.mcs_rate_mbps(effective, self.mcs_sens, self.mcs_rate)
+        served = serving >= 0
+        rate = torch.where(served, rate, 0.0)
+        q = torch.where(served, physics.qos(rate, self.ue_service, video_slope=cfg.video_qos_slope, video_midpoint_mbps=cfg.video_qos_midpoint_mbps), 0.0)
+        support = served.float().mean(-1, keepdim=True)  # [E, 1]
+        ground_r = self.uav_pos[..., 2] * math.tan(math.radians(cfg.beamwidth_deg) / 2.0)  # disks at altitude 0
+        each, union, inter = physics.coverage_areas(self.uav_pos[..., :2], ground_r, active, map_size_m=cfg.map_size_m, rows=cfg.overlap_raster_rows)
+        overlap = physics.overlap_ratio(each, union, inter, mode=cfg.overlap).unsqueeze(-1)  # [E, 1]
+        by_agent = serving.unsqueeze(-1) == torch.arange(M, device=self.device)  # [E, N, M]
+        r_u = (by_agent * q.unsqueeze(-1)).sum(1)  # [E, M]
+        r_e = self.energy.clamp_min(0.0)
+        reward = r_e * r_u * (support / (1.0 + overlap))  # [E, M]
+        return dict(serving=serving, rate=rate, qos=q, support=support, overlap=overlap, reward=reward, active=active)

@@ -1,0 +1,34 @@
+"""Pure batched physics of the multi-UAV 60 GHz access world (SPEC.md sections 3-6).
+
+Every function takes and returns tensors with any leading batch dims and does no I/O,
+no randomness and no Python loop over envs, UAVs or UEs.
+"""
+from uavmarl.physics.energy import rotary_wing_power
+from uavmarl.physics.channel import (
+    antenna_gain_dbi,
+    mcs_rate_mbps,
+    noise_dbm,
+    off_boresight_deg,
+    pathloss_db,
+    shannon_rate_mbps,
+    sinr_and_interference,
+)
+from uavmarl.physics.coverage import associate, coverage_radius_m
+from uavmarl.physics.qos import qos
+from uavmarl.physics.overlap import coverage_areas, overlap_ratio
+
+__all__ = [
+    "rotary_wing_power",
+    "antenna_gain_dbi",
+    "mcs_rate_mbps",
+    "noise_dbm",
+    "off_boresight_deg",
+    "pathloss_db",
+    "shannon_rate_mbps",
+    "sinr_and_interference",
+    "associate",
+    "coverage_radius_m",
+    "qos",
+    "coverage_areas",
+    "overlap_ratio",
+]

@@ -1,0 +1,88 @@
+"""60 GHz link budget: path loss, antenna pattern, noise, SINR and rates (SPEC.md section 5).
+
+Shapes: ``E`` envs, ``N`` UEs, ``J`` UAVs (agents then non-agents). Powers in dBm or mW,
+gains in dBi, distances in metres, rates in Mbps.
+"""
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import Tensor
+
+
+def pathloss_db(distance_m: Tensor, *, carrier_ghz: float, pathloss_const_db: float) -> Tensor:
+    """IEEE 802.11ad LOS path loss ``32.5 + 20 log10(f_GHz) + 20 log10(d)`` in dB.
+
+    ``distance_m``: any shape, 3-D distance in metres, floored at 1 m. Returns the same shape.
+    """
+    return pathloss_const_db + 20.0 * math.log10(carrier_ghz) + 20.0 * torch.log10(distance_m.clamp_min(1.0))
+
+
+def noise_dbm(*, bandwidth_hz: float, thermal_noise_dbm_hz: float, noise_figure_db: float) -> float:
+    """Receiver noise power ``-174 + 10 log10(W) + NF`` in dBm (about -65.7 dBm at 2.16 GHz)."""
+    return thermal_noise_dbm_hz + 10.0 * math.log10(bandwidth_hz) + noise_figure_db
+
+
+def off_boresight_deg(horizontal_m: Tensor, below_m: Tensor) -> Tensor:
+    """Angle in degrees between a nadir-pointing beam and the direction UAV -> UE (SPEC [D-7]).
+
+    ``horizontal_m``: horizontal distance, ``below_m``: how far the UE is below the UAV
+    (metres, same shape, any). Returns degrees in ``[0, 180]``, same shape.
+    """
+    return torch.rad2deg(torch.atan2(horizontal_m, below_m))
+
+
+def antenna_gain_dbi(psi_deg: Tensor, *, max_gain_dbi: float, beamwidth_3db_deg: float, log: str = "log10") -> Tensor:
+    """ITU-R F.1336 pattern: ``G_max - 12 D^2`` for ``D < 1``, else ``G_max - 12 - 15 log(D)``.
+
+    ``D = psi / phi_3``; ``log`` is ``"log10"`` (ITU) or ``"ln"`` (the paper, SPEC [D-6]).
+    ``psi_deg``: any shape, degrees. Returns dBi, same shape.
+    """
+    if log not in ("log10", "ln"):
+        raise ValueError(f"pattern_log must be 'log10' or 'ln', got {log!r}")
+    d = psi_deg / beamwidth_3db_deg
+    logf = torch.log10 if log == "log10" else torch.log
+    main = max_gain_dbi - 12.0 * d.square()
+    side = max_gain_dbi - 12.0 - 15.0 * logf(d.clamp_min(1.0))
+    return torch.where(d < 1.0, main, side)
+
+
+def sinr_and_interference(
+    rx_serving_dbm: Tensor,
+    interference_dbm: Tensor,
+    serving: Tensor,
+    active: Tensor,
+    noise_power_dbm: float,
+) -> tuple[Tensor, Tensor]:
+    """SINR (linear) at each UE and the total interference (mW) it sees from non-serving UAVs.
+
+    ``rx_serving_dbm [..., N]``: received power from the serving UAV; ``interference_dbm
+    [..., N, J]``: power UAV ``j`` would put at UE ``n`` through its side lobes;
+    ``serving [..., N]`` int64 serving UAV index (-1 unserved); ``active [..., J]`` bool.
+    Every active UAV other than the server interferes. Returns ``(sinr [..., N],
+    interference_mw [..., N])``; unserved UEs get SINR 0.
+    """
+    j = torch.arange(interference_dbm.shape[-1], device=interference_dbm.device)
+    others = active.unsqueeze(-2) & (j != serving.unsqueeze(-1))  # [..., N, J]
+    interference_mw = torch.where(others, torch.pow(10.0, interference_dbm / 10.0), 0.0).sum(-1)
+    signal_mw = torch.pow(10.0, rx_serving_dbm / 10.0)
+    sinr = signal_mw / (10.0 ** (noise_power_dbm / 10.0) + interference_mw)
+    return torch.where(serving >= 0, sinr, 0.0), interference_mw
+
+
+def shannon_rate_mbps(sinr: Tensor, *, bandwidth_hz: float) -> Tensor:
+    """Shannon capacity ``W log2(1 + SINR)`` in Mbps; any shape."""
+    return bandwidth_hz / 1e6 * torch.log2(1.0 + sinr)
+
+
+def mcs_rate_mbps(effective_rx_dbm: Tensor, sensitivity_dbm: Tensor, rate_mbps: Tensor) -> Tensor:
+    """IEEE 802.11ad MCS lookup (paper Table I): the highest rate whose sensitivity is met.
+
+    ``effective_rx_dbm``: any shape, ``P_rx - 10 log10(1 + I / n)`` in dBm;
+    ``sensitivity_dbm [L]`` ascending, ``rate_mbps [L]``. Below the first sensitivity the
+    rate is 0. Returns Mbps, same shape as ``effective_rx_dbm``.
+    """
+    level = torch.searchsorted(sensitivity_dbm, effective_rx_dbm.contiguous(), right=True)  # 0..L
+    table = torch.cat([rate_mbps.new_zeros(1), rate_mbps])
+    return table[level]
