@@ -2,11 +2,14 @@
 #   python scripts/train.py method=comp1 env=fomdp seed=3 num_envs=128
 defaults:
   - env: pomdp
+  - method: proposed
+  - trainer: quick
   - _self_
 
 seed: 0
 device: cpu          # cpu | cuda | cuda:N
-num_envs: 64         # parallel worlds stepped together
+num_envs: 64         # parallel worlds stepped together (= episodes per iteration)
+resume: null         # a run directory or checkpoint file to continue
 
 hydra:
   run:

@@ -1,0 +1,8 @@
+# Comp2: every agent its own CommNet over all observations; same trainer as Proposed.
+defaults:
+  - proposed
+  - _self_
+
+name: comp2
+actor:
+  actor: commnet

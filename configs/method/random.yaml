@@ -1,0 +1,3 @@
+# Random: uniform random actions; no learning; logged like the other methods.
+name: random
+algorithm: random

@@ -1,0 +1,12 @@
+# A short run that finishes in about 4-5 minutes on a 2-core CPU.
+name: quick
+episodes: 4096                 # training episodes in all (num_envs per iteration)
+updates_per_batch: 16          # gradient steps per collected batch of num_envs episodes
+batch_size: 512                # transitions per gradient step
+buffer_size: 100000            # transitions kept in the replay buffer
+warmup_episodes: 128           # collect this many episodes before the first update
+eval_every: 8                  # iterations between greedy evaluations
+eval_envs: 64                  # worlds in a greedy evaluation
+checkpoint_every: 16           # iterations between checkpoints
+num_threads: 2                 # torch intra-op threads
+progress: true

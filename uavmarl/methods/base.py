@@ -1,0 +1,107 @@
+"""What every method gives the training loop, and the off-policy machinery they share.
+
+A method owns its networks, its collection policy (with exploration), its greedy
+evaluation policy, and :meth:`update`, one gradient step on a replay sample.
+"""
+from __future__ import annotations
+
+import math
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torchrl.envs import EnvBase
+from torchrl.modules import EGreedyModule
+from torchrl.objectives import HardUpdate, LossModule, SoftUpdate
+
+
+def expand_done_to_agents(td: TensorDictBase) -> TensorDictBase:
+    """Copy the root ``("next", done|terminated|truncated) [..., 1]`` to ``("next", "agents", k) [..., M, 1]``,
+    the per-agent keys TorchRL's losses read beside the per-agent reward. Used as collector ``postproc``."""
+    shape = td.get(("next", "agents", "reward")).shape
+    for key in ("done", "terminated", "truncated"):
+        td.set(("next", "agents", key), td.get(("next", key)).unsqueeze(-1).expand(shape))
+    return td
+
+
+class Method:
+    """A method with no learning; subclasses set the networks and :meth:`update`."""
+
+    learns = False
+
+    def __init__(self, cfg, env: EnvBase, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int):
+        self.cfg, self.env = cfg, env
+        self.n_agents = env.n_agents
+        self.n_actions = env.full_action_spec_unbatched["agents", "action"].space.n
+        self.obs_dim = env.observation_spec["agents", "observation"].shape[-1]
+        self.collect_policy: TensorDictModule | None = None  # None: uniform random actions
+        self.eval_policy: TensorDictModule | None = None
+        self.exploration: EGreedyModule | None = None
+
+    @property
+    def epsilon(self) -> float:
+        return float(self.exploration.eps) if self.exploration is not None else float("nan")
+
+    def after_batch(self, frames: int) -> None:
+        """Anneal exploration by ``frames`` env steps."""
+        if self.exploration is not None:
+            self.exploration.step(frames)
+
+    def update(self, sample: TensorDictBase) -> dict[str, float]:
+        return {}
+
+    def state_dict(self) -> dict:
+        return {}
+
+    def load_state_dict(self, state: dict) -> None:
+        pass
+
+
+class OffPolicyMethod(Method):
+    """Replay-based methods: a TorchRL loss, one Adam, a target updater and epsilon-greedy.
+
+    Subclasses build ``self.loss`` and the greedy policy, then call :meth:`_finish`.
+    """
+
+    learns = True
+
+    def _finish(self, greedy: TensorDictModule, param_groups: list[dict], *, total_frames: int,
+                episodes_per_batch: int, updates_per_batch: int) -> None:
+        cfg, env = self.cfg, self.env
+        self.exploration = EGreedyModule(
+            env.full_action_spec_unbatched, eps_init=cfg.eps_init, eps_end=cfg.eps_end,
+            annealing_num_steps=max(1, int(cfg.eps_anneal_fraction * total_frames)), action_key=env.action_key,
+        )
+        self.eval_policy = greedy
+        self.collect_policy = TensorDictSequential(greedy, self.exploration)
+        self.optimizer = torch.optim.Adam(param_groups)
+        if cfg.target_update == "hard":
+            # the paper copies the targets every `target_update_episodes` episodes
+            interval = max(1, math.ceil(cfg.target_update_episodes / episodes_per_batch * updates_per_batch))
+            self.target_updater = HardUpdate(self.loss, value_network_update_interval=interval)
+        else:
+            self.target_updater = SoftUpdate(self.loss, tau=cfg.tau)
+
+    def update(self, sample: TensorDictBase) -> dict[str, float]:
+        out = self.loss(sample)
+        total = sum(v for k, v in out.items() if k.startswith("loss"))
+        self.optimizer.zero_grad(set_to_none=True)
+        total.backward()
+        grad_norm = torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.max_grad_norm)
+        self.optimizer.step()
+        self.target_updater.step()
+        metrics = {k: float(v.detach()) for k, v in out.items() if v.numel() == 1}
+        metrics["grad_norm"] = float(grad_norm)
+        return metrics
+
+    def state_dict(self) -> dict:
+        return {
+            "loss": self.loss.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "exploration": self.exploration.state_dict(),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.loss.load_state_dict(state["loss"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.exploration.load_state_dict(state["exploration"])

@@ -1,0 +1,44 @@
+"""Proposed and Comp2: CTDE off-policy actor-critic (the paper's Algorithm 1) on TorchRL's
+``DiscreteSACLoss``: per-agent actors (CommNet leader + DNN followers, or all CommNet),
+a centralised critic ``Q_m(o_1..o_M, a_m)`` per agent with a target copy, replay and
+epsilon-greedy exploration on top of the sampled action."""
+from __future__ import annotations
+
+import torch
+from tensordict.nn import TensorDictModule
+from torchrl.modules import ProbabilisticActor, ValueOperator
+from torchrl.objectives import DiscreteSACLoss, ValueEstimators
+
+from uavmarl.methods.base import OffPolicyMethod
+from uavmarl.models import build_actor_net, build_critic_net
+
+OBS, LOGITS, ACTION_VALUE = ("agents", "observation"), ("agents", "logits"), ("agents", "action_value")
+
+
+class CTDEActorCritic(OffPolicyMethod):
+    def __init__(self, cfg, env, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int):
+        super().__init__(cfg, env, total_frames=total_frames, episodes_per_batch=episodes_per_batch, updates_per_batch=updates_per_batch)
+        M, D, A, dev = self.n_agents, self.obs_dim, self.n_actions, env.device
+        actor_net = build_actor_net(cfg.actor, D, A, M, device=dev)
+        self.actor = ProbabilisticActor(
+            TensorDictModule(actor_net, in_keys=[OBS], out_keys=[LOGITS]),
+            spec=env.full_action_spec_unbatched["agents", "action"], in_keys={"logits": LOGITS},
+            out_keys=[env.action_key], distribution_class=torch.distributions.Categorical, return_log_prob=False,
+        )
+        critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev), in_keys=[OBS], out_keys=[ACTION_VALUE])
+        self.loss = DiscreteSACLoss(
+            self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
+            target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, delay_qvalue=True,
+        )
+        self.loss.set_keys(
+            action_value=ACTION_VALUE, action=env.action_key, reward=env.reward_key,
+            done=("agents", "done"), terminated=("agents", "terminated"),
+        )
+        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
+        groups = [
+            {"params": list(self.loss.actor_network_params.values(True, True)), "lr": cfg.lr},
+            {"params": list(self.loss.qvalue_network_params.values(True, True)), "lr": cfg.lr},
+            {"params": [self.loss.log_alpha], "lr": cfg.alpha_lr},
+        ]
+        self._finish(self.actor, groups, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
+                     updates_per_batch=updates_per_batch)

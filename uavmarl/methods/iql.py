@@ -1,0 +1,32 @@
+"""Comp1: independent Q-learning with TorchRL's ``DQNLoss``: one DNN per agent on its own
+observation, a target network and epsilon-greedy exploration."""
+from __future__ import annotations
+
+from tensordict.nn import TensorDictModule
+from torchrl.modules import QValueModule, SafeSequential
+from torchrl.objectives import DQNLoss, ValueEstimators
+
+from uavmarl.methods.base import OffPolicyMethod
+from uavmarl.models import build_actor_net
+
+OBS, ACTION_VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"), ("agents", "chosen_action_value")
+
+
+class IndependentQLearning(OffPolicyMethod):
+    def __init__(self, cfg, env, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int):
+        super().__init__(cfg, env, total_frames=total_frames, episodes_per_batch=episodes_per_batch, updates_per_batch=updates_per_batch)
+        net = build_actor_net(cfg.actor, self.obs_dim, self.n_actions, self.n_agents, device=env.device)
+        qnet = SafeSequential(
+            TensorDictModule(net, in_keys=[OBS], out_keys=[ACTION_VALUE]),
+            QValueModule(action_value_key=ACTION_VALUE, spec=env.full_action_spec_unbatched,
+                         out_keys=[env.action_key, ACTION_VALUE, CHOSEN]),
+        )
+        self.loss = DQNLoss(qnet, delay_value=True, action_space=env.full_action_spec_unbatched["agents", "action"])
+        self.loss.set_keys(
+            action_value=ACTION_VALUE, action=env.action_key, value=CHOSEN, reward=env.reward_key,
+            done=("agents", "done"), terminated=("agents", "terminated"),
+        )
+        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
+        groups = [{"params": list(self.loss.value_network_params.values(True, True)), "lr": cfg.lr}]
+        self._finish(qnet, groups, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
+                     updates_per_batch=updates_per_batch)

@@ -1,0 +1,14 @@
+"""Networks: CommNet, the leader/follower policy, per-agent MLPs and the centralised critic."""
+from uavmarl.models.commnet import CommNet, MultiAgentCommNet
+from uavmarl.models.nets import build_actor_net, build_critic_net, build_mlp, xavier_init_
+from uavmarl.models.policies import LeaderFollowerNet
+
+__all__ = [
+    "CommNet",
+    "MultiAgentCommNet",
+    "LeaderFollowerNet",
+    "build_actor_net",
+    "build_critic_net",
+    "build_mlp",
+    "xavier_init_",
+]

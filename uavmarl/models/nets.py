@@ -1,0 +1,67 @@
+"""Builders for the per-method networks from the ``method.model`` config node.
+
+Observations are ``[*B, M, D]``; every builder returns a module mapping them to
+``[*B, M, 7]`` (logits or action values).
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torchrl.modules import MultiAgentMLP, MultiAgentNetBase
+
+from uavmarl.models.commnet import MultiAgentCommNet
+from uavmarl.models.policies import LeaderFollowerNet
+
+ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU}
+
+
+def xavier_init_(net: nn.Module) -> nn.Module:
+    """Xavier-uniform weights and zero biases for every linear layer, agent by agent."""
+    params = net.params.items(True, True) if isinstance(net, MultiAgentNetBase) else net.named_parameters()
+    stacked = isinstance(net, MultiAgentNetBase) and not net.share_params
+    with torch.no_grad():
+        for name, p in params:
+            name = name if isinstance(name, str) else ".".join(name)
+            if name.endswith("bias"):
+                p.zero_()
+            elif name.endswith("weight"):
+                for w in (p.unbind(0) if stacked else (p,)):
+                    nn.init.xavier_uniform_(w)
+    return net
+
+
+def build_mlp(model, n_inputs: int, n_outputs: int, n_agents: int, *, centralised: bool, device, use_td_params: bool = True) -> MultiAgentMLP:
+    """Per-agent (``share_params=False``) MLP: ``depth`` hidden layers of ``num_cells`` and a linear output."""
+    net = MultiAgentMLP(n_agent_inputs=n_inputs, n_agent_outputs=n_outputs, n_agents=n_agents,
+                        centralized=centralised, share_params=False, depth=model.depth, num_cells=model.num_cells,
+                        activation_class=ACTIVATIONS[model.activation], device=device, use_td_params=use_td_params)
+    return xavier_init_(net) if model.init == "xavier" else net
+
+
+def build_commnet(model, n_inputs: int, n_outputs: int, n_agents: int, n_input_agents: int, *, device, use_td_params: bool = True) -> MultiAgentCommNet:
+    """``n_agents`` CommNets of ``depth - 1`` communication layers (so ``depth + 1`` dense layers in all)."""
+    net = MultiAgentCommNet(n_inputs, n_outputs, n_agents, n_input_agents=n_input_agents, share_params=False,
+                            num_cells=model.num_cells, comm_layers=model.depth - 1,
+                            activation_class=ACTIVATIONS[model.activation], device=device, use_td_params=use_td_params)
+    return xavier_init_(net) if model.init == "xavier" else net
+
+
+def build_actor_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device, use_td_params: bool = True) -> nn.Module:
+    """The actor of a method: ``dnn`` (every agent an MLP on its own observation), ``commnet``
+    (every agent its own CommNet over all observations) or ``leader_commnet`` (agent M-1 a
+    CommNet, the others MLPs: the Proposed method)."""
+    kw = dict(device=device, use_td_params=use_td_params)
+    if model.actor == "dnn":
+        return build_mlp(model, n_inputs, n_outputs, n_agents, centralised=False, **kw)
+    if model.actor == "commnet":
+        return build_commnet(model, n_inputs, n_outputs, n_agents, n_agents, **kw)
+    if model.actor == "leader_commnet":
+        followers = build_mlp(model, n_inputs, n_outputs, n_agents - 1, centralised=False, **kw) if n_agents > 1 else None
+        return LeaderFollowerNet(build_commnet(model, n_inputs, n_outputs, 1, n_agents, **kw), followers)
+    raise ValueError(f"method.model.actor must be one of ['dnn', 'commnet', 'leader_commnet'], got {model.actor!r}")
+
+
+def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device) -> MultiAgentMLP:
+    """Centralised critic: agent ``m``'s action values ``Q_m(o_1..o_M, .)`` from every observation,
+    one net per agent (a shared centralised net would give every agent the same row)."""
+    return build_mlp(model, n_inputs, n_outputs, n_agents, centralised=True, device=device)
