@@ -51,6 +51,15 @@ class UAVBSEnv(EnvBase):
     def n_agents(self) -> int:
         return self.world.M
 
+    @property
+    def rng_state(self) -> torch.Tensor:
+        """State of the env's own generator (for checkpoints)."""
+        return self._gen.get_state()
+
+    @rng_state.setter
+    def rng_state(self, state: torch.Tensor) -> None:
+        self._gen.set_state(state)
+
     def _make_specs(self) -> None:
         E, M, J, N = self.batch_size[0], self.world.M, self.world.J, self.world.N
         d = self.device
@@ -100,8 +109,8 @@ class UAVBSEnv(EnvBase):
     # ------------------------------------------------------------------ helpers
     def _check_action(self, action: torch.Tensor) -> None:
         expected = (*self.batch_size, self.world.M)
-        if action is None:
-            raise KeyError("UAVBSEnv.step: missing ('agents', 'action')")
+        if not isinstance(action, torch.Tensor):
+            raise ValueError(f"('agents','action') must be an int64 tensor of shape {list(expected)}, got {type(action).__name__}")
         if tuple(action.shape) != expected or action.dtype.is_floating_point or action.dtype == torch.bool:
             raise ValueError(f"('agents','action') must be an integer tensor of shape {list(expected)}, got {action.dtype} {list(action.shape)}")
         if ((action < 0) | (action >= N_ACTIONS)).any():

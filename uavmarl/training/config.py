@@ -1,0 +1,82 @@
+"""Checks of the composed training config, run before any work; errors name the field."""
+from __future__ import annotations
+
+import math
+
+import torch
+from omegaconf import DictConfig
+
+from uavmarl.envs.config import load_env_config
+from uavmarl.methods import ALGORITHMS
+from uavmarl.models.nets import ACTIVATIONS
+from uavmarl.training.checkpoint import resolve_checkpoint
+
+ACTORS = ("dnn", "commnet", "leader_commnet")
+
+
+def _num(cfg, field: str, *, lo=None, hi=None, lo_open=False, hi_open=False, integer=False, where: str) -> None:
+    v = cfg.get(field) if isinstance(cfg, DictConfig) else getattr(cfg, field, None)
+    ok_type = isinstance(v, int) if integer else isinstance(v, (int, float))
+    if isinstance(v, bool) or not ok_type or (not integer and not math.isfinite(v)):
+        raise ValueError(f"{where}.{field}: must be {'an integer' if integer else 'a finite number'}, got {v!r}")
+    if lo is not None and (v <= lo if lo_open else v < lo):
+        raise ValueError(f"{where}.{field}: must be {'>' if lo_open else '>='} {lo}, got {v}")
+    if hi is not None and (v >= hi if hi_open else v > hi):
+        raise ValueError(f"{where}.{field}: must be {'<' if hi_open else '<='} {hi}, got {v}")
+
+
+def _choice(value, allowed, field: str) -> None:
+    if value not in allowed:
+        raise ValueError(f"{field}: must be one of {list(allowed)}, got {value!r}")
+
+
+def _net(node, where: str, *, actor: bool) -> None:
+    if actor:
+        _choice(node.get("actor"), ACTORS, f"{where}.actor")
+    _num(node, "depth", lo=1, integer=True, where=where)
+    _num(node, "num_cells", lo=1, integer=True, where=where)
+    _choice(node.get("activation"), tuple(ACTIVATIONS), f"{where}.activation")
+    _choice(node.get("init"), ("xavier", "default"), f"{where}.init")
+
+
+def validate_train_config(cfg: DictConfig) -> None:
+    """Raise ``ValueError``/``FileNotFoundError`` naming the first bad field of ``cfg``."""
+    load_env_config(cfg.env)
+    _num(cfg, "num_envs", lo=1, integer=True, where="config")
+    _num(cfg, "seed", lo=0, integer=True, where="config")
+    try:
+        dev = torch.device(cfg.device)
+    except (RuntimeError, TypeError) as err:
+        raise ValueError(f"device: not a torch device: {cfg.device!r}") from err
+    if dev.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"device: {cfg.device!r} requested but CUDA is not available")
+    m = cfg.method
+    _choice(m.get("algorithm"), tuple(ALGORITHMS), "method.algorithm")
+    if m.algorithm != "random":
+        _net(m.actor, "method.actor", actor=True)
+        _num(m, "lr", lo=0, lo_open=True, where="method")
+        _num(m, "max_grad_norm", lo=0, lo_open=True, where="method")
+        _num(m, "gamma", lo=0, hi=1, hi_open=True, where="method")
+        for field in ("eps_init", "eps_end", "eps_anneal_fraction"):
+            _num(m, field, lo=0, hi=1, where="method")
+        _choice(m.get("target_update"), ("hard", "soft"), "method.target_update")
+        _num(m, "target_update_episodes", lo=1, integer=True, where="method")
+        _num(m, "tau", lo=0, hi=1, lo_open=True, where="method")
+    if m.algorithm == "ctde_sac":
+        _net(m.critic, "method.critic", actor=False)
+        _num(m, "alpha_lr", lo=0, lo_open=True, where="method")
+        _num(m, "alpha_init", lo=0, lo_open=True, where="method")
+        _num(m, "target_entropy_weight", lo=0, hi=1, where="method")
+        _num(m, "num_qvalue_nets", lo=1, integer=True, where="method")
+    t = cfg.trainer
+    _num(t, "episodes", lo=1, integer=True, where="trainer")
+    _num(t, "updates_per_batch", lo=0, integer=True, where="trainer")
+    _num(t, "batch_size", lo=1, integer=True, where="trainer")
+    _num(t, "buffer_size", lo=t.batch_size, integer=True, where="trainer")
+    _num(t, "warmup_episodes", lo=0, integer=True, where="trainer")
+    _num(t, "eval_every", lo=0, integer=True, where="trainer")
+    _num(t, "eval_envs", lo=1, integer=True, where="trainer")
+    _num(t, "checkpoint_every", lo=1, integer=True, where="trainer")
+    _num(t, "num_threads", lo=1, integer=True, where="trainer")
+    if cfg.get("resume"):
+        resolve_checkpoint(str(cfg.resume))

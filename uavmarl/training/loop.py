@@ -1,0 +1,110 @@
+"""The training loop: collect whole episodes with a TorchRL ``Collector``, store them in a
+replay buffer, take gradient steps, evaluate greedily, log and checkpoint.
+
+Read top to bottom, one iteration is: ``num_envs`` episodes collected with exploration ->
+episode metrics -> replay buffer -> ``updates_per_batch`` gradient steps (each also a target
+update step) -> exploration annealed -> every ``eval_every`` iterations a greedy evaluation
+-> log at step = episodes so far -> every ``checkpoint_every`` iterations a checkpoint.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+from torchrl.collectors import Collector
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from uavmarl.envs import UAVBSEnv
+from uavmarl.methods import Method, build_method, expand_done_to_agents
+from uavmarl.training.checkpoint import load_checkpoint, resolve_checkpoint, save_checkpoint
+from uavmarl.training.config import validate_train_config
+from uavmarl.training.logger import RunLogger
+from uavmarl.training.metrics import episode_metrics
+
+
+def evaluate(method: Method, env: UAVBSEnv) -> dict[str, float]:
+    """One greedy episode in each of ``env``'s worlds; the episode metrics."""
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        rollout = env.rollout(env.cfg.episode_steps, method.eval_policy, break_when_any_done=False)
+    return episode_metrics(rollout, env.n_agents)
+
+
+def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+    """Train ``cfg.method`` on ``cfg.env`` for ``cfg.trainer.episodes`` episodes; logs and
+    checkpoints go to ``run_dir`` (to the original run's directory when resuming).
+    Returns the last logged metrics."""
+    validate_train_config(cfg)
+    ckpt = None
+    if cfg.get("resume"):
+        path = resolve_checkpoint(str(cfg.resume))
+        ckpt = load_checkpoint(path)
+        cfg = OmegaConf.create(ckpt["config"])  # continue the original run to its own total
+        run_dir = path.parent.parent
+    run_dir.mkdir(parents=True, exist_ok=True)
+    t = cfg.trainer
+    torch.manual_seed(cfg.seed)
+    torch.set_num_threads(t.num_threads)
+
+    env = UAVBSEnv(cfg.env, num_envs=cfg.num_envs, device=cfg.device, seed=cfg.seed)
+    eval_env = UAVBSEnv(cfg.env, num_envs=t.eval_envs, device=cfg.device, seed=cfg.seed + 10_000)
+    frames_per_batch = cfg.num_envs * env.cfg.episode_steps  # one whole episode per world
+    iterations = math.ceil(t.episodes / cfg.num_envs)
+    method = build_method(cfg.method, env, total_frames=iterations * frames_per_batch,
+                          episodes_per_batch=cfg.num_envs, updates_per_batch=t.updates_per_batch)
+    start = 0
+    if ckpt is not None:
+        method.load_state_dict(ckpt["method"])
+        torch.set_rng_state(ckpt["rng"])
+        env.rng_state = ckpt["env_rng"]
+        eval_env.rng_state = ckpt["eval_rng"]
+        start = ckpt["iteration"]
+    if start >= iterations:
+        raise ValueError(f"resume: the run at {run_dir} already finished its {iterations} iterations")
+
+    buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(t.buffer_size, device=env.device), batch_size=t.batch_size)
+    collector = Collector(env, method.collect_policy, frames_per_batch=frames_per_batch,
+                          total_frames=(iterations - start) * frames_per_batch, postproc=expand_done_to_agents,
+                          exploration_type=ExplorationType.RANDOM, auto_register_policy_transforms=False)
+    logger = RunLogger(run_dir, resume_step=start * cfg.num_envs if ckpt is not None else None)
+    if ckpt is None:
+        (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
+    bar = tqdm(total=iterations, initial=start, desc=f"{cfg.method.name}/{cfg.env.name}", unit="it",
+               disable=not t.progress, dynamic_ncols=True)
+    metrics: dict[str, float] = {}
+    try:
+        tic = time.perf_counter()
+        for it, batch in enumerate(collector, start=start + 1):
+            episodes = it * cfg.num_envs
+            metrics = {f"train/{k}": v for k, v in episode_metrics(batch, env.n_agents).items()}
+            if method.learns:
+                buffer.extend(batch.exclude("info", ("next", "info")).reshape(-1))
+                if episodes > t.warmup_episodes:
+                    losses = [method.update(buffer.sample()) for _ in range(t.updates_per_batch)]
+                    metrics.update({f"loss/{k}": sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})})
+                collector.update_policy_weights_()
+            method.after_batch(batch.numel())
+            metrics["train/epsilon"] = method.epsilon
+            toc = time.perf_counter()
+            metrics["time/fps"] = batch.numel() / (toc - tic)
+            metrics["time/episodes"] = float(episodes)
+            if t.eval_every and (it % t.eval_every == 0 or it == iterations):
+                metrics.update({f"eval/{k}": v for k, v in evaluate(method, eval_env).items()})
+            logger.log(metrics, step=episodes)
+            if it % t.checkpoint_every == 0 or it == iterations:
+                state = dict(iteration=it, episodes=episodes, method=method.state_dict(), rng=torch.get_rng_state(),
+                             env_rng=env.rng_state, eval_rng=eval_env.rng_state, config=OmegaConf.to_yaml(cfg))
+                save_checkpoint(state, run_dir / "checkpoints" / "last.pt")
+            bar.set_postfix({"return": f"{metrics['train/return']:.0f}", "tau": f"{metrics['train/support_rate']:.2f}",
+                             "eval": f"{metrics.get('eval/return', float('nan')):.0f}", "fps": f"{metrics['time/fps']:.0f}"})
+            bar.update(1)
+            tic = time.perf_counter()
+    finally:
+        bar.close()
+        collector.shutdown()
+        logger.close()
+    return metrics
