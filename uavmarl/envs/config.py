@@ -6,6 +6,8 @@ dict with any subset of its keys, or ``None``; unknown keys and bad values raise
 """
 from __future__ import annotations
 
+import copy
+import functools
 import math
 from pathlib import Path
 from types import SimpleNamespace
@@ -39,12 +41,17 @@ NONNEGATIVE_FLOATS = (
 )
 
 
-def default_env_dict() -> dict[str, Any]:
-    """The defaults of ``configs/env/pomdp.yaml`` as a plain dict."""
+@functools.lru_cache(maxsize=1)
+def _defaults() -> dict[str, Any]:
     path = CONFIG_DIR / "env" / "pomdp.yaml"
     if not path.is_file():
         raise FileNotFoundError(f"default env config not found at {path}; install uavmarl from its repository (pip install -e .)")
     return OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+
+
+def default_env_dict() -> dict[str, Any]:
+    """The defaults of ``configs/env/pomdp.yaml`` as a new plain dict."""
+    return copy.deepcopy(_defaults())
 
 
 def _fail(field: str, msg: str) -> None:
@@ -66,6 +73,16 @@ def load_env_config(cfg: Mapping[str, Any] | DictConfig | None = None) -> Simple
 
 
 def _validate(c: dict[str, Any]) -> None:
+    for field, default in _defaults().items():  # every field keeps its default's type
+        v = c[field]
+        if isinstance(default, bool) and not isinstance(v, bool):
+            _fail(field, f"must be true or false, got {v!r}")
+        if isinstance(default, (int, float)) and not isinstance(default, bool):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                _fail(field, f"must be a finite number, got {v!r}")
+        if isinstance(default, list):
+            if not isinstance(v, (list, tuple)) or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v):
+                _fail(field, f"must be a list of finite numbers, got {v!r}")
     for field, allowed in CHOICES.items():
         if c[field] not in allowed:
             _fail(field, f"must be one of {list(allowed)}, got {c[field]!r}")
@@ -113,5 +130,3 @@ def _validate(c: dict[str, Any]) -> None:
         _fail("mcs_rate_mbps", f"must have one rate per entry of mcs_sensitivity_dbm ({len(sens)}), got {len(rates)}")
     if any(b <= a for a, b in zip(sens, sens[1:])):
         _fail("mcs_sensitivity_dbm", f"must be strictly increasing, got {sens}")
-    if not isinstance(c["obs_time"], bool):
-        _fail("obs_time", f"must be true or false, got {c['obs_time']!r}")
