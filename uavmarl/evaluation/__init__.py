@@ -1,0 +1,1 @@
+"""Evaluation tools: forward-FLOP and parameter counts of the method actors (paper Table V)."""

@@ -1,0 +1,242 @@
+"""Forward FLOPs of the actors, per agent and per method (SPEC.md section 8, paper Table V).
+
+Counts are for one batch element (batch size 1) and use
+:class:`torch.utils.flop_counter.FlopCounterMode`, which counts matrix multiplies only, at
+2 FLOPs per multiply-add; bias additions, ReLUs and CommNet's mean over the other agents are
+not counted. The nets are the real ones from :func:`uavmarl.models.build_actor_net`, built
+with ``use_td_params=False`` (the FLOP counter's module tracker crashes on ``TensorDictParams``).
+
+- **DNN**: one agent's MLP on its own observation, ``D -> 64 x depth -> 7``.
+- **CommNet**: one agent's CommNet over all ``M`` observations: the encoder ``D -> 64`` and the
+  ``depth - 1`` communication layers ``128 -> 64`` run on each of the ``M`` rows, then the head
+  ``M*64 -> 7`` once.
+- **Proposed** = 1 CommNet + (M-1) DNN; **Comp1** = M DNN; **Comp2** = M CommNet, each measured on
+  the method's whole actor and checked against the per-agent sum.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torch import nn
+from torch.utils.flop_counter import FlopCounterMode
+
+from uavmarl.envs.config import CONFIG_DIR, load_env_config
+from uavmarl.envs.observation import obs_dim
+from uavmarl.envs.world import N_ACTIONS
+from uavmarl.models.nets import build_actor_net, build_commnet, build_mlp
+
+METHOD_DIR = CONFIG_DIR / "method"
+
+#: The paper's Table V (FLOPs), for comparison only.
+PAPER_FLOPS = {"DNN": 38_457, "CommNet": 422_201, "Proposed": 537_572, "Comp1": 153_828, "Comp2": 1_688_804}
+
+#: Which method config each table row is built from; the per-agent rows use the method where
+#: that net is the only actor.
+ROW_METHOD = {"DNN": "comp1", "CommNet": "comp2", "Proposed": "proposed", "Comp1": "comp1", "Comp2": "comp2"}
+
+
+def load_method_config(name: str, method_dir: Path | str = METHOD_DIR) -> DictConfig:
+    """``configs/method/<name>.yaml`` with its Hydra ``defaults`` list merged in.
+
+    Entries of ``defaults`` are other files of the same folder, merged in order;
+    ``_self_`` marks where the file's own keys go (last if absent, as in Hydra 1.1+).
+    """
+    method_dir = Path(method_dir)
+    own = OmegaConf.load(method_dir / f"{name}.yaml")
+    defaults = list(own.pop("defaults", []))
+    if "_self_" not in defaults:
+        defaults.append("_self_")
+    parts = []
+    for entry in defaults:
+        if entry == "_self_":
+            parts.append(own)
+        elif isinstance(entry, str):
+            parts.append(load_method_config(entry, method_dir))
+        else:
+            raise ValueError(f"{name}.yaml: only plain names are supported in defaults, got {entry!r}")
+    return OmegaConf.merge(*parts)
+
+
+def count_flops(net: nn.Module, x: torch.Tensor) -> int:
+    """Forward FLOPs of ``net(x)`` as counted by ``FlopCounterMode`` (matmuls only)."""
+    with torch.no_grad(), FlopCounterMode(display=False) as counter:
+        net(x)
+    return int(counter.get_total_flops())
+
+
+def count_params(net: nn.Module) -> int:
+    """Number of trainable scalars in ``net``."""
+    return sum(p.numel() for p in net.parameters())
+
+
+def dnn_analytic_flops(n_inputs: int, n_outputs: int, depth: int, num_cells: int) -> int:
+    """``2 * sum(in * out)`` over the MLP's dense layers: ``D -> num_cells x depth -> n_outputs``."""
+    dims = [n_inputs] + [num_cells] * depth + [n_outputs]
+    return 2 * sum(a * b for a, b in zip(dims, dims[1:]))
+
+
+def commnet_analytic_flops(n_inputs: int, n_outputs: int, n_agents: int, depth: int, num_cells: int) -> int:
+    """``2 * sum(rows * in * out)``: encoder ``D -> H`` and ``depth - 1`` layers ``2H -> H`` on each of
+    the ``M`` agent rows, then the head ``M*H -> n_outputs`` once."""
+    H, M = num_cells, n_agents
+    return 2 * (M * n_inputs * H + (depth - 1) * M * 2 * H * H + M * H * n_outputs)
+
+
+@dataclass
+class Row:
+    name: str
+    flops: int
+    params: int
+    paper: int
+    analytic: int | None = None
+
+
+@dataclass
+class FlopReport:
+    n_ues: int
+    n_agents: int
+    n_nonagents: int
+    obs_dim: int
+    n_actions: int
+    depth: int = 0
+    num_cells: int = 0
+    rows: dict[str, Row] = field(default_factory=dict)
+
+    def ratio(self, num: str, den: str, *, paper: bool = False) -> float:
+        get = (lambda r: r.paper) if paper else (lambda r: r.flops)
+        return get(self.rows[num]) / get(self.rows[den])
+
+
+def _obs(n_rows: int, D: int) -> torch.Tensor:
+    return torch.zeros(1, n_rows, D)  # batch size 1
+
+
+def _single(kind: str, actor: DictConfig, D: int, A: int, M: int) -> tuple[nn.Module, torch.Tensor]:
+    """One agent's net and its input: a DNN on its own observation or a CommNet over all M."""
+    if kind == "dnn":
+        return build_mlp(actor, D, A, 1, centralised=False, device="cpu", use_td_params=False), _obs(1, D)
+    return build_commnet(actor, D, A, 1, M, device="cpu", use_td_params=False), _obs(M, D)
+
+
+def measure(n_ues: int | None = None, n_agents: int | None = None, n_nonagents: int | None = None,
+            method_dir: Path | str = METHOD_DIR) -> FlopReport:
+    """Measure every row of the table; raises ``RuntimeError`` if a method's measured total
+    differs from its per-agent sum or a per-agent count differs from the analytic one."""
+    overrides = {k: v for k, v in dict(n_ues=n_ues, n_agents=n_agents, n_nonagents=n_nonagents).items() if v is not None}
+    env = load_env_config(overrides)
+    M, D, A = env.n_agents, obs_dim(env), N_ACTIONS
+    actors = {m: load_method_config(m, method_dir).actor for m in ("proposed", "comp1", "comp2")}
+    sizes = {(a.depth, a.num_cells) for a in actors.values()}
+    depth, num_cells = sizes.pop() if len(sizes) == 1 else (0, 0)  # 0: the methods differ
+    report = FlopReport(env.n_ues, M, env.n_nonagents, D, A, depth, num_cells)
+
+    def per_agent(kind: str, actor: DictConfig) -> tuple[int, int]:
+        net, x = _single(kind, actor, D, A, M)
+        return count_flops(net, x), count_params(net)
+
+    for name, kind in (("DNN", "dnn"), ("CommNet", "commnet")):
+        actor = actors[ROW_METHOD[name]]
+        if actor.actor != kind:
+            raise RuntimeError(f"{ROW_METHOD[name]}.yaml's actor is {actor.actor!r}, expected {kind!r}")
+        flops, params = per_agent(kind, actor)
+        analytic = (dnn_analytic_flops(D, A, actor.depth, actor.num_cells) if kind == "dnn"
+                    else commnet_analytic_flops(D, A, M, actor.depth, actor.num_cells))
+        if flops != analytic:
+            raise RuntimeError(f"{name}: measured {flops} FLOPs, analytic 2*sum(in*out) gives {analytic}")
+        report.rows[name] = Row(name, flops, params, PAPER_FLOPS[name], analytic)
+
+    composition = {"leader_commnet": (1, M - 1), "dnn": (0, M), "commnet": (M, 0)}  # (CommNets, DNNs)
+    for name in ("Proposed", "Comp1", "Comp2"):
+        actor = actors[ROW_METHOD[name]]
+        net = build_actor_net(actor, D, A, M, device="cpu", use_td_params=False)
+        flops, params = count_flops(net, _obs(M, D)), count_params(net)
+        n_comm, n_dnn = composition[actor.actor]
+        # per-agent counts with this method's own layer sizes
+        sums = [0, 0]
+        for count, kind in ((n_comm, "commnet"), (n_dnn, "dnn")):
+            if count:
+                f, p = per_agent(kind, actor)
+                sums[0] += count * f
+                sums[1] += count * p
+        if (flops, params) != tuple(sums):
+            raise RuntimeError(f"{name} ({actor.actor}): measured {flops} FLOPs / {params} params, but "
+                               f"{n_comm} CommNet + {n_dnn} DNN sum to {sums[0]} / {sums[1]}")
+        report.rows[name] = Row(name, flops, params, PAPER_FLOPS[name])
+    return report
+
+
+def format_table(report: FlopReport) -> str:
+    """The measured table and the two ratios, as Markdown."""
+    lines = ["| Net / method | Our FLOPs | Our parameters | Analytic 2·Σ in·out | Paper Table V |",
+             "|---|---:|---:|---:|---:|"]
+    for r in report.rows.values():
+        analytic = f"{r.analytic:,}" if r.analytic is not None else "—"
+        lines.append(f"| {r.name} | {r.flops:,} | {r.params:,} | {analytic} | {r.paper:,} |")
+    lines += ["", "| Ratio | Ours | Paper |", "|---|---:|---:|"]
+    for num, den in (("Proposed", "Comp1"), ("Comp2", "Proposed")):
+        ours, paper = report.ratio(num, den), report.ratio(num, den, paper=True)
+        lines.append(f"| {num} / {den} | {ours:.3f} (+{100 * (ours - 1):.1f}%) | {paper:.3f} (+{100 * (paper - 1):.1f}%) |")
+    return "\n".join(lines)
+
+
+def render_doc(report: FlopReport, command: str) -> str:
+    """``docs/flops.md``: the table, how it was produced and why it differs from the paper."""
+    M, D, A, L, H = report.n_agents, report.obs_dim, report.n_actions, report.depth, report.num_cells
+    dnn, comm = report.rows["DNN"], report.rows["CommNet"]
+    if not L:
+        raise ValueError("the method configs use different actor sizes; docs/flops.md assumes one size")
+    mlp = " → ".join(map(str, [D] + [H] * L + [A]))
+    return f"""# Forward FLOPs of the actors (paper Table V)
+
+Produced by
+
+    {command}
+
+(`scripts/flops.py`, logic in `uavmarl/evaluation/flops.py`). Settings: M = {M} agents,
+K = {report.n_nonagents} non-agent UAVs, N = {report.n_ues} UEs, so one agent's observation has
+D = {D} features (`uavmarl.envs.observation.obs_dim`; with the default offset and time
+features that is 3 + 1 + (M + K − 1)·5 + N·6 + 1); {A} actions. Network sizes from
+`configs/method/*.yaml` (`actor`: depth {L}, {H} units, ReLU). Parameter counts include biases.
+
+Counts are forward FLOPs for **one batch element** (batch size 1), measured with
+`torch.utils.flop_counter.FlopCounterMode(display=False)` on the actual nets built by
+`uavmarl.models.build_actor_net` (`use_td_params=False`). FlopCounterMode counts **matrix
+multiplies only, at 2 FLOPs per multiply-add**; bias additions, ReLUs and the CommNet's mean over
+the other agents are not counted.
+
+- **DNN**: one agent's MLP on its own observation, {mlp} ({L + 1} dense layers).
+- **CommNet**: one agent's CommNet over all {M} observations: encoder {D} → {H} and {L - 1}
+  communication layers {2 * H} → {H} applied to each of the {M} agent rows, then the head
+  {M}·{H} → {A} once ({L + 1} dense layers).
+- **Proposed** = 1 CommNet + {M - 1} DNN, **Comp1** = {M} DNN, **Comp2** = {M} CommNet. These rows are
+  measured on each method's whole actor (`leader_commnet`, `dnn`, `commnet`) and the script
+  checks that they equal the per-agent sums, and that the DNN and CommNet counts equal the
+  analytic 2·Σ (rows·in·out) over their dense layers; it raises otherwise.
+
+{format_table(report)}
+
+The percentages are (ratio − 1)·100, the way the paper's text reads its Table V: "249.5% more
+than Comp1, 214.2% less than Comp2" (the latter meaning Comp2 needs 214.2% more than Proposed).
+
+## Why the numbers differ from the paper
+
+- The paper does not give its observation size or exactly how it counts FLOPs. Its DNN value,
+  38,457, is odd, so it is not a 2-per-multiply-add matmul count like ours. It does equal a
+  (2·in − 1)·out count (in multiplies and in − 1 additions per output, no bias) for an MLP
+  40 → 64 ×5 → 7, the only input size that fits the paper's 6 dense layers of 64 units under
+  that rule. That suggests a 40-feature observation, far smaller than our D = {D}, but it is an
+  inference from one number, not something the paper states.
+- The paper's CommNet is about {PAPER_FLOPS['CommNet'] / PAPER_FLOPS['DNN']:.1f}× its DNN; ours is
+  {comm.flops / dnn.flops:.2f}×. A small search over simple CommNet layouts under the same rule
+  (D = 40, 64 units, 1–8 agents, 0–11 communication layers on [h, c] or on h and c separately,
+  concatenated or per-row head) found none that gives 422,201, so the paper's CommNet is
+  larger than, or counted differently from, the one SPEC.md section 8 describes (encoder +
+  4 communication layers + head, 64 units), in a way the paper does not specify.
+- The method rows follow the same composition in both cases (the paper's Proposed, Comp1 and
+  Comp2 equal CommNet + 3·DNN, 4·DNN and 4·CommNet exactly), so the ordering
+  Comp1 < Proposed < Comp2 holds in both. The ratios are smaller here because our CommNet costs
+  less relative to our DNN.
+"""
