@@ -25,4 +25,5 @@ target_update_episodes: 20
 tau: 0.01                      # soft updates only
 target_entropy_weight: 0.3     # target entropy = weight * ln(7)
 alpha_init: 1.0
-num_qvalue_nets: 2
+num_qvalue_nets: 2             # twin critics, min over them in the target
+critic_loss: l2                # Algorithm 1 line 13: squared TD error (l2 | smooth_l1)

@@ -29,6 +29,7 @@ class CTDEActorCritic(OffPolicyMethod):
         self.loss = DiscreteSACLoss(
             self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
             target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, delay_qvalue=True,
+            loss_function=cfg.critic_loss,
         )
         self.loss.set_keys(
             action_value=ACTION_VALUE, action=env.action_key, reward=env.reward_key,

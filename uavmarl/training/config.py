@@ -68,6 +68,7 @@ def validate_train_config(cfg: DictConfig) -> None:
         _num(m, "alpha_init", lo=0, lo_open=True, where="method")
         _num(m, "target_entropy_weight", lo=0, hi=1, where="method")
         _num(m, "num_qvalue_nets", lo=1, integer=True, where="method")
+        _choice(m.get("critic_loss"), ("l2", "smooth_l1"), "method.critic_loss")
     t = cfg.trainer
     _num(t, "episodes", lo=1, integer=True, where="trainer")
     _num(t, "updates_per_batch", lo=0, integer=True, where="trainer")
