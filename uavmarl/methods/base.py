@@ -78,7 +78,9 @@ class OffPolicyMethod(Method):
         if cfg.target_update == "hard":
             # the paper copies the targets every `target_update_episodes` episodes
             interval = max(1, math.ceil(cfg.target_update_episodes / episodes_per_batch * updates_per_batch))
-            self.target_updater = HardUpdate(self.loss, value_network_update_interval=interval)
+            # TorchRL's HardUpdate copies on the step after its counter reaches the interval,
+            # i.e. every interval + 1 steps: pass interval - 1 to copy every `interval` updates
+            self.target_updater = HardUpdate(self.loss, value_network_update_interval=interval - 1)
         else:
             self.target_updater = SoftUpdate(self.loss, tau=cfg.tau)
 
@@ -99,9 +101,12 @@ class OffPolicyMethod(Method):
             "loss": self.loss.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "exploration": self.exploration.state_dict(),
+            "target_update_counter": getattr(self.target_updater, "counter", 0),  # hard-update schedule
         }
 
     def load_state_dict(self, state: dict) -> None:
         self.loss.load_state_dict(state["loss"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.exploration.load_state_dict(state["exploration"])
+        if hasattr(self.target_updater, "counter"):
+            self.target_updater.counter = int(state.get("target_update_counter", 0))
