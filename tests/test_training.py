@@ -102,7 +102,12 @@ def test_tiny_run_writes_tensorboard_csv_and_checkpoint(runs, method):
     run_dir, final, _ = runs[method]
     assert list((run_dir / "tb").glob("events.out.tfevents.*"))
     tb = tb_steps(run_dir)
-    for tag in ("train/return", "train/support_rate", "eval/return", "eval/support_rate", "train/epsilon"):
+    tags = ["train/return", "train/support_rate", "eval/return", "eval/support_rate"]
+    if method != "random":
+        tags.append("train/epsilon")
+    else:
+        assert "train/epsilon" not in tb  # no exploration to report
+    for tag in tags:
         assert tb.get(tag) == STEPS, (tag, tb.get(tag))
 
     rows = read_csv(run_dir)

@@ -18,6 +18,7 @@ from uavmarl import physics
 # action -> (dx, dy, d_level): 0 hover, 1 +x, 2 -x, 3 +y, 4 -y, 5 +z (one level up), 6 -z
 ACTION_DELTAS = ((0, 0, 0), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
 N_ACTIONS = len(ACTION_DELTAS)
+MAX_PLACEMENT_DRAWS = 200  # UE placement redraws before giving up (about 10 suffice with the defaults)
 
 
 class World:
@@ -82,12 +83,17 @@ class World:
             return self._rand(E, self.N, 2) * size
         xy = torch.full((E, self.N, 2), -1.0, device=self.device)
         bad = torch.ones(E, self.N, dtype=torch.bool, device=self.device)
-        while bad.any():  # rejection over the whole batch at once; P(off-map) < 0.5 per draw
+        for _ in range(MAX_PLACEMENT_DRAWS):  # rejection over the whole batch at once
+            if not bad.any():
+                return xy
             dist = -self.cfg.ue_distance_mean_m * torch.log1p(-self._rand(E, self.N))
             ang = 2.0 * math.pi * self._rand(E, self.N)
             cand = torch.stack([c + dist * torch.cos(ang), c + dist * torch.sin(ang)], dim=-1)
             xy = torch.where(bad.unsqueeze(-1), cand, xy)
             bad = ((xy < 0.0) | (xy > size)).any(-1)
+        if bad.any():
+            raise ValueError(f"env.ue_distance_mean_m: {self.cfg.ue_distance_mean_m} m puts too few UEs on the "
+                             f"{size} m map ({MAX_PLACEMENT_DRAWS} draws left some off it); use a smaller mean")
         return xy
 
     def reset(self, mask: Tensor) -> None:

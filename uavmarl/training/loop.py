@@ -34,6 +34,21 @@ def evaluate(method: Method, env: UAVBSEnv) -> dict[str, float]:
     return episode_metrics(rollout, env.n_agents)
 
 
+def _differences(saved: DictConfig, given: DictConfig) -> list[str]:
+    """Dotted keys whose values differ between two configs (``resume`` itself aside)."""
+    a = dict(_flatten(OmegaConf.to_container(saved, resolve=True)))
+    b = dict(_flatten(OmegaConf.to_container(given, resolve=True)))
+    return sorted(k for k in a.keys() | b.keys() if k != "resume" and a.get(k) != b.get(k))
+
+
+def _flatten(node, prefix: str = ""):
+    for k, v in node.items():
+        if isinstance(v, dict):
+            yield from _flatten(v, f"{prefix}{k}.")
+        else:
+            yield f"{prefix}{k}", v
+
+
 def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     """Train ``cfg.method`` on ``cfg.env`` for ``cfg.trainer.episodes`` episodes; logs and
     checkpoints go to ``run_dir`` (to the original run's directory when resuming).
@@ -43,8 +58,12 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     if cfg.get("resume"):
         path = resolve_checkpoint(str(cfg.resume))
         ckpt = load_checkpoint(path)
-        cfg = OmegaConf.create(ckpt["config"])  # continue the original run to its own total
-        run_dir = path.parent.parent
+        saved = OmegaConf.create(ckpt["config"])  # continue the original run to its own total
+        ignored = _differences(saved, cfg)
+        if ignored:
+            print(f"resume: continuing {path} with its own config; ignoring overrides of {', '.join(ignored)}")
+        cfg = saved
+        run_dir = path.parent.parent if path.parent.name == "checkpoints" else path.parent
     run_dir.mkdir(parents=True, exist_ok=True)
     t = cfg.trainer
     torch.manual_seed(cfg.seed)
@@ -88,7 +107,8 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
                     metrics.update({f"loss/{k}": sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})})
                 collector.update_policy_weights_()
             method.after_batch(batch.numel())
-            metrics["train/epsilon"] = method.epsilon
+            if method.exploration is not None:
+                metrics["train/epsilon"] = method.epsilon
             toc = time.perf_counter()
             metrics["time/fps"] = batch.numel() / (toc - tic)
             metrics["time/episodes"] = float(episodes)
