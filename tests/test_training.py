@@ -107,15 +107,16 @@ def test_tiny_run_writes_tensorboard_csv_and_checkpoint(runs, method):
         tags.append("train/epsilon")
     else:
         assert "train/epsilon" not in tb  # no exploration to report
-    for tag in tags:
-        assert tb.get(tag) == STEPS, (tag, tb.get(tag))
+    for tag in tags:  # eval also at step 0, the untrained policy
+        assert tb.get(tag) == ([0] + STEPS if tag.startswith("eval/") else STEPS), (tag, tb.get(tag))
 
     rows = read_csv(run_dir)
     names = {n for _, n, _ in rows}
     assert any(n.startswith("train/") for n in names) and any(n.startswith("eval/") for n in names)
     for s in STEPS:  # eval_every=1: train and eval metrics at every iteration
         assert (s, "train/return") in as_dict(rows) and (s, "eval/return") in as_dict(rows)
-    assert sorted({s for s, _, _ in rows}) == STEPS
+    assert sorted({s for s, _, _ in rows}) == [0] + STEPS
+    assert {n for s, n, _ in rows if s == 0} == {n for s, n, _ in rows if s == 4 and n.startswith("eval/")}
     for (s, n), v in Counter((s, n) for s, n, _ in rows).items():
         assert v == 1, f"{n} logged {v} times at step {s}"
     assert set(tb) == names  # TensorBoard and CSV carry the same scalars
@@ -262,7 +263,7 @@ def test_resume_after_crash_finishes_the_run_without_lost_or_repeated_steps(runs
 
     rows = read_csv(run_b)
     counts = Counter((s, n) for s, n, _ in rows)
-    assert sorted({s for s, _ in counts}) == STEPS
+    assert sorted({s for s, _ in counts}) == [0] + STEPS
     assert all(v == 1 for v in counts.values()), [k for k, v in counts.items() if v > 1]
     ref = as_dict(read_csv(uninterrupted))
     got = as_dict(rows)
@@ -326,5 +327,5 @@ def test_train_script_runs_with_overrides(tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "final:" in proc.stdout
     assert "eval/return=" in proc.stdout
-    assert sorted({s for s, _, _ in read_csv(out_dir)}) == STEPS
+    assert sorted({s for s, _, _ in read_csv(out_dir)}) == [0] + STEPS
     assert load_ckpt(out_dir)["episodes"] == EPISODES

@@ -5,6 +5,7 @@ Read top to bottom, one iteration is: ``num_envs`` episodes collected with explo
 episode metrics -> replay buffer -> ``updates_per_batch`` gradient steps (each also a target
 update step) -> exploration annealed -> every ``eval_every`` iterations a greedy evaluation
 -> log at step = episodes so far -> every ``checkpoint_every`` iterations a checkpoint.
+The untrained policy is evaluated once before the first iteration and logged at step 0.
 """
 from __future__ import annotations
 
@@ -95,6 +96,8 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     bar = tqdm(total=iterations, initial=start, desc=f"{cfg.method.name}/{cfg.env.name}", unit="it",
                disable=not t.progress, dynamic_ncols=True)
     metrics: dict[str, float] = {}
+    if ckpt is None and t.eval_every:  # the untrained policy, at step 0
+        logger.log({f"eval/{k}": v for k, v in evaluate(method, eval_env).items()}, step=0)
     try:
         tic = time.perf_counter()
         for it, batch in enumerate(collector, start=start + 1):
