@@ -1,6 +1,6 @@
-# A short run that finishes in about 4-5 minutes on a 2-core CPU.
+# The default: a short run that finishes within 5 minutes on a 2-core CPU (about 3.5 min for Proposed).
 name: quick
-episodes: 4096                 # training episodes in all (num_envs per iteration)
+episodes: 8192                 # training episodes in all (num_envs per iteration)
 updates_per_batch: 16          # gradient steps per collected batch of num_envs episodes
 batch_size: 512                # transitions per gradient step
 buffer_size: 100000            # transitions kept in the replay buffer
