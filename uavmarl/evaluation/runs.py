@@ -4,7 +4,7 @@ from __future__ import annotations
 import csv
 import math
 import statistics
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from omegaconf import OmegaConf
@@ -35,6 +35,14 @@ class Run:
     env: str
     seed: int
     metrics: dict[str, dict[int, float]]  # name -> step -> value
+    episodes: int = 0  # trainer.episodes of its config (0: unknown)
+    problems: list[str] = field(default_factory=list)  # what was wrong with its files, naming the file
+
+    @property
+    def trained(self) -> int:
+        """Training episodes logged so far (the last ``train/`` step; 0 if none)."""
+        steps = [s for n, series in self.metrics.items() if n.startswith("train/") for s in series]
+        return max(steps, default=0)
 
     def last(self, name: str) -> float:
         series = self.metrics.get(name, {})
@@ -44,10 +52,14 @@ class Run:
         return self.metrics.get(name, {}).get(step, math.nan)
 
 
-def load_run(run_dir: Path) -> Run:
-    """A run directory written by :func:`uavmarl.training.train`; errors name the bad file."""
+def load_run(run_dir: Path, *, require_metrics: bool = True) -> Run:
+    """A run directory written by :func:`uavmarl.training.train`; errors name the bad file.
+
+    Rows of ``metrics.csv`` that cannot be read (a line cut short by a crash, garbage) are
+    skipped and described, naming the file and line, in ``Run.problems``; with
+    ``require_metrics=False`` a missing ``metrics.csv`` is such a problem instead of an error."""
     cfg_path, csv_path = run_dir / "config.yaml", run_dir / "metrics.csv"
-    for path in (cfg_path, csv_path):
+    for path in (cfg_path, csv_path) if require_metrics else (cfg_path,):
         if not path.is_file():
             raise FileNotFoundError(f"{path}: missing (not a finished or started training run)")
     try:
@@ -55,18 +67,64 @@ def load_run(run_dir: Path) -> Run:
         method, env, seed = str(cfg.method.name), str(cfg.env.name), int(cfg.seed)
     except Exception as err:
         raise ValueError(f"{cfg_path}: unreadable run config ({err})") from err
+    try:
+        episodes = int(OmegaConf.select(cfg, "trainer.episodes", default=0) or 0)
+    except (TypeError, ValueError):
+        episodes = 0
     metrics: dict[str, dict[int, float]] = {}
-    with open(csv_path, newline="") as f:
-        for i, row in enumerate(csv.reader(f)):
-            if i == 0 or len(row) != 3:
-                continue  # header, or a line cut short by a crash
-            try:
-                metrics.setdefault(row[1], {})[int(row[0])] = float(row[2])
-            except ValueError:
-                continue
-    return Run(run_dir, method, env, seed, metrics)
+    bad: list[int] = []
+    if not csv_path.is_file():
+        return Run(run_dir, method, env, seed, metrics, episodes, [f"{csv_path}: missing (no learning curves)"])
+    try:
+        with open(csv_path, newline="", errors="replace") as f:
+            for i, row in enumerate(csv.reader(f)):
+                if i == 0 and row == ["step", "name", "value"]:
+                    continue
+                try:
+                    if len(row) != 3 or not row[1]:
+                        raise ValueError
+                    step, value = int(row[0]), float(row[2])
+                except ValueError:
+                    bad.append(i + 1)  # a line cut short by a crash, or garbage
+                    continue
+                metrics.setdefault(row[1], {})[step] = value
+    except (OSError, csv.Error) as err:
+        raise ValueError(f"{csv_path}: unreadable ({err})") from err
+    problems = []
+    if bad:
+        lines = ", ".join(map(str, bad[:5])) + (", ..." if len(bad) > 5 else "")
+        problems.append(f"{csv_path}: {len(bad)} unreadable row(s) skipped (line {lines}; truncated or garbage)")
+    if not metrics:
+        problems.append(f"{csv_path}: no readable metrics")
+    return Run(run_dir, method, env, seed, metrics, episodes, problems)
 
 
 def find_runs(root: Path) -> list[Run]:
     """Every run under ``root`` (a run directory or a sweep directory)."""
     return [load_run(p.parent) for p in sorted(Path(root).rglob("metrics.csv"))]
+
+
+def run_dirs_under(root: Path) -> list[Path]:
+    """Directories under ``root`` (or ``root`` itself) that look like run directories: holding
+    a ``config.yaml``, a ``metrics.csv``, a ``checkpoints/`` folder or a Hydra job's ``.hydra/``."""
+    root = Path(root)
+    found = set()
+    for pattern in ("config.yaml", "metrics.csv", "checkpoints", ".hydra"):
+        for p in root.rglob(pattern):
+            if ".hydra" not in p.parent.parts:
+                found.add(p.parent)
+    return sorted(found)
+
+
+def scan_runs(root: Path, exclude: Path | None = None) -> tuple[list[Run], list[tuple[Path, str]]]:
+    """Every readable run under ``root`` and ``(run_dir, reason)`` for each that is not,
+    the reason naming the bad file; directories under ``exclude`` are left out."""
+    runs, unreadable = [], []
+    for d in run_dirs_under(root):
+        if exclude is not None and Path(exclude).resolve() in (d.resolve(), *d.resolve().parents):
+            continue
+        try:
+            runs.append(load_run(d, require_metrics=False))
+        except (OSError, ValueError) as err:
+            unreadable.append((d, str(err)))
+    return runs, unreadable

@@ -1,0 +1,278 @@
+"""Learning-curve figures of a sweep, from each run's ``metrics.csv`` (the paper's Figs. 3-5 and 8).
+
+Per env (``pomdp``, ``fomdp``), one PNG per quantity with one line per method: the mean over
+seeds and its 95 % confidence band (Student t, :func:`uavmarl.evaluation.runs.mean_ci95`).
+
+- ``<env>_return.png``, ``<env>_support_rate.png``, ``<env>_qos_total.png``, ``<env>_overlap.png``:
+  two panels, the greedy evaluations (``eval/``, step 0 = the untrained policy) and the
+  training episodes (``train/``, with exploration).
+- ``<env>_return_per_agent_eval.png`` / ``_train.png``: one panel per agent, methods as lines.
+- ``<env>_binned_<quantity>.png``: the training episodes averaged per 10 % of training (bars with
+  95 % CI), like the paper's "average overlapping rate" figure. Each run's steps are cut into ten
+  equal slices of its configured length (``trainer.episodes``), slice ``k`` holding the steps in
+  ``(k/10, (k+1)/10]`` of it (step 0 and steps past the end go to the first and last slice); each
+  run is averaged within each slice, and the slices are then averaged over seeds.
+
+Seeds are aligned on the steps they all logged; if they share none (different lengths or
+batch sizes), every step averages the seeds that logged it. Missing metrics are skipped and
+described in ``notes``. Every function takes a list of :class:`Run` and an output directory
+and returns ``{name: path}``.
+"""
+from __future__ import annotations
+
+import math
+import re
+import statistics
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+from matplotlib.figure import Figure
+
+from uavmarl.evaluation.runs import Run, mean_ci95
+
+DPI = 100
+FIGSIZE = (11.0, 4.5)  # inches: 1100 x 450 px, two panels
+GRID_FIGSIZE = (11.0, 7.0)  # 1100 x 700 px, one panel per agent
+BAR_FIGSIZE = (11.0, 4.5)
+N_BINS = 10
+
+ENVS = ("pomdp", "fomdp")
+ENV_LABELS = {"pomdp": "POMDP (partial observation)", "fomdp": "FOMDP (full observation)"}
+METHODS = ("proposed", "comp1", "comp2", "random")
+METHOD_LABELS = {"proposed": "Proposed", "comp1": "Comp1", "comp2": "Comp2", "random": "Random"}
+COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "random": "tab:gray"}
+QUANTITIES = {
+    "return": "episode return (reward summed over agents and steps)",
+    "support_rate": "support rate τ (fraction of UEs served)",
+    "qos_total": "total QoS per step (summed over UEs)",
+    "overlap": "overlap ratio ω (mean over steps)",
+}
+SHORT = {"return": "Return", "support_rate": "Support rate τ", "qos_total": "Total QoS", "overlap": "Overlap ω"}
+SOURCES = {"eval": "greedy evaluation (step 0 = untrained)", "train": "training episodes (ε-greedy exploration)"}
+X_LABEL = "training episodes"
+
+
+@dataclass
+class Curve:
+    steps: list[int]
+    mean: list[float]
+    ci: list[float]
+    n: int  # seeds with this metric
+    note: str | None = None
+
+
+def seed_curve(runs: list[Run], name: str) -> Curve | None:
+    """Mean and 95 % CI half-width over ``runs`` (seeds) of metric ``name`` at each step the
+    seeds share; ``None`` if no run logged it."""
+    series = [r.metrics[name] for r in runs if r.metrics.get(name)]
+    if not series:
+        return None
+    common = set.intersection(*(set(s) for s in series))
+    union = set().union(*(set(s) for s in series))
+    note = None
+    if common:
+        steps = sorted(common)
+        if len(common) < len(union):
+            note = (f"{name}: seeds logged different steps; aligned on the {len(common)} steps all "
+                    f"{len(series)} share (to episode {steps[-1]}; {len(union) - len(common)} more left out)")
+    else:
+        steps = sorted(union)
+        note = f"{name}: seeds share no step; each step averages the seeds that logged it"
+    stats = [mean_ci95([s.get(step, math.nan) for s in series]) for step in steps]
+    return Curve(steps, [m for m, _ in stats], [h for _, h in stats], len(series), note)
+
+
+def slice_index(step: int, total: int, n_bins: int = N_BINS) -> int:
+    """Slice of step ``step`` in a run of ``total`` episodes: ``k`` for steps in
+    ``(k total/n, (k+1) total/n]``, clamped to ``[0, n-1]``."""
+    k = -(-n_bins * step // total) - 1  # ceil(n step / total) - 1
+    return min(max(k, 0), n_bins - 1)
+
+
+def bin_tenths(run: Run, name: str, total: int | None = None, n_bins: int = N_BINS) -> list[float]:
+    """``run``'s metric ``name`` averaged within each of ``n_bins`` equal slices of its
+    ``total`` episodes (default: its configured ``trainer.episodes``, else its last step);
+    NaN for a slice without values."""
+    series = {s: v for s, v in run.metrics.get(name, {}).items() if not math.isnan(v)}
+    total = total or run.episodes or max(series, default=0)
+    if not series or total <= 0:
+        return [math.nan] * n_bins
+    bins: list[list[float]] = [[] for _ in range(n_bins)]
+    for step, v in series.items():
+        bins[slice_index(step, total, n_bins)].append(v)
+    return [statistics.fmean(b) if b else math.nan for b in bins]
+
+
+def binned_curve(runs: list[Run], name: str, n_bins: int = N_BINS) -> tuple[list[float], list[float], int]:
+    """Per slice, the mean over seeds of each seed's slice average, and its 95 % CI; seeds count."""
+    per_run = [bin_tenths(r, name, n_bins=n_bins) for r in runs if r.metrics.get(name)]
+    stats = [mean_ci95([b[k] for b in per_run]) for k in range(n_bins)]
+    return [m for m, _ in stats], [h for _, h in stats], len(per_run)
+
+
+# ---------------------------------------------------------------- grouping
+
+
+def by_env_method(runs: list[Run]) -> dict[str, dict[str, list[Run]]]:
+    """``env -> method -> runs``, envs and methods in the paper's order (others after)."""
+    groups: dict[str, dict[str, list[Run]]] = defaultdict(lambda: defaultdict(list))
+    for r in runs:
+        groups[r.env][r.method].append(r)
+    env_order = sorted(groups, key=lambda e: (ENVS.index(e) if e in ENVS else len(ENVS), e))
+    return {e: {m: sorted(groups[e][m], key=lambda r: r.seed) for m in _method_order(groups[e])} for e in env_order}
+
+
+def _method_order(methods) -> list[str]:
+    return sorted(methods, key=lambda m: (METHODS.index(m) if m in METHODS else len(METHODS), m))
+
+
+def _label(method: str, n: int) -> str:
+    return f"{METHOD_LABELS.get(method, method)} ({n} seed{'s' if n != 1 else ''})"
+
+
+def _color(method: str):
+    return COLORS.get(method)
+
+
+def _n_agents(groups: dict[str, list[Run]]) -> int:
+    ids = [int(m.group(1)) for runs in groups.values() for r in runs for n in r.metrics
+           if (m := re.fullmatch(r"(?:eval|train)/return_agent(\d+)", n))]
+    return max(ids) + 1 if ids else 0
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI, format="png")
+    return path
+
+
+def _plot_lines(ax, groups: dict[str, list[Run]], name: str, env: str, notes: list[str], legend: bool = True) -> bool:
+    """One line + CI band per method of ``name``; False if no method has it."""
+    drawn = False
+    for method, runs in groups.items():
+        c = seed_curve(runs, name)
+        if c is None:
+            notes.append(f"{env}/{method}: no {name} in any of its {len(runs)} run(s); left out")
+            continue
+        if c.note:
+            notes.append(f"{env}/{method}: {c.note}")
+        lo = [m - h for m, h in zip(c.mean, c.ci)]
+        hi = [m + h for m, h in zip(c.mean, c.ci)]
+        ax.plot(c.steps, c.mean, color=_color(method), label=_label(method, c.n), marker="." if len(c.steps) < 30 else None)
+        ax.fill_between(c.steps, lo, hi, color=_color(method), alpha=0.2, linewidth=0)
+        drawn = True
+    if not drawn:
+        ax.text(0.5, 0.5, f"no {name} logged", ha="center", va="center", transform=ax.transAxes)
+    elif legend:
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return drawn
+
+
+# ---------------------------------------------------------------- figures
+
+
+def quantity_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES), notes: list[str] | None = None) -> dict[str, Path]:
+    """Per env and quantity, ``<env>_<quantity>.png``: greedy-evaluation and training panels."""
+    notes = [] if notes is None else notes
+    out: dict[str, Path] = {}
+    for env, groups in by_env_method(runs).items():
+        for q in quantities:
+            fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
+            axes = fig.subplots(1, len(SOURCES), sharey=True)
+            drawn = False
+            for ax, (src, src_label) in zip(axes, SOURCES.items()):
+                drawn |= _plot_lines(ax, groups, f"{src}/{q}", env, notes)
+                ax.set_title(src_label, fontsize=10)
+                ax.set_xlabel(X_LABEL)
+            axes[0].set_ylabel(SHORT[q] if q in SHORT else q)
+            fig.suptitle(f"{ENV_LABELS.get(env, env)}: {QUANTITIES.get(q, q)}; mean and 95 % CI over seeds")
+            if drawn:
+                out[f"{env}/{q}"] = _save(fig, Path(out_dir) / f"{env}_{q}.png")
+            else:
+                notes.append(f"{env}: no {q} logged by any run; figure skipped")
+    return out
+
+
+def per_agent_figures(runs: list[Run], out_dir: Path, sources=tuple(SOURCES), notes: list[str] | None = None) -> dict[str, Path]:
+    """Per env and source, ``<env>_return_per_agent_<source>.png``: one panel per agent ``b_{m+1}``."""
+    notes = [] if notes is None else notes
+    out: dict[str, Path] = {}
+    for env, groups in by_env_method(runs).items():
+        n = _n_agents(groups)
+        if n == 0:
+            notes.append(f"{env}: no per-agent return (return_agent*) logged; per-agent figures skipped")
+            continue
+        for src in sources:
+            ncols = math.ceil(math.sqrt(n))
+            nrows = math.ceil(n / ncols)
+            fig = Figure(figsize=GRID_FIGSIZE, dpi=DPI, layout="constrained")
+            axes = fig.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False).ravel()
+            drawn = False
+            for m in range(n):
+                ax = axes[m]
+                drawn |= _plot_lines(ax, groups, f"{src}/return_agent{m}", env, notes, legend=m == 0)
+                leader = " (Proposed's CommNet leader)" if m == n - 1 else ""
+                ax.set_title(f"agent b{m + 1}{leader}", fontsize=10)
+                if m % ncols == 0:
+                    ax.set_ylabel("episode return of the agent")
+                if m + ncols >= n:  # the lowest panel of its column
+                    ax.set_xlabel(X_LABEL)
+                    ax.xaxis.set_tick_params(labelbottom=True)
+            for ax in axes[n:]:
+                ax.set_visible(False)
+            fig.suptitle(f"{ENV_LABELS.get(env, env)}: each agent's return, {SOURCES[src]}; mean and 95 % CI over seeds")
+            if drawn:
+                out[f"{env}/return_per_agent_{src}"] = _save(fig, Path(out_dir) / f"{env}_return_per_agent_{src}.png")
+    return out
+
+
+def binned_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES), source: str = "train",
+                   notes: list[str] | None = None) -> dict[str, Path]:
+    """Per env and quantity, ``<env>_binned_<quantity>.png``: ``source`` metrics averaged per
+    10 % of training, one bar (with 95 % CI) per method and slice."""
+    notes = [] if notes is None else notes
+    out: dict[str, Path] = {}
+    for env, groups in by_env_method(runs).items():
+        for q in quantities:
+            name = f"{source}/{q}"
+            data = {m: binned_curve(rs, name) for m, rs in groups.items()}
+            data = {m: d for m, d in data.items() if d[2] > 0}
+            if not data:
+                notes.append(f"{env}: no {name} logged by any run; binned figure skipped")
+                continue
+            fig = Figure(figsize=BAR_FIGSIZE, dpi=DPI, layout="constrained")
+            ax = fig.subplots()
+            width = 0.8 / len(data)
+            blank = []
+            for i, (m, (mean, ci, n)) in enumerate(data.items()):
+                xs = [k - 0.4 + width * (i + 0.5) for k in range(N_BINS)]
+                ax.bar(xs, mean, width, yerr=ci, capsize=2, color=_color(m), label=_label(m, n), alpha=0.85)
+                if any(math.isnan(v) for v in mean):
+                    blank.append(METHOD_LABELS.get(m, m))
+            if blank:
+                notes.append(f"{env}: {name}: some 10 % slices of training hold no logged step for "
+                             f"{', '.join(blank)} (left blank: a run of fewer than 10 iterations, or a partial run)")
+            ax.set_xticks(range(N_BINS), [f"{10 * k}–{10 * (k + 1)} %" for k in range(N_BINS)], fontsize=8)
+            ax.set_xlabel("slice of training (share of trainer.episodes)")
+            ax.set_ylabel(SHORT.get(q, q))
+            ax.grid(axis="y", alpha=0.3)
+            ax.legend(fontsize=8)
+            ax.set_title(f"{ENV_LABELS.get(env, env)}: {QUANTITIES.get(q, q)}, averaged per 10 % of training\n"
+                         f"{SOURCES.get(source, source)}; mean and 95 % CI over seeds", fontsize=10)
+            out[f"{env}/binned_{q}"] = _save(fig, Path(out_dir) / f"{env}_binned_{q}.png")
+    return out
+
+
+def learning_curve_figures(runs: list[Run], out_dir: Path, notes: list[str] | None = None) -> dict[str, Path]:
+    """Every learning-curve figure of ``runs`` into ``out_dir``: quantities, per agent, binned."""
+    notes = [] if notes is None else notes
+    usable = [r for r in runs if r.metrics]
+    for r in runs:
+        if not r.metrics:
+            notes.append(f"{r.path}: no readable metrics; not in the learning curves")
+    out = quantity_figures(usable, out_dir, notes=notes)
+    out.update(per_agent_figures(usable, out_dir, notes=notes))
+    out.update(binned_figures(usable, out_dir, notes=notes))
+    return out
