@@ -1,0 +1,118 @@
+"""Greedy evaluation episodes and what is measured on them.
+
+Shapes: ``E`` episodes, ``T`` steps, ``M`` agents, ``K`` non-agents, ``N`` UEs. A rollout is a
+TensorDict ``[E, T]``: the root holds the state *before* step ``t+1`` (index 0: the state
+after reset) and ``("next", ...)`` the state after it. :func:`states` stacks both into the
+``T + 1`` states ``t = 0..T`` of each episode.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from omegaconf import DictConfig
+from tensordict import TensorDictBase
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from uavmarl.envs import UAVBSEnv
+from uavmarl.envs.world import N_ACTIONS
+from uavmarl.methods import Method
+
+_ACTION_SEED_OFFSET = 7919  # the random policy's own generator: seed + this
+
+
+class UniformRandomPolicy:
+    """Uniform random actions ``[E, M]`` in ``0..6`` from its own seeded generator."""
+
+    def __init__(self, n_agents: int, *, seed: int, device: Any = "cpu"):
+        self.n_agents = n_agents
+        self.gen = torch.Generator(device=device)
+        self.gen.manual_seed(int(seed))
+        self.device = device
+
+    def __call__(self, td: TensorDictBase) -> TensorDictBase:
+        shape = (*td.batch_size, self.n_agents)
+        td.set(("agents", "action"), torch.randint(0, N_ACTIONS, shape, generator=self.gen, device=self.device))
+        return td
+
+
+def greedy_rollout(cfg: DictConfig, method: Method | None, *, episodes: int, seed: int, device: str = "cpu") -> TensorDictBase:
+    """One greedy episode in each of ``episodes`` fresh worlds ``UAVBSEnv(cfg.env, num_envs=episodes, seed=seed)``.
+
+    ``method.eval_policy`` acts with ``ExplorationType.DETERMINISTIC`` (argmax); ``method=None``
+    or a method without a policy (random) takes uniform random actions from a generator
+    seeded with ``seed + 7919``. The same ``seed`` gives the same worlds (UE placement,
+    services, UE walks and non-agent failures do not depend on the actions) for every method.
+    Returns the rollout ``[episodes, T]`` on the CPU.
+    """
+    env = UAVBSEnv(cfg.env, num_envs=episodes, device=device, seed=seed)
+    policy = getattr(method, "eval_policy", None)
+    if policy is None:
+        policy = UniformRandomPolicy(env.n_agents, seed=seed + _ACTION_SEED_OFFSET, device=env.device)
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        rollout = env.rollout(env.cfg.episode_steps, policy, break_when_any_done=False)
+    return rollout.to("cpu")
+
+
+def states(rollout: TensorDictBase) -> TensorDictBase:
+    """The ``info`` of the ``T + 1`` states ``t = 0..T`` of each episode, ``[E, T + 1]``:
+    ``t = 0`` is the rollout's root ``info`` at index 0 (after reset, before any move),
+    ``t = k >= 1`` is ``("next", "info")`` at index ``k - 1``."""
+    first = rollout.get("info")[:, :1]
+    return torch.cat([first, rollout.get(("next", "info"))], dim=1)
+
+
+def served_counts(rollout: TensorDictBase, n_agents: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """UEs served at each state ``t = 0..T``: ``(by agents [E, T+1], by non-agents [E, T+1],
+    by each agent [E, T+1, M])`` as float counts, from ``serving_uav`` (agents are ``< M``)."""
+    serving = states(rollout).get("serving_uav")  # [E, T+1, N]
+    per_agent = (serving.unsqueeze(-1) == torch.arange(n_agents)).sum(-2).float()
+    return per_agent.sum(-1), (serving >= n_agents).sum(-1).float(), per_agent
+
+
+def energy_curves(rollout: TensorDictBase) -> torch.Tensor:
+    """Agents' mean residual battery fraction at each state ``t = 0..T``, ``[E, T + 1]``."""
+    return states(rollout).get("energy").mean(-1)
+
+
+def episode_values(rollout: TensorDictBase, n_agents: int) -> dict[str, torch.Tensor]:
+    """Per-episode values ``[E]`` (per agent ``[E, M]``), with the definitions of
+    :func:`uavmarl.training.metrics.episode_metrics` (means over the steps ``t = 1..T``):
+
+    - ``return``: reward summed over agents and steps; ``return_agent [E, M]`` per agent
+    - ``support_rate``, ``overlap``: mean over steps; ``qos_total``: QoS summed over UEs, mean over steps
+    - ``energy_mean``: agents' battery fraction, mean over agents and steps; ``energy_final``: at ``t = T``
+    - ``discharged``: agents with an empty battery at ``t = T``
+    - ``qos_agent [E, M]``: QoS of the UEs served by agent ``m``, summed over UEs and steps
+    """
+    info = rollout.get(("next", "info"))
+    reward = rollout.get(("next", "agents", "reward")).squeeze(-1)  # [E, T, M]
+    energy = info.get("energy")  # [E, T, M]
+    serving = info.get("serving_uav")  # [E, T, N]
+    qos = info.get("qos")
+    by_agent = serving.unsqueeze(-1) == torch.arange(n_agents)  # [E, T, N, M]
+    return {
+        "return": reward.sum((1, 2)),
+        "support_rate": info.get("support_rate").squeeze(-1).mean(1),
+        "qos_total": qos.sum(-1).mean(1),
+        "overlap": info.get("overlap").squeeze(-1).mean(1),
+        "energy_mean": energy.mean((1, 2)),
+        "energy_final": energy[:, -1].mean(-1),
+        "discharged": (energy[:, -1] <= 0).sum(-1).float(),
+        "return_agent": reward.sum(1),
+        "qos_agent": (by_agent * qos.unsqueeze(-1)).sum((1, 2)),
+    }
+
+
+def episode_record(rollout: TensorDictBase, index: int = 0) -> dict[str, Any]:
+    """One episode's states ``t = 0..T`` as numpy arrays for plotting: ``ue_pos [T+1, N, 3]``,
+    ``uav_pos [T+1, M+K, 3]``, ``uav_active [T+1, M+K]``, ``energy [T+1, M]``,
+    ``serving_uav [T+1, N]``, ``support_rate [T+1]``."""
+    s = states(rollout)[index]
+    out = {k: s.get(k).numpy() for k in ("ue_pos", "uav_pos", "uav_active", "energy", "serving_uav")}
+    out["support_rate"] = s.get("support_rate").squeeze(-1).numpy()
+    return out
+
+
+__all__ = ["UniformRandomPolicy", "energy_curves", "episode_record", "episode_values",
+           "greedy_rollout", "served_counts", "states"]

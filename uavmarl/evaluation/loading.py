@@ -1,0 +1,114 @@
+"""Rebuilding a trained method from its checkpoint, and the same network before training.
+
+A checkpoint (``<run dir>/checkpoints/last.pt``, written by :func:`uavmarl.training.train`)
+is a dict with ``iteration``, ``episodes``, ``method`` (the method's ``state_dict()``),
+the RNG states and ``config`` (the composed config as a YAML string). It loads with
+``torch.load(path, weights_only=True)``.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from uavmarl.envs import UAVBSEnv
+from uavmarl.methods import Method, build_method
+
+CHECKPOINT = Path("checkpoints") / "last.pt"
+_REQUIRED = ("method", "config")
+
+
+def checkpoint_path(path: Path | str) -> Path:
+    """The checkpoint file of ``path``: a run directory (its ``checkpoints/last.pt``) or a file.
+
+    Raises ``FileNotFoundError`` naming what is missing."""
+    path = Path(path).expanduser()
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such run directory or checkpoint file")
+    if path.is_dir():
+        file = path / CHECKPOINT
+        if not file.is_file():
+            raise FileNotFoundError(f"{file}: missing (the run directory {path} has no checkpoint; "
+                                    "was it trained with trainer.checkpoint_every reached?)")
+        return file
+    return path
+
+
+def run_dir_of(checkpoint: Path) -> Path:
+    """The run directory a checkpoint file belongs to (``.../run/checkpoints/last.pt`` -> ``.../run``)."""
+    return checkpoint.parent.parent if checkpoint.parent.name == "checkpoints" else checkpoint.parent
+
+
+def read_checkpoint(path: Path | str) -> tuple[Path, dict[str, Any], DictConfig]:
+    """``(file, checkpoint dict, config)``; ``ValueError`` naming the file when it is truncated,
+    corrupt, not a torch file, or not a uavmarl training checkpoint."""
+    file = checkpoint_path(path)
+    try:
+        state = torch.load(file, map_location="cpu", weights_only=True)
+    except Exception as err:  # truncated zip, foreign pickle, text file, ...
+        size = file.stat().st_size
+        raise ValueError(f"{file}: not a readable checkpoint ({size} bytes; truncated or corrupt?): "
+                         f"{type(err).__name__}{': ' + str(err) if str(err) else ''}") from err
+    if not isinstance(state, dict) or any(k not in state for k in _REQUIRED):
+        raise ValueError(f"{file}: not a uavmarl training checkpoint (expected a dict with keys {list(_REQUIRED)})")
+    try:
+        cfg = OmegaConf.create(state["config"])
+        cfg.env.name, cfg.method.name, cfg.method.algorithm, int(cfg.seed)  # noqa: B018 - the fields we need
+    except Exception as err:
+        raise ValueError(f"{file}: the checkpoint's config is unreadable ({type(err).__name__}: {err})") from err
+    if not isinstance(cfg, DictConfig):
+        raise ValueError(f"{file}: the checkpoint's config is not a mapping")
+    return file, state, cfg
+
+
+def _build(cfg: DictConfig, device: str) -> Method:
+    """``build_method`` with the same arguments and global-RNG position as ``train()``:
+    ``torch.manual_seed(cfg.seed)``, then the training env, then the method."""
+    env = UAVBSEnv(cfg.env, num_envs=int(cfg.num_envs), device=device, seed=int(cfg.seed))
+    iterations = math.ceil(int(cfg.trainer.episodes) / int(cfg.num_envs))
+    return build_method(cfg.method, env, total_frames=iterations * int(cfg.num_envs) * env.cfg.episode_steps,
+                        episodes_per_batch=int(cfg.num_envs), updates_per_batch=int(cfg.trainer.updates_per_batch))
+
+
+def untrained_like(cfg: DictConfig, *, device: str = "cpu") -> Method:
+    """The method of ``cfg`` freshly initialised exactly as ``train()`` initialised it
+    (``torch.manual_seed(cfg.seed)`` before building): the network before any update.
+    The caller's global RNG state is left as it was."""
+    dev = torch.device(device)
+    with torch.random.fork_rng(devices=[dev.index or 0] if dev.type == "cuda" else []):
+        torch.manual_seed(int(cfg.seed))
+        return _build(cfg, device)
+
+
+def load_trained_checkpoint(path: Path | str, *, device: str = "cpu") -> tuple[DictConfig, Method, dict[str, Any]]:
+    """:func:`load_trained` that also returns the checkpoint dict (``iteration``, ``episodes``, ...)."""
+    file, state, cfg = read_checkpoint(path)
+    method = untrained_like(cfg, device=device)
+    try:
+        method.load_state_dict(state["method"])
+    except Exception as err:  # missing / mismatched tensors
+        raise ValueError(f"{file}: the weights do not fit the method its config describes "
+                         f"({cfg.method.name}): {type(err).__name__}: {err}") from err
+    return cfg, method, state
+
+
+def load_trained(path: Path | str, *, device: str = "cpu") -> tuple[DictConfig, Method]:
+    """The config and the trained method of a run.
+
+    Args:
+        path: a run directory (its ``checkpoints/last.pt`` is used) or a checkpoint ``.pt`` file.
+        device: where the networks are built.
+
+    Returns ``(cfg, method)``: the checkpoint's composed config (``cfg.env`` rebuilds the
+    world) and the method with the checkpoint's weights; ``method.eval_policy`` is the greedy
+    policy (``None`` for the random method).
+
+    Raises ``FileNotFoundError`` (no such path, no checkpoint in the run directory) or
+    ``ValueError`` (truncated, corrupt or foreign file; weights that do not fit), each
+    naming the file.
+    """
+    cfg, method, _ = load_trained_checkpoint(path, device=device)
+    return cfg, method

@@ -1,0 +1,277 @@
+"""Figures of greedy evaluation episodes (paper Section V): residual energy, the map at
+t = 0, 5, ..., the agents' altitude, per-agent return and QoS, UEs served per step, and an
+animated GIF of one episode.
+
+Every figure is a PNG written with matplotlib's Agg canvas (no display, no pyplot state) at
+``DPI`` dots per inch, of a fixed pixel size: ``figsize * DPI`` (see the ``*_SIZE`` constants
+and :func:`map_grid_size`). Distances are metres, energy is the battery fraction shown in %.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Sequence
+
+import numpy as np
+from matplotlib.animation import PillowWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle
+
+DPI = 100
+ENERGY_SIZE = (7.0, 4.5)  # inches: 700 x 450 px
+ALTITUDE_SIZE = (7.0, 4.0)  # 700 x 400 px
+PER_AGENT_SIZE = (10.0, 4.0)  # 1000 x 400 px
+SERVED_SIZE = (7.0, 4.5)  # 700 x 450 px
+FRAME_SIZE, GIF_DPI = (6.0, 6.0), 80  # GIF frames: 480 x 480 px
+MAP_PANEL_IN, MAP_LEGEND_IN, MAP_COLS, MAP_MIN_WIDTH_IN = 3.3, 0.8, 5, 9.9
+
+AGENT_COLOURS = ("tab:blue", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
+UE_BY_AGENT, UE_BY_NONAGENT, UE_UNSERVED = "tab:green", "tab:orange", "lightgray"
+NONAGENT_COLOUR = "black"
+
+
+def _figure(size: tuple[float, float], dpi: int = DPI, layout: str | None = "constrained") -> Figure:
+    fig = Figure(figsize=size, dpi=dpi, layout=layout)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=fig.dpi, format="png")  # no bbox_inches="tight": the pixel size stays figsize * dpi
+    return path
+
+
+def agent_colour(m: int) -> str:
+    return AGENT_COLOURS[m % len(AGENT_COLOURS)]
+
+
+def agent_label(m: int, leader: int | None = None) -> str:
+    """``b1..bM`` as in the paper; the Proposed leader (agent M-1) is marked."""
+    return f"b{m + 1}" + (" (leader)" if leader == m else "")
+
+
+def map_grid_times(T: int) -> list[int]:
+    """The states shown in the map grid and Table IV: ``t = 0, 5, ...`` up to ``T``."""
+    return list(range(0, T + 1, 5))
+
+
+def map_grid_size(n_panels: int) -> tuple[float, float]:
+    """Inches of the map grid with ``n_panels`` maps (``MAP_COLS`` per row, a legend strip below;
+    at least ``MAP_MIN_WIDTH_IN`` wide so that the legend fits)."""
+    cols = min(n_panels, MAP_COLS)
+    rows = math.ceil(n_panels / cols)
+    return max(MAP_PANEL_IN * cols, MAP_MIN_WIDTH_IN), MAP_PANEL_IN * rows + MAP_LEGEND_IN
+
+
+def pixel_size(size: tuple[float, float], dpi: int = DPI) -> tuple[int, int]:
+    """``(width, height)`` in pixels of a figure of ``size`` inches."""
+    return int(round(size[0] * dpi)), int(round(size[1] * dpi))
+
+
+# ----------------------------------------------------------------------------- curves
+
+
+def plot_energy(trained: np.ndarray, untrained: np.ndarray | None, path: Path, *, title: str, dt_s: float,
+                trained_label: str = "trained (greedy)") -> Path:
+    """Agents' mean residual energy over an episode, mean ± 95 % CI band over episodes.
+
+    ``trained``/``untrained``: ``[E, T+1]`` battery fractions at ``t = 0..T``."""
+    fig = _figure(ENERGY_SIZE)
+    ax = fig.add_subplot()
+    for curves, label, style in ((trained, trained_label, "-"), (untrained, "untrained (initial network)", "--")):
+        if curves is None:
+            continue
+        mean, half = _mean_ci_rows(curves)
+        t = np.arange(len(mean))
+        line, = ax.plot(t, 100 * mean, style, lw=2, label=f"{label}: final {100 * mean[-1]:.1f} %, mean {100 * mean[1:].mean():.1f} %")
+        ax.fill_between(t, 100 * (mean - half), 100 * (mean + half), color=line.get_color(), alpha=0.2, lw=0)
+    ax.set_xlabel(f"time step t (Δt = {dt_s:g} s)")
+    ax.set_ylabel("residual energy [% of battery]")
+    ax.set_ylim(0, 102)
+    ax.set_xlim(0, trained.shape[1] - 1)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize=9, title=f"mean ± 95 % CI over {trained.shape[0]} episodes", title_fontsize=9)
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+def _mean_ci_rows(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Column means of ``x [E, T]`` and the half-widths of their 95 % Student-t intervals."""
+    from uavmarl.evaluation.runs import mean_ci95
+
+    cols = [mean_ci95([float(v) for v in x[:, t]]) for t in range(x.shape[1])]
+    return np.array([c[0] for c in cols]), np.array([c[1] for c in cols])
+
+
+def plot_altitude(rec: dict, n_agents: int, path: Path, *, title: str, levels: Sequence[float], leader: int | None = None) -> Path:
+    """Agents' altitude over one episode (step on x, metres on y, one line per agent); dotted
+    verticals where a non-agent fails, crosses where an agent's battery runs out."""
+    z = rec["uav_pos"][:, :n_agents, 2]  # [T+1, M]
+    t = np.arange(z.shape[0])
+    fig = _figure(ALTITUDE_SIZE)
+    ax = fig.add_subplot()
+    span = (max(levels) - min(levels)) or 1.0
+    for m in range(n_agents):  # small vertical offsets keep coinciding lines visible
+        off = (m - (n_agents - 1) / 2) * 0.012 * span
+        ax.plot(t, z[:, m] + off, "-o", ms=3, lw=1.5, color=agent_colour(m), label=agent_label(m, leader))
+        dead = np.flatnonzero(rec["energy"][:, m] <= 0)
+        if dead.size:
+            ax.plot(t[dead[0]], z[dead[0], m] + off, "x", ms=10, mew=2, color="black")
+    active = rec["uav_active"][:, n_agents:]
+    for k in range(active.shape[1]):
+        failed = np.flatnonzero(~active[:, k])
+        if failed.size:
+            ax.axvline(t[failed[0]], ls=":", color="gray", lw=1.2)
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [Line2D([], [], ls=":", color="gray", label="a non-agent fails"),
+                Line2D([], [], ls="", marker="x", mew=2, color="black", label="battery empty")]
+    ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    ax.set_yticks(list(levels))
+    ax.set_ylim(min(levels) - 0.15 * span, max(levels) + 0.15 * span)
+    ax.set_xlim(0, t[-1])
+    ax.set_xlabel("time step t")
+    ax.set_ylabel("altitude [m]")
+    ax.grid(alpha=0.3)
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+def plot_per_agent(returns: Sequence[tuple[float, float]], qos: Sequence[tuple[float, float]], path: Path, *,
+                   title: str, leader: int | None = None) -> Path:
+    """Bars of each agent's episode return and served QoS (summed over the episode), mean with
+    95 % CI error bars."""
+    fig = _figure(PER_AGENT_SIZE)
+    axes = fig.subplots(1, 2)
+    labels = [agent_label(m, leader) for m in range(len(returns))]
+    colours = [agent_colour(m) for m in range(len(returns))]
+    for ax, values, name in ((axes[0], returns, "episode return"), (axes[1], qos, "served QoS per episode (sum over steps)")):
+        mean = [v[0] for v in values]
+        half = [0.0 if math.isnan(v[1]) else v[1] for v in values]
+        ax.bar(labels, mean, yerr=half, capsize=5, color=colours, alpha=0.85)
+        ax.set_ylabel(name)
+        ax.set_xlabel("agent UAV-BS")
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_title("return per agent (mean ± 95 % CI)")
+    axes[1].set_title("QoS per agent (mean ± 95 % CI)")
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def plot_served(per_agent: np.ndarray, nonagents: np.ndarray, path: Path, *, title: str, leader: int | None = None) -> Path:
+    """UEs served at each state ``t = 0..T`` (mean over episodes), stacked: each agent, then
+    the non-agents ("remain" in the paper). ``per_agent [T+1, M]``, ``nonagents [T+1]``."""
+    t = np.arange(per_agent.shape[0])
+    M = per_agent.shape[1]
+    fig = _figure(SERVED_SIZE)
+    ax = fig.add_subplot()
+    ax.stackplot(t, *per_agent.T, nonagents, colors=[agent_colour(m) for m in range(M)] + [UE_BY_NONAGENT], alpha=0.8,
+                 labels=[agent_label(m, leader) for m in range(M)] + ["non-agents"])
+    ax.set_xlabel("time step t")
+    ax.set_ylabel("UEs served (mean over episodes)")
+    ax.set_xlim(0, t[-1])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+# ----------------------------------------------------------------------------- maps
+
+
+def draw_map(ax, rec: dict, t: int, env: SimpleNamespace, n_agents: int, *, leader: int | None = None, small: bool = True) -> None:
+    """The world at state ``t`` of one episode on ``ax``: UEs coloured by who serves them,
+    agents (coloured triangles, their path so far) and non-agents (black squares) with their
+    ground coverage disks ``H tan(θ_W / 2)`` at UE altitude 0; failed non-agents and
+    discharged agents as crosses (they cover nothing)."""
+    M, size = n_agents, env.map_size_m
+    tan = math.tan(math.radians(env.beamwidth_deg / 2))
+    ue, uav, active, serving = rec["ue_pos"][t], rec["uav_pos"][t], rec["uav_active"][t], rec["serving_uav"][t]
+    ms = 4 if small else 7
+    for colour, mask in ((UE_UNSERVED, serving < 0), (UE_BY_NONAGENT, serving >= M), (UE_BY_AGENT, (serving >= 0) & (serving < M))):
+        ax.plot(ue[mask, 0], ue[mask, 1], "o", ms=ms, color=colour, mec="dimgray", mew=0.5, ls="")
+    for j in range(uav.shape[0]):
+        x, y, z = uav[j]
+        is_agent = j < M
+        colour = agent_colour(j) if is_agent else NONAGENT_COLOUR
+        if active[j]:
+            ax.add_patch(Circle((x, y), z * tan, fc=colour, ec=colour, alpha=0.10, lw=0))
+            ax.add_patch(Circle((x, y), z * tan, fill=False, ec=colour, lw=1.0, ls="-" if is_agent else "--", alpha=0.8))
+        if is_agent:
+            path = rec["uav_pos"][: t + 1, j]
+            ax.plot(path[:, 0], path[:, 1], "-", color=colour, lw=1, alpha=0.6)
+            ax.plot(x, y, "^" if active[j] else "x", ms=ms + 4, color=colour if active[j] else "black", mec="black",
+                    mew=0.6 if active[j] else 2.0)
+            near_top, near_right = y > 0.92 * size, x > 0.92 * size  # keep the label inside the map
+            ax.annotate(f"b{j + 1}", (x, y), xytext=(-12 if near_right else 4, -11 if near_top else 4),
+                        textcoords="offset points", fontsize=7 if small else 9, color=colour)
+        else:
+            ax.plot(x, y, "s" if active[j] else "X", ms=ms + 3, color=NONAGENT_COLOUR if active[j] else "dimgray",
+                    mfc=NONAGENT_COLOUR if active[j] else "white", mew=1.0)
+    ax.set_xlim(0, size)
+    ax.set_ylim(0, size)
+    ax.set_aspect("equal")
+    ticks = np.linspace(0, size, 4)
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    ax.tick_params(labelsize=7 if small else 9)
+    by_agents = int(((serving >= 0) & (serving < M)).sum())
+    ax.set_title(f"t = {t}: {by_agents} UEs by agents, {int((serving >= M).sum())} by non-agents", fontsize=8 if small else 10)
+
+
+def map_legend_handles() -> list[Line2D]:
+    return [
+        Line2D([], [], ls="", marker="o", color=UE_BY_AGENT, mec="dimgray", label="UE served by an agent"),
+        Line2D([], [], ls="", marker="o", color=UE_BY_NONAGENT, mec="dimgray", label="UE served by a non-agent"),
+        Line2D([], [], ls="", marker="o", color=UE_UNSERVED, mec="dimgray", label="UE not served"),
+        Line2D([], [], ls="-", marker="^", color=agent_colour(0), mec="black", label="agent UAV-BS, path and coverage"),
+        Line2D([], [], ls="--", marker="s", color=NONAGENT_COLOUR, label="non-agent UAV-BS and coverage"),
+        Line2D([], [], ls="", marker="X", color="dimgray", mfc="white", label="failed non-agent"),
+        Line2D([], [], ls="", marker="x", mew=2, color="black", label="discharged agent"),
+    ]
+
+
+def plot_map_grid(rec: dict, env: SimpleNamespace, n_agents: int, path: Path, *, title: str, leader: int | None = None) -> Path:
+    """The map at ``t = 0, 5, ...`` up to ``T`` (paper: agent movement figure), one panel each."""
+    T = rec["uav_pos"].shape[0] - 1
+    times = map_grid_times(T)
+    fig = _figure(map_grid_size(len(times)))
+    cols = min(len(times), MAP_COLS)
+    rows = math.ceil(len(times) / cols)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    for ax, t in zip(axes, times):
+        draw_map(ax, rec, t, env, n_agents, leader=leader)
+    for ax in axes[len(times):]:
+        ax.set_axis_off()
+    for ax in axes[:len(times)]:
+        ax.set_xlabel("x [m]", fontsize=7)
+        ax.set_ylabel("y [m]", fontsize=7)
+    fig.legend(handles=map_legend_handles(), loc="outside lower center", ncol=4, fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def animate_episode(rec: dict, env: SimpleNamespace, n_agents: int, path: Path, *, title: str, fps: float = 3.0,
+                    leader: int | None = None) -> np.ndarray:
+    """One episode as an animated GIF (``matplotlib.animation.PillowWriter``), one frame per
+    state ``t = 0..T``; returns the frames as ``uint8 [T+1, H, W, 3]`` (H = W = 480 px)."""
+    T = rec["uav_pos"].shape[0] - 1
+    fig = _figure(FRAME_SIZE, dpi=GIF_DPI, layout=None)  # a fixed layout: no re-layout per frame
+    fig.subplots_adjust(left=0.13, right=0.96, bottom=0.1, top=0.88)
+    ax = fig.add_subplot()
+    frames = []
+    path.parent.mkdir(parents=True, exist_ok=True)
+    writer = PillowWriter(fps=fps)
+    with writer.saving(fig, str(path), dpi=GIF_DPI):
+        for t in range(T + 1):
+            ax.clear()
+            draw_map(ax, rec, t, env, n_agents, leader=leader, small=False)
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [m]")
+            fig.suptitle(title, fontsize=10)
+            writer.grab_frame()  # savefig at the figure's own dpi: the Agg canvas now holds this frame
+            frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+    return np.stack(frames)
