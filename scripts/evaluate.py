@@ -112,8 +112,10 @@ def print_report(result: dict, *, episodes: int, seed: int, file=sys.stdout) -> 
         p("| group | agent | return | QoS |")
         p("|---|---|---|---|")
         for key, g in done.items():
+            n = len(g["per_agent"]["return"])
             for m, (r, q) in enumerate(zip(g["per_agent"]["return"], g["per_agent"]["qos"])):
-                p(f"| {key} | b{m + 1} | {_ci(r)} | {_ci(q)} |")
+                lead = " (leader)" if g["method"] == "proposed" and m == n - 1 else ""
+                p(f"| {key} | b{m + 1}{lead} | {_ci(r)} | {_ci(q)} |")
 
     skipped = [(k, s) for k, g in groups.items() for s in g["skipped"]]
     if skipped:
