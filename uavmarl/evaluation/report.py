@@ -130,14 +130,14 @@ def check_checkpoint(run_dir: Path) -> str | None:
     (naming the file)."""
     path = run_dir / CHECKPOINT
     if not path.is_file():
-        return f"{path}: missing (run not evaluated)"
+        return f"{path}: missing; run not evaluated"
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as err:  # truncated, garbage, not a torch file
         first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        return f"{path}: unreadable checkpoint ({first[:200]}) (run not evaluated)"
+        return f"{path}: unreadable checkpoint, truncated or corrupt (torch.load: {first[:200]}); run not evaluated"
     if not isinstance(state, dict) or not {"method", "config"} <= set(state):
-        return f"{path}: not a uavmarl training checkpoint (no method/config entries) (run not evaluated)"
+        return f"{path}: not a uavmarl training checkpoint (no method/config entries); run not evaluated"
     return None
 
 
@@ -237,7 +237,11 @@ def section_runs(by_group, unreadable, problems, eval_groups, paths: _Paths) -> 
     seen = set()
     for p, reasons in items:
         for reason in reasons:
-            text = f"- `{paths.short(str(p))}`: {paths.short(reason)}"
+            reason = paths.short(reason)
+            where, sep, why = reason.partition(": ")
+            if not sep or not where.startswith(paths.short(str(p))):  # the reason does not start with the file
+                where, why = paths.short(str(p)), reason
+            text = f"- `{where}`: {why}"
             if text not in seen:
                 seen.add(text)
                 lines.append(text)

@@ -1,0 +1,367 @@
+"""The sweep report: learning-curve figures, per-10 % binning and seed statistics against hand
+computations, the report's sections and links on a tiny trained sweep, and bad run directories
+(missing config.yaml, truncated metrics.csv, corrupt checkpoint, empty or missing sweep).
+
+The tiny sweep is 2 methods x 2 seeds of 8 episodes (2 iterations of 4 worlds) on a 3-agent
+world of 8 steps, evaluated in 2 episodes; the curve tests use hand-written run directories.
+"""
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from uavmarl.evaluation import curves, paper, report
+from uavmarl.evaluation.runs import Run, load_run, mean_ci95, scan_runs
+from uavmarl.training import train
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = [
+    "num_envs=4", "trainer.episodes=8", "trainer.updates_per_batch=1", "trainer.batch_size=16",
+    "trainer.buffer_size=1000", "trainer.warmup_episodes=4", "trainer.eval_every=1", "trainer.eval_envs=2",
+    "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1",
+    "env.n_ues=5", "env.n_agents=3", "env.n_nonagents=1", "env.episode_steps=8",
+]
+QUANTITIES = ("return", "support_rate", "qos_total", "overlap")
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    head = Path(path).read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    return struct.unpack(">II", head[16:24])
+
+
+def px(figsize) -> tuple[int, int]:
+    return round(figsize[0] * curves.DPI), round(figsize[1] * curves.DPI)
+
+
+def fake_run(root: Path, env: str, method: str, seed: int, *, episodes: int = 40, steps=(8, 16, 24, 32, 40),
+             n_agents: int = 3, skip: tuple[str, ...] = (), scale: float = 1.0) -> Path:
+    """A hand-written run directory: config.yaml and metrics.csv with train/ and eval/ metrics
+    (eval also at step 0); values are simple functions of step and seed."""
+    d = root / f"{env}_{method}_{seed}"
+    d.mkdir(parents=True)
+    (d / "config.yaml").write_text(f"seed: {seed}\nenv:\n  name: {env}\nmethod:\n  name: {method}\ntrainer:\n  episodes: {episodes}\n")
+    names = [*QUANTITIES, *(f"return_agent{m}" for m in range(n_agents))]
+    lines = ["step,name,value"]
+    for src, ss in (("eval", (0, *steps)), ("train", steps)):
+        for s in ss:
+            for n in names:
+                if f"{src}/{n}" not in skip and n not in skip:
+                    lines.append(f"{s},{src}/{n},{scale * (s + seed + len(n)) / 10:.6g}")
+    (d / "metrics.csv").write_text("\n".join(lines) + "\n")
+    return d
+
+
+def run_of(series: dict[str, dict[int, float]], episodes: int = 100, seed: int = 0) -> Run:
+    return Run(Path(f"/x/{seed}"), "proposed", "pomdp", seed, series, episodes)
+
+
+# ---------------------------------------------------------------- statistics by hand
+
+
+def test_bin_tenths_against_hand_computation():
+    # 100 episodes: slice k holds steps in (10k, 10k+10]; step 0 joins the first, steps past the end the last
+    r = run_of({"train/x": {0: 1.0, 5: 2.0, 10: 6.0, 15: 4.0, 20: 8.0, 55: 3.0, 100: 5.0, 120: 7.0}})
+    b = curves.bin_tenths(r, "train/x")
+    assert b[0] == pytest.approx((1 + 2 + 6) / 3)
+    assert b[1] == pytest.approx((4 + 8) / 2)
+    assert b[5] == pytest.approx(3.0)
+    assert b[9] == pytest.approx((5 + 7) / 2)
+    assert all(math.isnan(b[k]) for k in (2, 3, 4, 6, 7, 8))
+    # explicit total, and a run that does not know its length uses its last step
+    assert curves.bin_tenths(r, "train/x", total=200)[0] == pytest.approx((1 + 2 + 6 + 4 + 8) / 5)
+    r0 = Run(Path("/x"), "proposed", "pomdp", 0, {"train/x": {i: float(i) for i in range(1, 21)}}, 0)
+    assert curves.bin_tenths(r0, "train/x") == pytest.approx([1.5 + 2 * k for k in range(10)])
+    assert curves.slice_index(10, 100) == 0 and curves.slice_index(11, 100) == 1 and curves.slice_index(0, 100) == 0
+    assert all(math.isnan(v) for v in curves.bin_tenths(r, "train/missing"))
+
+
+def test_binned_curve_mean_and_ci_over_seeds():
+    runs = [run_of({"train/x": {10 * (k + 1): v + k for k in range(10)}}, seed=i) for i, v in enumerate((1.0, 2.0, 6.0))]
+    mean, ci, n = curves.binned_curve(runs, "train/x")
+    assert n == 3
+    # seeds give 1+k, 2+k, 6+k: mean 3+k, sd sqrt(((-2)^2+(-1)^2+3^2)/2) = sqrt(7), t(2) = 4.303
+    assert mean == pytest.approx([3.0 + k for k in range(10)])
+    assert ci == pytest.approx([4.303 * math.sqrt(7) / math.sqrt(3)] * 10)
+
+
+def test_seed_curve_mean_ci_and_alignment():
+    a = run_of({"eval/x": {0: 1.0, 4: 2.0, 8: 3.0, 12: 4.0}}, seed=0)
+    b = run_of({"eval/x": {0: 3.0, 4: 4.0, 8: 5.0}}, seed=1)  # a shorter run
+    c = run_of({"eval/y": {0: 1.0}}, seed=2)  # without the metric: left out
+    curve = curves.seed_curve([a, b, c], "eval/x")
+    assert curve.steps == [0, 4, 8] and curve.n == 2
+    assert curve.mean == pytest.approx([2.0, 3.0, 4.0])
+    # two values 2 apart: sd sqrt(2), t(1) = 12.706, CI = 12.706 sqrt(2) / sqrt(2)
+    assert curve.ci == pytest.approx([12.706] * 3)
+    assert "aligned on the 3 steps" in curve.note
+    assert mean_ci95([1.0, 2.0, 3.0]) == pytest.approx((2.0, 4.303 / math.sqrt(3)))
+    # no common step: each step averages the seeds that logged it
+    d = run_of({"eval/x": {2: 10.0}}, seed=3)
+    e = run_of({"eval/x": {6: 20.0}}, seed=4)
+    curve = curves.seed_curve([d, e], "eval/x")
+    assert curve.steps == [2, 6] and curve.mean == [10.0, 20.0] and curve.ci == [0.0, 0.0] and "share no step" in curve.note
+    assert curves.seed_curve([c], "eval/x") is None
+
+
+# ---------------------------------------------------------------- figures
+
+
+def test_every_learning_curve_figure_written(tmp_path):
+    root = tmp_path / "sweep"
+    for env in curves.ENVS:
+        for m in curves.METHODS:
+            for s in (0, 1, 2):
+                fake_run(root, env, m, s, scale=1 + s)
+    fake_run(root, "pomdp", "proposed", 3, steps=(8, 16), episodes=40)  # a shorter run of a 4th seed
+    runs, bad = scan_runs(root)
+    assert len(runs) == 25 and not bad
+    notes: list[str] = []
+    figs = curves.learning_curve_figures(runs, tmp_path / "figs", notes=notes)
+    expected = {}
+    for env in curves.ENVS:
+        for q in QUANTITIES:
+            expected[f"{env}/{q}"] = px(curves.FIGSIZE)
+            expected[f"{env}/binned_{q}"] = px(curves.BAR_FIGSIZE)
+        for src in ("eval", "train"):
+            expected[f"{env}/return_per_agent_{src}"] = px(curves.GRID_FIGSIZE)
+    assert set(figs) == set(expected)
+    for name, path in figs.items():
+        assert path.is_file() and path.stat().st_size > 5000, name
+        assert png_size(path) == expected[name], name
+        assert path.parent == tmp_path / "figs"
+    assert any("pomdp/proposed" in n and "aligned" in n for n in notes)  # the short seed was noted
+
+
+def test_missing_metrics_are_skipped_with_a_note(tmp_path):
+    root = tmp_path / "sweep"
+    fake_run(root, "pomdp", "proposed", 0, skip=("overlap",))
+    fake_run(root, "pomdp", "comp1", 0, skip=("overlap", "eval/support_rate"))
+    fake_run(root, "fomdp", "comp1", 0, n_agents=0)  # no per-agent returns at all
+    empty = root / "empty_metrics"
+    empty.mkdir()
+    (empty / "config.yaml").write_text("seed: 0\nenv: {name: pomdp}\nmethod: {name: comp2}\n")
+    (empty / "metrics.csv").write_text("step,name,value\n")
+    runs, _ = scan_runs(root)
+    notes: list[str] = []
+    figs = curves.learning_curve_figures(runs, tmp_path / "figs", notes=notes)
+    assert "pomdp/overlap" not in figs and "pomdp/binned_overlap" not in figs
+    assert "pomdp/support_rate" in figs  # the train panel and Proposed's eval remain
+    assert "fomdp/return_per_agent_eval" not in figs and "fomdp/return" in figs
+    text = "\n".join(notes)
+    assert "pomdp: no overlap logged by any run" in text
+    assert "pomdp/comp1: no eval/support_rate" in text
+    assert "fomdp: no per-agent return" in text
+    assert "empty_metrics: no readable metrics" in text
+
+
+# ---------------------------------------------------------------- the report, stub evaluation
+
+
+def stub_evaluate_runs(run_dirs, *, episodes=100, seed=12345, device="cpu", out_dir=None):
+    """The interface of uavmarl.evaluation.evaluate.evaluate_runs with fixed numbers."""
+    from matplotlib.figure import Figure
+    from omegaconf import OmegaConf
+
+    groups, figures = {}, {}
+    for d in map(Path, run_dirs):
+        cfg = OmegaConf.load(d / "config.yaml")
+        key = f"{cfg.env.name}/{cfg.method.name}"
+        g = groups.setdefault(key, {
+            "env": str(cfg.env.name), "method": str(cfg.method.name), "runs": [], "skipped": [],
+            "metrics": {"return": (1234.5, 6.7), "support_rate": (0.875, 0.01), "qos_total": (42.0, 1.0),
+                        "overlap": (0.25, 0.02), "energy_mean": (0.9, 0.01), "energy_final": (0.8, 0.01),
+                        "discharged": (0.0, 0.0)},
+            "table_iv": {"t": paper.TABLE_IV_T, "agents": [float(i) for i in range(9)], "nonagents": [1.0] * 9,
+                         "total_agents": 4.0, "total_nonagents": 1.0},
+            "per_agent": {"return": [(100.0 + m, 1.0) for m in range(4)], "qos": [(10.0 + m, 0.5) for m in range(4)]},
+            "energy": None if cfg.method.name == "random" else {
+                "trained_final": 0.6, "untrained_final": 0.2, "gain_final_pct": 200.0,
+                "trained_mean": 0.8, "untrained_mean": 0.64, "gain_mean_pct": 25.0},
+            "energy_curve": {"trained": [1.0, 0.9], "untrained": [1.0, 0.8]}})
+        g["runs"].append(str(d))
+        if out_dir is not None and f"{key}/map" not in figures:
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
+            stem = Path(out_dir) / key.replace("/", "_")
+            for kind in ("map", "energy", "altitude"):
+                fig = Figure(figsize=(2, 2))
+                fig.subplots().plot([0, 1], [0, 1])
+                fig.savefig(f"{stem}_{kind}.png")
+                figures[f"{key}/{kind}"] = Path(f"{stem}_{kind}.png")
+            Path(f"{stem}_episode.gif").write_bytes(b"GIF89a")
+            figures[f"{key}/episode_gif"] = Path(f"{stem}_episode.gif")
+    return {"groups": groups, "figures": figures}
+
+
+@pytest.fixture
+def stub_evaluate(monkeypatch):
+    mod = types.ModuleType("uavmarl.evaluation.evaluate")
+    mod.evaluate_runs = stub_evaluate_runs
+    monkeypatch.setitem(sys.modules, "uavmarl.evaluation.evaluate", mod)
+    import uavmarl.evaluation as pkg
+
+    monkeypatch.setattr(pkg, "evaluate", mod, raising=False)
+
+
+def fake_checkpoint(run_dir: Path) -> None:
+    import torch
+
+    (run_dir / "checkpoints").mkdir()
+    torch.save({"method": {}, "config": "seed: 0\n", "episodes": 40}, run_dir / "checkpoints" / "last.pt")
+
+
+def links(text: str) -> list[str]:
+    return re.findall(r"\]\(([^)]+)\)", text)
+
+
+def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_evaluate, capsys):
+    root = tmp_path / "sweep"
+    for m in ("proposed", "comp1", "random"):
+        for s in (0, 1):
+            fake_checkpoint(fake_run(root, "pomdp", m, s, n_agents=4))
+    assert report.main([str(root), "--episodes", "3"]) == 0
+    text = (root / "report" / "report.md").read_text()
+    positions = [text.index(h + "\n") for h in report.SECTIONS]
+    assert positions == sorted(positions)
+    assert "| pomdp | Proposed | 0, 1 | 40 (of 40) | 2 |" in text
+    assert "1234.5 ± 6.7" in text and "≈ 1000" in text and "≈ 0.6" in text and "≈ 50" in text
+    # Table IV: ours next to the paper's, the Total row summing the listed steps
+    assert "| 0 | 0.0 + 1.0 = 1.0 | 10 + 8 = 18 |" in text
+    assert "| Total | 36.0 + 9.0 = 45.0 | 152 + 40 = 192 |" in text
+    assert "+231.6 %" in text and "+25.02 %" in text and "+200.0 %" in text
+    assert "| b4 | 103.0 ± 1.0 | 13.00 ± 0.50 | ≈ 400–450 |" in text
+    assert "animation of the same episode (GIF)](evaluation/pomdp_proposed_episode.gif)" in text and "| DNN |" in text
+    for link in links(text):
+        assert (root / "report" / link).exists(), link
+    assert "evaluation" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- the report on a tiny trained sweep
+
+
+def compose_cfg(*overrides: str):
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
+        return compose("config", overrides=[*TINY, *overrides])
+
+
+def set_seed(run_dir: Path, seed: int) -> None:
+    cfg = (run_dir / "config.yaml").read_text()
+    (run_dir / "config.yaml").write_text(re.sub(r"(?m)^seed: \d+$", f"seed: {seed}", cfg))
+
+
+@pytest.fixture(scope="module")
+def tiny_sweep(tmp_path_factory):
+    """2 methods x 2 seeds of real tiny training, plus three broken copies of a run."""
+    root = tmp_path_factory.mktemp("sweep")
+    for m in ("proposed", "comp1"):
+        for s in (0, 1):
+            train(compose_cfg(f"method={m}", f"seed={s}"), root / f"{m}_{s}")
+    good = root / "proposed_0"
+    no_cfg = root / "bad_no_config"
+    shutil.copytree(good, no_cfg)
+    (no_cfg / "config.yaml").unlink()
+    truncated = root / "bad_truncated"
+    shutil.copytree(root / "comp1_1", truncated)
+    set_seed(truncated, 8)
+    csv_text = (truncated / "metrics.csv").read_text()
+    cut = csv_text.index("8,train/return,") + len("8,train/ret")
+    (truncated / "metrics.csv").write_text(csv_text[:cut])  # cut mid-line by a crash
+    with open(truncated / "metrics.csv", "a") as f:
+        f.write("\n%%garbage%%\n")
+    corrupt = root / "bad_corrupt_ckpt"
+    shutil.copytree(root / "comp1_0", corrupt)
+    set_seed(corrupt, 9)
+    (corrupt / "checkpoints" / "last.pt").write_bytes(b"this is not a torch checkpoint")
+    return root
+
+
+@pytest.fixture(scope="module")
+def tiny_report(tiny_sweep):
+    """The report of the tiny sweep, with the real evaluation (the stub where it is missing)."""
+    import contextlib
+    import io
+
+    err = io.StringIO()
+    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stderr(err):
+        try:
+            import uavmarl.evaluation.evaluate  # noqa: F401
+        except ImportError:
+            mod = types.ModuleType("uavmarl.evaluation.evaluate")
+            mod.evaluate_runs = stub_evaluate_runs
+            mp.setitem(sys.modules, "uavmarl.evaluation.evaluate", mod)
+        rc = report.main([str(tiny_sweep), "--episodes", "2", "--out", str(tiny_sweep / "out")])
+    return rc, (tiny_sweep / "out" / "report.md").read_text(), err.getvalue()
+
+
+def test_tiny_sweep_report_has_every_section_and_only_existing_links(tiny_sweep, tiny_report):
+    rc, text, err = tiny_report
+    assert rc == 0
+    positions = [text.index(h + "\n") for h in report.SECTIONS]
+    assert positions == sorted(positions)
+    runs_found = text[positions[0]:positions[1]]
+    assert re.search(r"\| pomdp \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
+    found = links(text)
+    assert len(found) > 20
+    for link in found:
+        assert not Path(link).is_absolute()
+        assert (tiny_sweep / "out" / link).exists(), link
+    for q in QUANTITIES:  # every learning curve is linked
+        assert f"figures/pomdp_{q}.png" in found and f"figures/pomdp_binned_{q}.png" in found
+    assert "figures/pomdp_return_per_agent_eval.png" in found
+    assert "evaluating" in err and "wrote" in err
+
+
+def test_bad_run_dirs_are_named_and_the_rest_reported(tiny_sweep, tiny_report):
+    rc, text, err = tiny_report
+    runs_found = text[text.index(report.SECTIONS[0]):text.index(report.SECTIONS[1])]
+    expected = {
+        "bad_no_config/config.yaml": "missing",
+        "bad_truncated/metrics.csv": "unreadable row(s) skipped",
+        "bad_corrupt_ckpt/checkpoints/last.pt": "unreadable checkpoint",
+    }
+    for file, why in expected.items():
+        assert re.search(re.escape(file) + r".*" + re.escape(why), runs_found), file
+        assert str(tiny_sweep / file) in err, file
+    assert "2 unreadable row(s)" in runs_found  # the cut line and the garbage line
+    assert "partial run, trained 4 of 8 episodes" in runs_found  # its last train step was cut off
+    # the good runs and the truncated one (its checkpoint is fine) are evaluated; the corrupt one is not
+    assert re.search(r"\| pomdp \| Comp1 \| 0, 1, 8, 9 \| 8, 8, 4, 8 \(of 8\) \| 3 \|", runs_found)
+    assert "appears 2 times" not in runs_found
+    assert re.search(r"\| pomdp \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
+    final = text[text.index(report.SECTIONS[2]):text.index(report.SECTIONS[3])]
+    assert "| return per episode |" in final and "≈ 1000" in final
+
+
+def test_empty_or_missing_sweep_dir_fails_clearly(tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert report.main([str(empty)]) == 2
+    assert "no run directory found" in capsys.readouterr().err
+    assert not (empty / "report").exists() or not any((empty / "report").iterdir())
+    only_bad = tmp_path / "only_bad"
+    (only_bad / "run").mkdir(parents=True)
+    (only_bad / "run" / "metrics.csv").write_text("step,name,value\n")
+    assert report.main([str(only_bad)]) == 1
+    assert "config.yaml: missing" in capsys.readouterr().err
+    assert "`run/config.yaml`: missing" in (only_bad / "report" / "report.md").read_text()
+    proc = subprocess.run([sys.executable, str(REPO / "scripts" / "report.py"), str(tmp_path / "nope")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "nope: no such directory" in proc.stderr
+
+
+def test_load_run_records_unreadable_rows(tmp_path):
+    d = fake_run(tmp_path, "pomdp", "proposed", 0)
+    with open(d / "metrics.csv", "a") as f:
+        f.write("1,2\nx,train/return,1\n16,train/return,nan-ish\n16,train/ret")
+    r = load_run(d)
+    assert len(r.problems) == 1 and "4 unreadable row(s)" in r.problems[0] and str(d / "metrics.csv") in r.problems[0]
+    assert r.metrics["train/return"][16] == pytest.approx((16 + 0 + 6) / 10) and r.episodes == 40 and r.trained == 40
