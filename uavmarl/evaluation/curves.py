@@ -272,6 +272,10 @@ def learning_curve_figures(runs: list[Run], out_dir: Path, notes: list[str] | No
     for r in runs:
         if not r.metrics:
             notes.append(f"{r.path}: no readable metrics; not in the learning curves")
+    for env, groups in by_env_method(usable).items():
+        for method, rs in groups.items():
+            if len(rs) == 1:
+                notes.append(f"{env}/{method}: one seed only, so no confidence band (CI 0)")
     out = quantity_figures(usable, out_dir, notes=notes)
     out.update(per_agent_figures(usable, out_dir, notes=notes))
     out.update(binned_figures(usable, out_dir, notes=notes))

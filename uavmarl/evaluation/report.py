@@ -411,8 +411,7 @@ def section_energy(eval_groups: dict, figs: dict[str, Path], paths: _Paths, used
 def section_per_agent(eval_groups: dict, figs: dict[str, Path], paths: _Paths, used: set[str]) -> list[str]:
     lines = [SECTIONS[5], "",
              "Each agent's return per episode and the QoS it serves, summed over UEs and steps (mean ± 95 % CI "
-             "over the evaluation episodes of all seeds) in the "
-             "evaluation episodes; agent `b4` (the last) is the Proposed leader. Paper: Fig. 4 (POMDP, "
+             "over the evaluation episodes of all seeds); agent `b4` (the last) is the Proposed leader. Paper: Fig. 4 (POMDP, "
              "training; the QoS per agent of Fig. 7 has no numbers).", ""]
     for env, methods in _groups_in_order(eval_groups):
         pa = {m: g.get("per_agent") or {} for m, g in methods}
