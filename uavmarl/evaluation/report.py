@@ -216,9 +216,9 @@ def section_runs(by_group, unreadable, problems, eval_groups, paths: _Paths) -> 
     rows = []
     for env, methods in by_group.items():
         for m, rs in methods.items():
-            trained = [r.trained for r in rs]
+            trained = [str(r.trained) if r.metrics else "?" for r in rs]  # "?": no readable metrics.csv
             configured = sorted({r.episodes for r in rs if r.episodes})
-            tr = str(trained[0]) if len(set(trained)) == 1 else ", ".join(map(str, trained))
+            tr = trained[0] if len(set(trained)) == 1 else ", ".join(trained)
             cf = ", ".join(map(str, configured)) or "?"
             rows.append([env, _mlabel(m), ", ".join(str(r.seed) for r in rs), f"{tr} (of {cf})",
                          str(evaluated.get((env, m), 0))])
@@ -237,7 +237,7 @@ def section_runs(by_group, unreadable, problems, eval_groups, paths: _Paths) -> 
     seen = set()
     for p, reasons in items:
         for reason in reasons:
-            reason = paths.short(reason)
+            reason = " ".join(paths.short(reason).split())  # one line per item (YAML errors span several)
             where, sep, why = reason.partition(": ")
             if not sep or not where.startswith(paths.short(str(p))):  # the reason does not start with the file
                 where, why = paths.short(str(p)), reason
