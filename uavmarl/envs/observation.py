@@ -44,24 +44,54 @@ def observe(
     ``serving [E,N]`` int64 (-1 unserved), ``step [E]`` int64, ``others`` from
     :func:`other_uav_index`.
     """
-    M = energy.shape[-1]
+    E, M = energy.shape
+    N, J1 = ue_pos.shape[-2], others.shape[-1]
+    P = 3 if cfg.obs_features == "offset" else 1
     scale = uav_pos.new_tensor([cfg.map_size_m, cfg.map_size_m, cfg.max_altitude_m])
+    out = uav_pos.new_empty(E, M, obs_dim(cfg))
     me = uav_pos[:, :M]  # [E, M, 3]
-    full = cfg.observability == "full"
-
-    def features(rel: Tensor, flags: list[Tensor]) -> Tensor:
-        visible = torch.ones_like(rel[..., 0], dtype=torch.bool) if full else rel[..., :2].norm(dim=-1) <= cfg.obs_radius_m
-        pos = rel / scale if cfg.obs_features == "offset" else rel.norm(dim=-1, keepdim=True) / cfg.map_size_m
-        out = torch.cat([pos, visible.unsqueeze(-1).float(), *[f.unsqueeze(-1).float() for f in flags]], dim=-1)
-        return (out * visible.unsqueeze(-1)).flatten(-2)
-
-    uav_rel = uav_pos[:, others] - me.unsqueeze(-2)  # [E, M, J-1, 3]
-    uavs = features(uav_rel, [active[:, others]])
-    ue_rel = ue_pos.unsqueeze(1) - me.unsqueeze(-2)  # [E, M, N, 3]
-    served_any = (serving >= 0).unsqueeze(1).expand(-1, M, -1)
-    served_me = serving.unsqueeze(1) == torch.arange(M, device=serving.device).view(1, M, 1)
-    ues = features(ue_rel, [served_any, served_me])
-    parts = [me / scale, energy.unsqueeze(-1), uavs, ues]
+    torch.div(me, scale, out=out[..., :3])
+    out[..., 3] = energy
+    a, b = 4, 4 + J1 * (P + 2)
+    c = b + N * (P + 3)
+    me_t = me.transpose(1, 2).unsqueeze(-1)  # [E, 3, M, 1]
+    flat = others.flatten()
+    others_t = uav_pos.transpose(1, 2).index_select(2, flat).view(E, 3, M, J1)  # the other UAVs of each agent
+    _entities(cfg, out[..., a:b].view(E, M, J1, P + 2), others_t, me_t, [active.index_select(1, flat).view(E, M, J1)], scale)
+    served_any = (serving >= 0).unsqueeze(1)  # [E, 1, N]
+    served_me = serving.unsqueeze(1) == torch.arange(M, device=serving.device).view(1, M, 1)  # [E, M, N]
+    _entities(cfg, out[..., b:c].view(E, M, N, P + 3), ue_pos.transpose(1, 2).contiguous().unsqueeze(2), me_t, [served_any, served_me], scale)
     if cfg.obs_time:
-        parts.append((step.float() / cfg.episode_steps).view(-1, 1, 1).expand(-1, M, 1))
-    return torch.cat(parts, dim=-1)
+        out[..., c] = (step.float() / cfg.episode_steps).unsqueeze(-1)
+    return out
+
+
+def _entities(cfg: SimpleNamespace, block: Tensor, pos: Tensor, me: Tensor, flags: list[Tensor], scale: Tensor) -> None:
+    """Write the features of ``X`` entities seen by each agent into ``block [E, M, X, P + 1 + F]``:
+    position (``P`` = 3 offsets / scale, or 1 distance / L), visible, then the ``F`` bool
+    ``flags`` (broadcastable to ``[E, M, X]``). ``pos [E, 3, M or 1, X]`` entity positions and
+    ``me [E, 3, M, 1]`` agent positions, metres. Invisible entities get all-zero features.
+
+    The features are built feature-major (``[E, feature, M, X]``, so every op runs along the
+    contiguous agent x entity axes) and interleaved into ``block`` by one transposing copy.
+    """
+    E, M, X, F = block.shape
+    P = F - 1 - len(flags)
+    feat = block.new_empty(E, F, M, X)
+    rel = torch.sub(pos, me, out=feat[:, :3]) if P == 3 else pos - me  # [E, 3, M, X] metres
+    horizontal_sq = torch.addcmul(rel[:, 0].square(), rel[:, 1], rel[:, 1])  # [E, M, X]
+    if P == 1:
+        torch.div(torch.addcmul(horizontal_sq, rel[:, 2], rel[:, 2]).sqrt_(), cfg.map_size_m, out=feat[:, 0])
+    if cfg.observability == "full":
+        feat[:, P] = 1.0
+        for i, f in enumerate(flags):
+            feat[:, P + 1 + i] = f
+    else:
+        visible = horizontal_sq <= cfg.obs_radius_m**2
+        feat[:, P] = visible
+        feat[:, :P] *= feat[:, P : P + 1]
+        for i, f in enumerate(flags):
+            feat[:, P + 1 + i] = f & visible
+    if P == 3:
+        feat[:, :3] /= scale.view(3, 1, 1)
+    block.copy_(feat.permute(0, 2, 3, 1))

@@ -95,16 +95,13 @@ class UAVBSEnv(EnvBase):
         mask = None if tensordict is None else tensordict.get("_reset", None)
         mask = torch.ones(self.batch_size, dtype=torch.bool, device=self.device) if mask is None else mask.reshape(self.batch_size)
         self.world.reset(mask.to(self.device))
-        out, _ = self._observe()
-        return out
+        return self._observe(with_reward=False)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get(("agents", "action"))
         self._check_action(action)
         self.world.advance(action)
-        out, reward = self._observe()
-        out.set(("agents", "reward"), reward.unsqueeze(-1))
-        return out
+        return self._observe(with_reward=True)
 
     # ------------------------------------------------------------------ helpers
     def _check_action(self, action: torch.Tensor) -> None:
@@ -116,19 +113,23 @@ class UAVBSEnv(EnvBase):
         if ((action < 0) | (action >= N_ACTIONS)).any():
             raise ValueError(f"('agents','action') must lie in 0..{N_ACTIONS - 1} (0 hover, 1 +x, 2 -x, 3 +y, 4 -y, 5 +z, 6 -z)")
 
-    def _observe(self) -> tuple[TensorDictBase, torch.Tensor]:
-        w = self.world
+    def _observe(self, with_reward: bool) -> TensorDictBase:
+        w, d = self.world, self.device
         links = w.links()
         obs = observe(self.cfg, w.uav_pos, w.ue_pos, w.energy, links["active"], links["serving"], w.step, self._others)
+        agents = {"observation": obs}
+        if with_reward:
+            agents["reward"] = links["reward"].unsqueeze(-1)
         done = (w.step >= self.cfg.episode_steps).unsqueeze(-1)
-        info = TensorDict(
-            ue_pos=w.ue_pos, uav_pos=w.uav_pos, energy=w.energy, uav_active=links["active"], ue_service=w.ue_service,
-            serving_uav=links["serving"], rate_mbps=links["rate"], qos=links["qos"], support_rate=links["support"],
-            overlap=links["overlap"], step=w.step.unsqueeze(-1), batch_size=self.batch_size, device=self.device,
+        info = {
+            "ue_pos": w.ue_pos, "uav_pos": w.uav_pos, "energy": w.energy, "uav_active": links["active"],
+            "ue_service": w.ue_service, "serving_uav": links["serving"], "rate_mbps": links["rate"], "qos": links["qos"],
+            "support_rate": links["support"], "overlap": links["overlap"], "step": w.step.unsqueeze(-1),
+        }
+        # plain dicts with the device given: the cheapest way to build these (per-step overhead at small E)
+        return TensorDict(
+            {"agents": TensorDict(agents, batch_size=(*self.batch_size, w.M), device=d),
+             "info": TensorDict(info, batch_size=self.batch_size, device=d),
+             "done": done, "terminated": done.clone(), "truncated": torch.zeros_like(done)},
+            batch_size=self.batch_size, device=d,
         )
-        out = TensorDict(
-            agents=TensorDict(observation=obs, batch_size=(*self.batch_size, w.M)), info=info,
-            done=done, terminated=done.clone(), truncated=torch.zeros_like(done),
-            batch_size=self.batch_size, device=self.device,
-        )
-        return out, links["reward"]

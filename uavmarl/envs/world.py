@@ -40,6 +40,11 @@ class World:
         self.noise_dbm = physics.noise_dbm(
             bandwidth_hz=cfg.bandwidth_hz, thermal_noise_dbm_hz=cfg.thermal_noise_dbm_hz, noise_figure_db=cfg.noise_figure_db
         )
+        # linear link budget (mW): P_rx = G_tx + P_tx + G_rx - L and interferers' P_tx + G(psi) - L
+        self.noise_mw = 10.0 ** (self.noise_dbm / 10.0)
+        self.rx_eirp_mw = 10.0 ** ((cfg.tx_gain_dbi + cfg.tx_power_dbm + cfg.rx_gain_dbi) / 10.0)
+        self.tx_mw = 10.0 ** (cfg.tx_power_dbm / 10.0)
+        self.tan_half_beam = math.tan(math.radians(cfg.beamwidth_deg) / 2.0)
         power = dict(
             profile_drag_coef=cfg.profile_drag_coef, air_density=cfg.air_density, rotor_solidity=cfg.rotor_solidity,
             rotor_disc_area_m2=cfg.rotor_disc_area_m2, blade_angular_velocity=cfg.blade_angular_velocity,
@@ -54,11 +59,13 @@ class World:
         self.mcs_sens = torch.tensor(cfg.mcs_sensitivity_dbm, **f32)
         self.mcs_rate = torch.tensor(cfg.mcs_rate_mbps, **f32)
         self.service_probs = torch.tensor(cfg.ue_service_probs, **f32)
-        angles = torch.deg2rad(cfg.nonagent_first_angle_deg + 360.0 / max(self.K, 1) * torch.arange(self.K, **f32))
+        # float64 trigonometry (on the CPU), so that e.g. 90 deg lands exactly on (3000, 6000): a
+        # float32 cos(90 deg) is off by 2e-4 m, enough to split exact ties with an agent there
+        angles = torch.deg2rad(cfg.nonagent_first_angle_deg + 360.0 / max(self.K, 1) * torch.arange(self.K, dtype=torch.float64))
         c = cfg.map_size_m / 2.0
         self.nonagent_pos = torch.stack(
             [c + cfg.nonagent_radius_m * torch.cos(angles), c + cfg.nonagent_radius_m * torch.sin(angles),
-             torch.full_like(angles, cfg.nonagent_altitude_m)], dim=-1)  # [K, 3]
+             torch.full_like(angles, cfg.nonagent_altitude_m)], dim=-1).to(**f32)  # [K, 3]
         xy = self.nonagent_pos[:, :2]
         if ((xy < -1e-3) | (xy > cfg.map_size_m + 1e-3)).any():
             raise ValueError(f"env.nonagent_radius_m: non-agents at radius {cfg.nonagent_radius_m} m leave the {cfg.map_size_m} m map")
@@ -130,10 +137,11 @@ class World:
         self.nonagent_ok = self.nonagent_ok & (self._rand(self.E, self.K) >= cfg.nonagent_failure_prob)
         step_len = self._rand(self.E, self.N) * (cfg.ue_max_speed_kmh / 3.6 * cfg.dt_s)
         heading = 2.0 * math.pi * self._rand(self.E, self.N)
-        xy = self.ue_pos[..., :2] + step_len.unsqueeze(-1) * torch.stack([torch.cos(heading), torch.sin(heading)], -1)
-        xy = xy.abs()  # reflect at 0
-        xy = cfg.map_size_m - (cfg.map_size_m - xy).abs()  # reflect at the far edge
-        self.ue_pos = torch.cat([xy, self.ue_pos[..., 2:]], dim=-1)
+        # x and y as planes [2, E, N], so every op runs along contiguous memory
+        xy = torch.stack([torch.cos(heading), torch.sin(heading)]).mul_(step_len).add_(self.ue_pos[..., :2].permute(2, 0, 1))
+        xy.abs_()  # reflect at 0
+        xy.neg_().add_(cfg.map_size_m).abs_().neg_().add_(cfg.map_size_m)  # reflect at the far edge: L - |L - x|
+        self.ue_pos = torch.stack([xy[0], xy[1], self.ue_pos[..., 2]], dim=-1)
         self.step = self.step + 1
 
     # ------------------------------------------------------------------ service
@@ -143,34 +151,42 @@ class World:
         return torch.cat([self.energy > 0.0, self.nonagent_ok], dim=1)
 
     def links(self) -> dict[str, Tensor]:
-        """Association, rates, QoS, support rate, overlap and rewards of the current state."""
+        """Association, rates, QoS, support rate, overlap and rewards of the current state.
+
+        The per-pair quantities are ``[E, N, J]`` (UE ``n``, UAV ``j``) and stay in linear
+        units: path gain from the squared distance, received and interfering powers in mW,
+        so no elementwise log or pow is needed (SPEC section 5, same values as the dB form).
+        """
         cfg, M = self.cfg, self.M
         active = self.uav_active
-        delta = self.ue_pos.unsqueeze(-2) - self.uav_pos.unsqueeze(-3)  # [E, N, J, 3]
-        horizontal = delta[..., :2].norm(dim=-1)
-        dist = torch.sqrt(horizontal.square() + delta[..., 2].square())
-        loss = physics.pathloss_db(dist, carrier_ghz=cfg.carrier_ghz, pathloss_const_db=cfg.pathloss_const_db)
-        rx = cfg.tx_gain_dbi + cfg.tx_power_dbm + cfg.rx_gain_dbi - loss  # [E, N, J] dBm
+        ue, uav = self.ue_pos.unsqueeze(-2), self.uav_pos.unsqueeze(-3)  # [E, N, 1, 3], [E, 1, J, 3]
+        dx, dy = ue[..., 0] - uav[..., 0], ue[..., 1] - uav[..., 1]  # [E, N, J]
+        below = uav[..., 2] - ue[..., 2]  # height of the UAV above the UE
+        horizontal_sq = dx.square_().addcmul_(dy, dy)
+        horizontal = horizontal_sq.sqrt()
+        pathgain = physics.pathgain_linear(torch.addcmul(horizontal_sq, below, below),
+                                           carrier_ghz=cfg.carrier_ghz, pathloss_const_db=cfg.pathloss_const_db)
         radius = physics.coverage_radius_m(self.uav_pos[..., 2], self.ue_pos[..., 2], beamwidth_deg=cfg.beamwidth_deg)
-        serving = physics.associate(horizontal, radius, rx, active)  # [E, N]
-        psi = physics.off_boresight_deg(horizontal, -delta[..., 2])
-        gain = physics.antenna_gain_dbi(psi, max_gain_dbi=cfg.tx_gain_dbi, beamwidth_3db_deg=cfg.antenna_3db_deg, log=cfg.pattern_log)
-        rx_serving = rx.gather(-1, serving.clamp_min(0).unsqueeze(-1)).squeeze(-1)
-        sinr, interference_mw = physics.sinr_and_interference(rx_serving, gain + cfg.tx_power_dbm - loss, serving, active, self.noise_dbm)
-        if cfg.rate_model == "shannon":
-            rate = physics.shannon_rate_mbps(sinr, bandwidth_hz=cfg.bandwidth_hz)
-        else:
-            effective = rx_serving - 10.0 * torch.log10(1.0 + interference_mw / 10.0 ** (self.noise_dbm / 10.0))
-            rate = physics.mcs_rate_mbps(effective, self.mcs_sens, self.mcs_rate)
+        serving, best_gain = physics.associate_mw(horizontal, radius, pathgain, active)  # same EIRP for all: strongest = best gain
+        signal_mw = best_gain * self.rx_eirp_mw  # [E, N]
+        psi = physics.off_boresight_deg(horizontal, below)
+        gain = physics.antenna_gain_linear(psi, max_gain_dbi=cfg.tx_gain_dbi, beamwidth_3db_deg=cfg.antenna_3db_deg, log=cfg.pattern_log)
+        interferer_mw = gain.mul_(pathgain).mul_(self.tx_mw)  # [E, N, J]
+        sinr, interference_mw = physics.sinr_mw(signal_mw, interferer_mw, serving, active, self.noise_mw)
         served = serving >= 0
-        rate = torch.where(served, rate, 0.0)
-        q = torch.where(served, physics.qos(rate, self.ue_service, video_slope=cfg.video_qos_slope, video_midpoint_mbps=cfg.video_qos_midpoint_mbps), 0.0)
+        if cfg.rate_model == "shannon":
+            rate = physics.shannon_rate_mbps(sinr, bandwidth_hz=cfg.bandwidth_hz)  # 0 where unserved (SINR 0)
+        else:
+            effective = 10.0 * torch.log10(signal_mw) - 10.0 * torch.log10(1.0 + interference_mw / self.noise_mw)
+            rate = physics.mcs_rate_mbps(effective, self.mcs_sens, self.mcs_rate) * served
+        q = physics.qos(rate, self.ue_service, video_slope=cfg.video_qos_slope, video_midpoint_mbps=cfg.video_qos_midpoint_mbps) * served
         support = served.float().mean(-1, keepdim=True)  # [E, 1]
-        ground_r = self.uav_pos[..., 2] * math.tan(math.radians(cfg.beamwidth_deg) / 2.0)  # disks at altitude 0
-        each, union, inter = physics.coverage_areas(self.uav_pos[..., :2], ground_r, active, map_size_m=cfg.map_size_m, rows=cfg.overlap_raster_rows)
+        ground_r = self.uav_pos[..., 2] * self.tan_half_beam  # disks at altitude 0
+        each, union, inter = physics.coverage_areas(self.uav_pos[..., :2], ground_r, active, map_size_m=cfg.map_size_m,
+                                                    rows=cfg.overlap_raster_rows, intersection=cfg.overlap == "paper_printed")
         overlap = physics.overlap_ratio(each, union, inter, mode=cfg.overlap).unsqueeze(-1)  # [E, 1]
         by_agent = serving.unsqueeze(-1) == torch.arange(M, device=self.device)  # [E, N, M]
-        r_u = (by_agent * q.unsqueeze(-1)).sum(1)  # [E, M]
+        r_u = (by_agent.to(q.dtype) * q.unsqueeze(-1)).sum(1)  # [E, M]
         r_e = self.energy.clamp_min(0.0)
         reward = r_e * r_u * (support / (1.0 + overlap))  # [E, M]
         return dict(serving=serving, rate=rate, qos=q, support=support, overlap=overlap, reward=reward, active=active)

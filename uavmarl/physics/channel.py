@@ -48,6 +48,34 @@ def antenna_gain_dbi(psi_deg: Tensor, *, max_gain_dbi: float, beamwidth_3db_deg:
     return torch.where(d < 1.0, main, side)
 
 
+def antenna_gain_linear(psi_deg: Tensor, *, max_gain_dbi: float, beamwidth_3db_deg: float, log: str = "log10") -> Tensor:
+    """The pattern of :func:`antenna_gain_dbi` as a power ratio ``10^(G/10)``, without a branch.
+
+    ``10^(G/10) = 10^(G_max/10) * max(D, 1)^(-1.5 c) * 10^(-1.2 min(D^2, 1))`` with ``c = 1``
+    for ``log10`` and ``c = ln 10`` for ``ln``: for ``D < 1`` the first factor is 1 and the
+    second is ``10^(-12 D^2 / 10)``; for ``D >= 1`` the second is ``10^(-12/10)`` and the first
+    ``10^(-15 log(D) / 10)``. ``psi_deg``: any shape, degrees. Returns the same shape.
+    """
+    if log not in ("log10", "ln"):
+        raise ValueError(f"pattern_log must be 'log10' or 'ln', got {log!r}")
+    d = psi_deg * (1.0 / beamwidth_3db_deg)
+    dc = d.clamp_min(1.0)
+    side = dc.rsqrt().div_(dc) if log == "log10" else dc.pow_(-1.5 * math.log(10.0))  # D^-1.5 or D^(-1.5 ln 10)
+    main = d.square_().clamp_max_(1.0).mul_(-1.2 * math.log(10.0)).exp_()
+    return side.mul_(main).mul_(10.0 ** (max_gain_dbi / 10.0))
+
+
+def pathgain_linear(distance_sq_m2: Tensor, *, carrier_ghz: float, pathloss_const_db: float) -> Tensor:
+    """Path gain ``10^(-L(d)/10)`` of :func:`pathloss_db` from the *squared* 3-D distance.
+
+    ``10^(-L/10) = 10^(-(C + 20 log10 f_GHz)/10) / max(d^2, 1)``: no sqrt, log or pow.
+    ``distance_sq_m2``: any shape, m^2 (the 1 m floor of ``d`` is a 1 m^2 floor of ``d^2``).
+    Returns a power ratio, same shape.
+    """
+    at_1m = 10.0 ** (-(pathloss_const_db + 20.0 * math.log10(carrier_ghz)) / 10.0)
+    return distance_sq_m2.clamp_min(1.0).reciprocal_().mul_(at_1m)
+
+
 def sinr_and_interference(
     rx_serving_dbm: Tensor,
     interference_dbm: Tensor,
@@ -61,14 +89,29 @@ def sinr_and_interference(
     [..., N, J]``: power UAV ``j`` would put at UE ``n`` through its side lobes;
     ``serving [..., N]`` int64 serving UAV index (-1 unserved); ``active [..., J]`` bool.
     Every active UAV other than the server interferes. Returns ``(sinr [..., N],
-    interference_mw [..., N])``; unserved UEs get SINR 0.
+    interference_mw [..., N])``; unserved UEs get SINR 0. The dBm form of :func:`sinr_mw`.
     """
-    j = torch.arange(interference_dbm.shape[-1], device=interference_dbm.device)
-    others = active.unsqueeze(-2) & (j != serving.unsqueeze(-1))  # [..., N, J]
-    interference_mw = torch.where(others, torch.pow(10.0, interference_dbm / 10.0), 0.0).sum(-1)
-    signal_mw = torch.pow(10.0, rx_serving_dbm / 10.0)
-    sinr = signal_mw / (10.0 ** (noise_power_dbm / 10.0) + interference_mw)
-    return torch.where(serving >= 0, sinr, 0.0), interference_mw
+    to_mw = math.log(10.0) / 10.0  # 10^(x/10) = exp(x ln10 / 10)
+    return sinr_mw(torch.exp(rx_serving_dbm * to_mw), torch.exp(interference_dbm * to_mw), serving, active,
+                   10.0 ** (noise_power_dbm / 10.0))
+
+
+def sinr_mw(
+    signal_mw: Tensor, interferer_mw: Tensor, serving: Tensor, active: Tensor, noise_mw: float
+) -> tuple[Tensor, Tensor]:
+    """:func:`sinr_and_interference` in linear units: ``signal_mw [..., N]`` from the server,
+    ``interferer_mw [..., N, J]`` that UAV ``j`` would put at UE ``n``, ``serving [..., N]``
+    int64 (-1 unserved), ``active [..., J]`` bool, noise in mW.
+
+    Returns ``(sinr [..., N], interference_mw [..., N])``: the sum over active UAVs other
+    than the server (all active ones for an unserved UE, whose SINR is 0).
+    """
+    others = interferer_mw * active.unsqueeze(-2).to(interferer_mw.dtype)  # [..., N, J]
+    own = serving.clamp_min(0).unsqueeze(-1)
+    others.scatter_(-1, own, others.gather(-1, own) * (serving < 0).unsqueeze(-1))  # drop the server's own term
+    interference_mw = others.sum(-1)
+    sinr = signal_mw / (noise_mw + interference_mw) * (serving >= 0)
+    return sinr, interference_mw
 
 
 def shannon_rate_mbps(sinr: Tensor, *, bandwidth_hz: float) -> Tensor:

@@ -30,3 +30,19 @@ def associate(horizontal_m: Tensor, radius_m: Tensor, rx_dbm: Tensor, active: Te
     score = torch.where(covered, rx_dbm, -math.inf)
     best = score.argmax(dim=-1)  # first maximum on ties
     return torch.where(covered.any(dim=-1), best, -1)
+
+
+def associate_mw(horizontal_m: Tensor, radius_m: Tensor, rx_mw: Tensor, active: Tensor) -> tuple[Tensor, Tensor]:
+    """:func:`associate` for a received power in linear units, also returning that power.
+
+    ``horizontal_m``, ``radius_m``: ``[..., N, J]`` metres; ``rx_mw [..., N, J]`` received
+    power, ``> 0`` (or anything proportional to it, e.g. the path gain when every UAV has the
+    same EIRP); ``active [..., J]`` bool. Returns ``(serving [..., N] int64, -1 for an
+    uncovered UE; rx_serving_mw [..., N], 0 for an uncovered UE)``. Ties go to the lowest
+    index. With positive powers an uncovered pair can simply score 0, so this needs two
+    multiplies and one max instead of a select and an argmax.
+    """
+    score = torch.le(horizontal_m, radius_m, out=torch.empty_like(rx_mw))  # 1.0 where covered
+    score.mul_(active.unsqueeze(-2).to(score.dtype)).mul_(rx_mw)
+    best_mw, best = score.max(dim=-1)  # first maximum on ties
+    return torch.where(best_mw > 0, best, -1), best_mw

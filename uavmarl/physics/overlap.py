@@ -2,56 +2,108 @@
 
 The map ``[0, L]^2`` is cut into ``rows`` horizontal strips; on the centre line of each
 strip every disk is an exact interval in x, so unions and intersections are exact per row
-and the only discretisation is the midpoint rule in y. Cost is ``O(E * rows * J log J)``
-instead of ``O(E * rows^2 * J)`` for a full raster.
+and the only discretisation is the midpoint rule in y.
+
+The union of ``J`` intervals on a row needs no sweep in interval order: with the left ends
+``l_(1) <= ... <= l_(J)`` and the right ends ``h_(1) <= ... <= h_(J)`` sorted *separately*,
+its length is ``sum_k h_(k) - max(l_(k), h_(k-1))`` (``h_(0) = -inf``); every term is
+``>= 0``, a gap between merged pieces is ``l_(k) - h_(k-1) > 0``, and empty intervals
+(``l = h``, a disk that misses the row or is inactive) add nothing. Sorting the short UAV
+axis of two arrays is done with a fixed sorting network of elementwise min/max on
+contiguous per-UAV slices, which is far cheaper than ``torch.sort`` over a length-7 axis
+and needs no gather. Cost ``O(E * rows * J log^2 J)`` elementwise work, all batched.
 """
 from __future__ import annotations
+
+from functools import lru_cache
 
 import torch
 from torch import Tensor
 
+# below this many elements per UAV slice one torch.sort kernel beats the network's many small ops
+_NETWORK_MIN_SLICE = 1024
 
-def coverage_areas(center_xy: Tensor, radius_m: Tensor, active: Tensor, *, map_size_m: float, rows: int) -> tuple[Tensor, Tensor, Tensor]:
+
+@lru_cache(maxsize=None)
+def sorting_network(n: int) -> tuple[tuple[int, int], ...]:
+    """Comparators ``(i, j)``, ``i < j``, of Batcher's odd-even merge sort for ``n`` inputs
+    (16 for ``n = 7``): applying ``x_i, x_j = min, max`` in order sorts any ``n`` values."""
+    pairs, p = [], 1
+    while p < n:
+        k = p
+        while k >= 1:
+            for j in range(k % p, n - k, 2 * k):
+                for i in range(min(k, n - j - k)):
+                    if (i + j) // (2 * p) == (i + j + k) // (2 * p):
+                        pairs.append((i + j, i + j + k))
+            k //= 2
+        p *= 2
+    return tuple(pairs)
+
+
+def _sort_slices_(x: Tensor) -> list[Tensor]:
+    """The slices ``x[0], ..., x[n-1]`` sorted elementwise along dim 0 (values only); ``x`` is
+    used as scratch space and left in an unspecified order.
+
+    A loop over the fixed comparators of :func:`sorting_network` (not over envs or rows),
+    in place; for tiny batches one ``torch.sort`` is cheaper. Both give the same values."""
+    if x[0].numel() < _NETWORK_MIN_SLICE:
+        return list(x.sort(dim=0).values.unbind(0))
+    w, spare = list(x.unbind(0)), torch.empty_like(x[0])
+    for i, j in sorting_network(len(w)):
+        torch.minimum(w[i], w[j], out=spare)
+        torch.maximum(w[i], w[j], out=w[j])
+        w[i], spare = spare, w[i]
+    return w
+
+
+def coverage_areas(
+    center_xy: Tensor, radius_m: Tensor, active: Tensor, *, map_size_m: float, rows: int, intersection: bool = True
+) -> tuple[Tensor, Tensor, Tensor | None]:
     """Areas in m^2 of each disk, of their union and of their intersection, clipped to the map.
 
-    ``center_xy [..., J, 2]`` metres, ``radius_m [..., J]``, ``active [..., J]`` bool;
-    inactive disks are empty. Returns ``(each [..., J], union [...], intersection [...])``;
-    the intersection of no active disk is 0.
+    ``center_xy [..., J, 2]`` metres, ``radius_m [..., J]`` metres, ``active [..., J]`` bool;
+    inactive disks are empty. Returns ``(each [..., J], union [...], intersection [...])``
+    in the dtype of ``center_xy``; the intersection of no active disk is 0. With
+    ``intersection=False`` the third value is ``None`` and is not computed.
     """
     dy = map_size_m / rows
-    y = (torch.arange(rows, device=center_xy.device, dtype=center_xy.dtype) + 0.5) * dy  # [R]
-    cx, cy = center_xy[..., 0].unsqueeze(-2), center_xy[..., 1].unsqueeze(-2)  # [..., 1, J]
-    r = torch.where(active, radius_m, 0.0).unsqueeze(-2)
-    half = (r.square() - (y.unsqueeze(-1) - cy).square()).clamp_min(0.0).sqrt()  # [..., R, J]
-    lo = (cx - half).clamp(0.0, map_size_m)
-    hi = (cx + half).clamp(0.0, map_size_m)
-    length = hi - lo  # 0 for a row the disk does not reach
-    hit = length > 0
-    each = length.sum(-2) * dy
-    # union per row: sweep intervals by start; each adds what lies past the running max end
-    lo_s, order = torch.where(hit, lo, map_size_m).sort(dim=-1)
-    hi_s = torch.where(hit, hi, 0.0).gather(-1, order)
-    reach = torch.cummax(hi_s, dim=-1).values
-    prev = torch.cat([torch.zeros_like(reach[..., :1]), reach[..., :-1]], dim=-1)
-    union = (hi_s - torch.maximum(lo_s, prev)).clamp_min(0.0).sum(-1).sum(-1) * dy
-    # intersection per row: all active disks must hit the row
-    any_active = active.any(-1, keepdim=True).unsqueeze(-2)
-    all_hit = (hit | ~active.unsqueeze(-2)).all(-1, keepdim=True) & any_active
-    lo_max = torch.where(active.unsqueeze(-2), lo, -torch.inf).amax(-1, keepdim=True)
-    hi_min = torch.where(active.unsqueeze(-2), hi, torch.inf).amin(-1, keepdim=True)
-    inter = torch.where(all_hit, (hi_min - lo_max).clamp_min(0.0), 0.0).squeeze(-1).sum(-1) * dy
+    y = (torch.arange(rows, device=center_xy.device, dtype=center_xy.dtype) + 0.5) * dy  # [R] row centre lines
+    # UAV axis first, rows last: every per-disk slice below is one contiguous block
+    cx = center_xy[..., 0].movedim(-1, 0).unsqueeze(-1)  # [J, ..., 1]
+    off = y - center_xy[..., 1].movedim(-1, 0).unsqueeze(-1)  # [J, ..., R] row minus centre, in y
+    r = (radius_m * active).movedim(-1, 0).unsqueeze(-1)  # inactive disks get radius 0
+    # half chord, exactly 0 off the disk: floored at 2^-100 and shifted back by its exact root,
+    # because sqrt of exact zeros takes a slow path on some CPUs (about 20x here)
+    half = torch.addcmul(r.square(), off, off, value=-1.0).clamp_min_(2.0**-100).sqrt_().sub_(2.0**-50)
+    ends = half.new_empty((half.shape[0], 2, *half.shape[1:]))  # [J, lo|hi, ..., R], one block per disk
+    lo = torch.clamp(cx - half, 0.0, map_size_m, out=ends[:, 0])
+    hi = torch.clamp(cx + half, 0.0, map_size_m, out=ends[:, 1])
+    each = (hi - lo).sum(-1).movedim(0, -1) * dy  # [..., J]
+    inter = None
+    if intersection:  # per row: inactive disks are neutral (pushed past the map on both sides)
+        shift = (~active).movedim(-1, 0).unsqueeze(-1) * (2.0 * map_size_m + 1.0)
+        row_inter = ((hi + shift).amin(0) - (lo - shift).amax(0)).clamp_min_(0.0)
+        inter = row_inter.sum(-1) * dy * active.any(-1)
+    s = _sort_slices_(ends)  # J slices [2, ..., R]: s[k][0] = l_(k), s[k][1] = h_(k)
+    row_union, gap = s[0][1] - s[0][0], torch.empty_like(s[0][0])
+    for k in range(1, len(s)):
+        torch.maximum(s[k][0], s[k - 1][1], out=gap)
+        row_union += torch.sub(s[k][1], gap, out=gap)
+    union = row_union.sum(-1) * dy
     return each, union, inter
-
-
-def overlap_ratio(each: Tensor, union: Tensor, intersection: Tensor, *, mode: str = "union_ratio") -> Tensor:
+def overlap_ratio(each: Tensor, union: Tensor, intersection: Tensor | None, *, mode: str = "union_ratio") -> Tensor:
     """Overlap ``omega`` from :func:`coverage_areas`; batch shape ``[...]`` in, ``[...]`` out.
 
     ``union_ratio`` (default): ``1 - |union| / sum_j |S_j|``, 0 with no overlap or no disk.
-    ``paper_printed`` (SPEC [D-9]): ``1 - |intersection| / |union|``, 0 with no disk.
+    ``paper_printed`` (SPEC [D-9]): ``1 - |intersection| / |union|``, 0 with no disk; it needs
+    the intersection (``coverage_areas(..., intersection=True)``).
     """
     total = each.sum(-1)
     if mode == "union_ratio":
         return torch.where(total > 0, 1.0 - union / total.clamp_min(1e-9), 0.0).clamp_min(0.0)
     if mode == "paper_printed":
+        if intersection is None:
+            raise ValueError("overlap 'paper_printed' needs the intersection area: call coverage_areas(..., intersection=True)")
         return torch.where(union > 0, 1.0 - intersection / union.clamp_min(1e-9), 0.0)
     raise ValueError(f"overlap must be 'union_ratio' or 'paper_printed', got {mode!r}")
