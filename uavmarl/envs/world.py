@@ -159,9 +159,12 @@ class World:
         """
         cfg, M = self.cfg, self.M
         active = self.uav_active
-        ue, uav = self.ue_pos.unsqueeze(-2), self.uav_pos.unsqueeze(-3)  # [E, N, 1, 3], [E, 1, J, 3]
-        dx, dy = ue[..., 0] - uav[..., 0], ue[..., 1] - uav[..., 1]  # [E, N, J]
-        below = uav[..., 2] - ue[..., 2]  # height of the UAV above the UE
+        # pair tensors are [E, N, J] (UE n, UAV j) laid out UAV-major ([E, J, N] in memory, .mT):
+        # broadcasting a UAV's value along the 25 UEs vectorises much better than along 7 UAVs
+        ue = self.ue_pos.transpose(1, 2).contiguous().unsqueeze(2)  # [E, 3, 1, N]
+        uav = self.uav_pos.transpose(1, 2).unsqueeze(-1)  # [E, 3, J, 1]
+        dx, dy = (ue[:, 0] - uav[:, 0]).mT, (ue[:, 1] - uav[:, 1]).mT  # [E, N, J]
+        below = (uav[:, 2] - ue[:, 2]).mT  # height of the UAV above the UE
         horizontal_sq = dx.square_().addcmul_(dy, dy)
         horizontal = horizontal_sq.sqrt()
         pathgain = physics.pathgain_linear(torch.addcmul(horizontal_sq, below, below),

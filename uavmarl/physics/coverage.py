@@ -13,10 +13,11 @@ from torch import Tensor
 def coverage_radius_m(uav_alt_m: Tensor, ue_alt_m: Tensor, *, beamwidth_deg: float) -> Tensor:
     """Ground-projected coverage radius ``max(0, H_uav - H_ue) tan(theta_W / 2)`` in metres.
 
-    ``uav_alt_m [..., J]``, ``ue_alt_m [..., N]`` -> ``[..., N, J]`` (SPEC [D-5]).
+    ``uav_alt_m [..., J]``, ``ue_alt_m [..., N]`` -> ``[..., N, J]`` (SPEC [D-5]), laid out
+    UAV-major in memory (a transposed ``[..., J, N]``), like the world's other pair tensors.
     """
-    height = (uav_alt_m.unsqueeze(-2) - ue_alt_m.unsqueeze(-1)).clamp_min(0.0)
-    return height * math.tan(math.radians(beamwidth_deg) / 2.0)
+    height = (uav_alt_m.unsqueeze(-1) - ue_alt_m.unsqueeze(-2)).clamp_min_(0.0)
+    return height.mul_(math.tan(math.radians(beamwidth_deg) / 2.0)).mT
 
 
 def associate(horizontal_m: Tensor, radius_m: Tensor, rx_dbm: Tensor, active: Tensor) -> Tensor:
