@@ -88,16 +88,17 @@ class World:
         size, c = self.cfg.map_size_m, self.cfg.map_size_m / 2.0
         if self.cfg.ue_placement == "uniform":
             return self._rand(E, self.N, 2) * size
-        xy = torch.full((E, self.N, 2), -1.0, device=self.device)
+        x = torch.full((E, self.N), -1.0, device=self.device)
+        y = torch.full((E, self.N), -1.0, device=self.device)
         bad = torch.ones(E, self.N, dtype=torch.bool, device=self.device)
         for _ in range(MAX_PLACEMENT_DRAWS):  # rejection over the whole batch at once
             if not bad.any():
-                return xy
+                return torch.stack([x, y], dim=-1)
             dist = -self.cfg.ue_distance_mean_m * torch.log1p(-self._rand(E, self.N))
             ang = 2.0 * math.pi * self._rand(E, self.N)
-            cand = torch.stack([c + dist * torch.cos(ang), c + dist * torch.sin(ang)], dim=-1)
-            xy = torch.where(bad.unsqueeze(-1), cand, xy)
-            bad = ((xy < 0.0) | (xy > size)).any(-1)
+            x = torch.where(bad, c + dist * torch.cos(ang), x)
+            y = torch.where(bad, c + dist * torch.sin(ang), y)
+            bad = (x < 0.0) | (x > size) | (y < 0.0) | (y > size)
         if bad.any():
             raise ValueError(f"env.ue_distance_mean_m: {self.cfg.ue_distance_mean_m} m puts too few UEs on the "
                              f"{size} m map ({MAX_PLACEMENT_DRAWS} draws left some off it); use a smaller mean")
