@@ -96,8 +96,11 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     bar = tqdm(total=iterations, initial=start, desc=f"{cfg.method.name}/{cfg.env.name}", unit="it",
                disable=not t.progress, dynamic_ncols=True)
     metrics: dict[str, float] = {}
+    last_eval = float("nan")  # last greedy return, for the progress bar
     if ckpt is None and t.eval_every:  # the untrained policy, at step 0
-        logger.log({f"eval/{k}": v for k, v in evaluate(method, eval_env).items()}, step=0)
+        untrained = evaluate(method, eval_env)
+        logger.log({f"eval/{k}": v for k, v in untrained.items()}, step=0)
+        last_eval = untrained["return"]
     try:
         tic = time.perf_counter()
         for it, batch in enumerate(collector, start=start + 1):
@@ -117,13 +120,14 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
             metrics["time/episodes"] = float(episodes)
             if t.eval_every and (it % t.eval_every == 0 or it == iterations):
                 metrics.update({f"eval/{k}": v for k, v in evaluate(method, eval_env).items()})
+                last_eval = metrics["eval/return"]
             logger.log(metrics, step=episodes)
             if it % t.checkpoint_every == 0 or it == iterations:
                 state = dict(iteration=it, episodes=episodes, method=method.state_dict(), rng=torch.get_rng_state(),
                              env_rng=env.rng_state, eval_rng=eval_env.rng_state, config=OmegaConf.to_yaml(cfg))
                 save_checkpoint(state, run_dir / "checkpoints" / "last.pt")
             bar.set_postfix({"return": f"{metrics['train/return']:.0f}", "tau": f"{metrics['train/support_rate']:.2f}",
-                             "eval": f"{metrics.get('eval/return', float('nan')):.0f}", "fps": f"{metrics['time/fps']:.0f}"})
+                             "eval": f"{last_eval:.0f}", "fps": f"{metrics['time/fps']:.0f}"})
             bar.update(1)
             tic = time.perf_counter()
     finally:
