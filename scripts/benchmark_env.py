@@ -140,7 +140,8 @@ def section(args: argparse.Namespace, results: list[dict], load: tuple[float, fl
         START, "## Environment throughput", "",
         f"Command: `{cmd.strip()}`  ",
         f"Machine: {machine}  ",
-        f"Date: {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}; 1-minute load average {load[0]:.2f} before, {load[1]:.2f} after.",
+        f"Date: {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}; 1-minute load average {load[0]:.2f} before, "
+        f"{load[1]:.2f} after (the benchmark itself keeps one or two cores busy).",
         "",
         f"Default config (`configs/env/pomdp.yaml`: N = {results[0]['n_ues']} UEs, M = {results[0]['n_agents']} agents, "
         f"K = {results[0]['n_nonagents']} non-agents, {results[0]['overlap_rows']} overlap raster rows).",
