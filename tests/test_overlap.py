@@ -11,7 +11,7 @@ from uavmarl.physics import coverage_areas, overlap_ratio
 from conftest import grid_areas
 
 L = 6000.0
-ROWS = 256  # the default overlap_raster_rows of configs/env/pomdp.yaml
+ROWS = 256  # fine raster for the area tests; omega accuracy at the default 32 rows: scripts/check_overlap_accuracy.py
 TOL_W = 0.03  # SPEC 6: absolute error in omega
 
 
