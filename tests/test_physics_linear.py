@@ -49,3 +49,20 @@ def test_associate_mw_and_sinr_mw_match_the_db_forms():
             assert math.isclose(float(interference[e, n]), i_mw, rel_tol=1e-12, abs_tol=1e-300)
             want = 0.0 if j0 < 0 else 10.0 ** (float(rx_dbm[e, n, j0]) / 10.0) / (10.0 ** (noise_dbm / 10.0) + i_mw)
             assert math.isclose(float(sinr[e, n]), want, rel_tol=1e-12, abs_tol=0.0)
+
+
+def test_overlap_at_the_default_raster_is_within_spec_tolerance():
+    """SPEC 6: omega within 0.03 of the exact value at the configured raster (here against a
+    raster 32 times finer, itself within 0.001 of exact geometry), on world-like disk sets."""
+    from uavmarl.envs.config import default_env_dict
+
+    rows = default_env_dict()["overlap_raster_rows"]
+    g = torch.Generator().manual_seed(3)
+    B, J = 2000, 7
+    centers = torch.rand(B, J, 2, generator=g, dtype=torch.float64) * 6000.0
+    radii = torch.tensor([1500.0, 2000.0, 2500.0], dtype=torch.float64)[torch.randint(0, 3, (B, J), generator=g)] * math.tan(math.radians(40.0))
+    active = torch.rand(B, J, generator=g) > 0.2
+    coarse = physics.overlap_ratio(*physics.coverage_areas(centers, radii, active, map_size_m=6000.0, rows=rows))
+    fine = physics.overlap_ratio(*physics.coverage_areas(centers, radii, active, map_size_m=6000.0, rows=32 * rows))
+    assert (coarse - fine).abs().max() <= 0.03
+    assert (fine > 0.1).float().mean() > 0.5  # the sets do overlap
