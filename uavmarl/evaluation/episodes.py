@@ -17,6 +17,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from uavmarl.envs import UAVBSEnv
 from uavmarl.envs.world import N_ACTIONS
 from uavmarl.methods import Method
+from uavmarl.training.metrics import episode_values
 
 _ACTION_SEED_OFFSET = 7919  # the random policy's own generator: seed + this
 
@@ -73,35 +74,6 @@ def served_counts(rollout: TensorDictBase, n_agents: int) -> tuple[torch.Tensor,
 def energy_curves(rollout: TensorDictBase) -> torch.Tensor:
     """Agents' mean residual battery fraction at each state ``t = 0..T``, ``[E, T + 1]``."""
     return states(rollout).get("energy").mean(-1)
-
-
-def episode_values(rollout: TensorDictBase, n_agents: int) -> dict[str, torch.Tensor]:
-    """Per-episode values ``[E]`` (per agent ``[E, M]``), with the definitions of
-    :func:`uavmarl.training.metrics.episode_metrics` (means over the steps ``t = 1..T``):
-
-    - ``return``: reward summed over agents and steps; ``return_agent [E, M]`` per agent
-    - ``support_rate``, ``overlap``: mean over steps; ``qos_total``: QoS summed over UEs, mean over steps
-    - ``energy_mean``: agents' battery fraction, mean over agents and steps; ``energy_final``: at ``t = T``
-    - ``discharged``: agents with an empty battery at ``t = T``
-    - ``qos_agent [E, M]``: QoS of the UEs served by agent ``m``, summed over UEs and steps
-    """
-    info = rollout.get(("next", "info"))
-    reward = rollout.get(("next", "agents", "reward")).squeeze(-1)  # [E, T, M]
-    energy = info.get("energy")  # [E, T, M]
-    serving = info.get("serving_uav")  # [E, T, N]
-    qos = info.get("qos")
-    by_agent = serving.unsqueeze(-1) == torch.arange(n_agents)  # [E, T, N, M]
-    return {
-        "return": reward.sum((1, 2)),
-        "support_rate": info.get("support_rate").squeeze(-1).mean(1),
-        "qos_total": qos.sum(-1).mean(1),
-        "overlap": info.get("overlap").squeeze(-1).mean(1),
-        "energy_mean": energy.mean((1, 2)),
-        "energy_final": energy[:, -1].mean(-1),
-        "discharged": (energy[:, -1] <= 0).sum(-1).float(),
-        "return_agent": reward.sum(1),
-        "qos_agent": (by_agent * qos.unsqueeze(-1)).sum((1, 2)),
-    }
 
 
 def episode_record(rollout: TensorDictBase, index: int = 0) -> dict[str, Any]:

@@ -66,7 +66,7 @@ def evaluate_runs(run_dirs: list[Path], *, episodes: int = 100, seed: int = 1234
             "energy_curve": {"trained": [T+1 floats], "untrained": [T+1 floats] | None}}},
          "figures": {name: Path}}
 
-    Definitions: ``metrics`` as :func:`uavmarl.evaluation.episodes.episode_values` (the training
+    Definitions: ``metrics`` as :func:`uavmarl.training.metrics.episode_values` (the training
     log's ``eval/`` metrics, per episode: ``return`` summed over agents and steps, means over the
     steps t = 1..T, ``energy_final`` at t = T, ``discharged`` agents at t = T); CI = half-width of
     the 95 % Student-t interval over episodes. ``table_iv``: mean over episodes of the UEs served

@@ -5,36 +5,47 @@ import torch
 from tensordict import TensorDictBase
 
 
-def episode_metrics(batch: TensorDictBase, n_agents: int) -> dict[str, float]:
-    """Means over the ``E`` episodes of ``batch`` (batch dims ``[E, T]``, each row one whole episode).
+def episode_values(rollout: TensorDictBase, n_agents: int) -> dict[str, torch.Tensor]:
+    """Per-episode values ``[E]`` (per agent ``[E, M]``) of a rollout ``[E, T]`` of whole episodes.
 
-    ``return`` is the episode's summed reward over agents and steps; ``return_agent{m}`` per
-    agent; ``support_rate``, ``qos_total`` (summed over UEs), ``overlap``,
-    ``served_by_agents`` / ``served_by_nonagents`` (UEs) are means over the episode's steps;
-    ``energy_mean`` / ``energy_final`` the agents' battery fraction over / at the end of the
-    episode; ``discharged`` agents and ``nonagent_failures`` counted at the episode's end.
+    ``return``: reward summed over agents and steps (``return_agent [E, M]`` per agent);
+    ``support_rate``, ``overlap``, ``served_by_agents`` / ``served_by_nonagents`` (UEs):
+    means over the steps ``t = 1..T``; ``qos_total``: QoS summed over UEs, mean over steps;
+    ``energy_mean``: the agents' battery fraction over agents and steps, ``energy_final`` at
+    ``t = T``; ``discharged`` agents and ``nonagent_failures`` counted at ``t = T``;
+    ``qos_agent [E, M]``: QoS of the UEs served by agent ``m``, summed over UEs and steps.
     """
-    nxt = batch.get("next")
-    done = nxt.get("done")
-    if not bool(done[:, -1].all()) or int(done.sum()) != done.shape[0]:
-        raise ValueError("episode_metrics needs one whole episode per row: batch rows must end with done and hold no other done")
-    info = nxt.get("info")
-    reward = nxt.get(("agents", "reward")).squeeze(-1)  # [E, T, M]
+    info = rollout.get(("next", "info"))
+    reward = rollout.get(("next", "agents", "reward")).squeeze(-1)  # [E, T, M]
     serving = info.get("serving_uav")  # [E, T, N]
     energy = info.get("energy")  # [E, T, M]
-    active = info.get("uav_active")
-    per_agent = reward.sum(1).mean(0)
-    out = {
-        "return": float(reward.sum((1, 2)).mean()),
-        "support_rate": float(info.get("support_rate").mean()),
-        "qos_total": float(info.get("qos").sum(-1).mean()),
-        "overlap": float(info.get("overlap").mean()),
-        "served_by_agents": float(((serving >= 0) & (serving < n_agents)).sum(-1).float().mean()),
-        "served_by_nonagents": float((serving >= n_agents).sum(-1).float().mean()),
-        "energy_mean": float(energy.mean()),
-        "energy_final": float(energy[:, -1].mean()),
-        "discharged": float((energy[:, -1] <= 0).sum(-1).float().mean()),
-        "nonagent_failures": float((~active[:, -1, n_agents:]).sum(-1).float().mean()),
+    qos = info.get("qos")
+    by_agent = serving.unsqueeze(-1) == torch.arange(n_agents, device=serving.device)  # [E, T, N, M]
+    return {
+        "return": reward.sum((1, 2)),
+        "support_rate": info.get("support_rate").squeeze(-1).mean(1),
+        "qos_total": qos.sum(-1).mean(1),
+        "overlap": info.get("overlap").squeeze(-1).mean(1),
+        "served_by_agents": ((serving >= 0) & (serving < n_agents)).sum(-1).float().mean(1),
+        "served_by_nonagents": (serving >= n_agents).sum(-1).float().mean(1),
+        "energy_mean": energy.mean((1, 2)),
+        "energy_final": energy[:, -1].mean(-1),
+        "discharged": (energy[:, -1] <= 0).sum(-1).float(),
+        "nonagent_failures": (~info.get("uav_active")[:, -1, n_agents:]).sum(-1).float(),
+        "return_agent": reward.sum(1),
+        "qos_agent": (by_agent * qos.unsqueeze(-1)).sum((1, 2)),
     }
+
+
+def episode_metrics(batch: TensorDictBase, n_agents: int) -> dict[str, float]:
+    """Means over the ``E`` episodes of ``batch`` (batch dims ``[E, T]``, each row one whole
+    episode) of :func:`episode_values`, with ``return_agent{m}`` per agent."""
+    done = batch.get(("next", "done"))
+    if not bool(done[:, -1].all()) or int(done.sum()) != done.shape[0]:
+        raise ValueError("episode_metrics needs one whole episode per row: batch rows must end with done and hold no other done")
+    values = episode_values(batch, n_agents)
+    per_agent = values.pop("return_agent").mean(0)
+    values.pop("qos_agent")
+    out = {k: float(v.mean()) for k, v in values.items()}
     out.update({f"return_agent{m}": float(v) for m, v in enumerate(per_agent)})
     return out
