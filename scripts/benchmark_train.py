@@ -20,6 +20,7 @@ from pathlib import Path
 import torch
 from hydra import compose, initialize_config_dir
 
+from uavmarl.evaluation.runs import load_run
 from uavmarl.training import train
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,8 +44,8 @@ def measure(method: str, iterations: int, overrides: list[str]) -> tuple[float, 
     cfg.trainer.checkpoint_every = iterations + 1
     with tempfile.TemporaryDirectory() as tmp:
         train(cfg, Path(tmp))
-        rows = [line.split(",") for line in (Path(tmp) / "metrics.csv").read_text().splitlines()[1:]]
-    fps = [float(v) for s, name, v in rows if name == "time/fps" and int(s) > cfg.num_envs]
+        series = load_run(Path(tmp)).metrics["time/fps"]
+    fps = [v for step, v in series.items() if step > cfg.num_envs]
     return statistics.median(fps), cfg.env.episode_steps
 
 
