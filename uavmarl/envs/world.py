@@ -102,7 +102,7 @@ class World:
         if bad.any():
             raise ValueError(f"env.ue_distance_mean_m: {self.cfg.ue_distance_mean_m} m puts too few UEs on the "
                              f"{size} m map ({MAX_PLACEMENT_DRAWS} draws left some off it); use a smaller mean")
-        return xy
+        return torch.stack([x, y], dim=-1)
 
     def reset(self, mask: Tensor) -> None:
         """Re-initialise the worlds where ``mask [E]`` is True; the others are left as they are."""
