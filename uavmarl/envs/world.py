@@ -120,20 +120,27 @@ class World:
         self.step = torch.where(mask, 0, self.step)
 
     # ------------------------------------------------------------------ dynamics
+    def move_agents(self, agent_pos: Tensor, energy: Tensor, action: Tensor) -> tuple[Tensor, Tensor]:
+        """Agents' positions ``[*B, M, 3]`` and battery fractions ``[*B, M]`` after ``action [*B, M]``
+        (SPEC 2-3): a horizontal move is ``uav_speed_mps * dt_s`` metres, a vertical one a level;
+        clamped moves and discharged agents hover; the battery drains by power x dt / capacity."""
+        cfg = self.cfg
+        alive = energy > 0.0
+        d = self.deltas[action]  # [*B, M, 3]
+        xy = (agent_pos[..., :2] + d[..., :2] * self.step_m).clamp(0.0, cfg.map_size_m)
+        level = (agent_pos[..., 2:3] - self.levels).abs().argmin(-1, keepdim=True)
+        z = self.levels[(level + d[..., 2:3]).clamp(0, len(self.levels) - 1)]
+        new = torch.where(alive.unsqueeze(-1), torch.cat([xy, z], dim=-1), agent_pos)
+        moved = (new != agent_pos).any(-1)  # a clamped move is hovering
+        power = torch.where(moved, self.move_w, self.hover_w)
+        energy = torch.where(alive, (energy - power * cfg.dt_s / self.battery_j).clamp_min(0.0), energy)
+        return new, energy
+
     def advance(self, action: Tensor) -> None:
         """One step of ``dt_s``: agents act (``action [E, M]`` int64), batteries drain,
         non-agents may fail, UEs walk."""
         cfg = self.cfg
-        alive = self.energy > 0.0
-        pos = self.uav_pos[:, : self.M]
-        d = self.deltas[action]  # [E, M, 3]
-        xy = (pos[..., :2] + d[..., :2] * self.step_m).clamp(0.0, cfg.map_size_m)
-        level = (pos[..., 2:3] - self.levels).abs().argmin(-1, keepdim=True)
-        z = self.levels[(level + d[..., 2:3]).clamp(0, len(self.levels) - 1)]
-        new = torch.where(alive.unsqueeze(-1), torch.cat([xy, z], dim=-1), pos)
-        moved = (new != pos).any(-1)  # a clamped move is hovering
-        power = torch.where(moved, self.move_w, self.hover_w)
-        self.energy = torch.where(alive, (self.energy - power * cfg.dt_s / self.battery_j).clamp_min(0.0), self.energy)
+        new, self.energy = self.move_agents(self.uav_pos[:, : self.M], self.energy, action)
         self.uav_pos = torch.cat([new, self.uav_pos[:, self.M :]], dim=1)
         self.nonagent_ok = self.nonagent_ok & (self._rand(self.E, self.K) >= cfg.nonagent_failure_prob)
         step_len = self._rand(self.E, self.N) * (cfg.ue_max_speed_kmh / 3.6 * cfg.dt_s)
@@ -152,25 +159,30 @@ class World:
         return torch.cat([self.energy > 0.0, self.nonagent_ok], dim=1)
 
     def links(self) -> dict[str, Tensor]:
-        """Association, rates, QoS, support rate, overlap and rewards of the current state.
+        """Association, rates, QoS, support rate, overlap and rewards of the current state."""
+        return self.links_of(self.uav_pos, self.ue_pos, self.ue_service, self.energy, self.uav_active)
+
+    def links_of(self, uav_pos: Tensor, ue_pos: Tensor, ue_service: Tensor, energy: Tensor, active: Tensor) -> dict[str, Tensor]:
+        """Association, rates, QoS, support rate, overlap and rewards of any state with this world's
+        constants: ``uav_pos [B,J,3]``, ``ue_pos [B,N,3]``, ``ue_service [B,N]``, ``energy [B,M]``,
+        ``active [B,J]`` for any batch size ``B`` (the planner scores hypothetical states with it).
 
         The per-pair quantities are ``[E, N, J]`` (UE ``n``, UAV ``j``) and stay in linear
         units: path gain from the squared distance, received and interfering powers in mW,
         so no elementwise log or pow is needed (SPEC section 5, same values as the dB form).
         """
         cfg, M = self.cfg, self.M
-        active = self.uav_active
         # pair tensors are [E, N, J] (UE n, UAV j) laid out UAV-major ([E, J, N] in memory, .mT):
         # broadcasting a UAV's value along the 25 UEs vectorises much better than along 7 UAVs
-        ue = self.ue_pos.transpose(1, 2).contiguous().unsqueeze(2)  # [E, 3, 1, N]
-        uav = self.uav_pos.transpose(1, 2).unsqueeze(-1)  # [E, 3, J, 1]
+        ue = ue_pos.transpose(1, 2).contiguous().unsqueeze(2)  # [E, 3, 1, N]
+        uav = uav_pos.transpose(1, 2).unsqueeze(-1)  # [E, 3, J, 1]
         dx, dy = (ue[:, 0] - uav[:, 0]).mT, (ue[:, 1] - uav[:, 1]).mT  # [E, N, J]
         below = (uav[:, 2] - ue[:, 2]).mT  # height of the UAV above the UE
         horizontal_sq = dx.square_().addcmul_(dy, dy)
         horizontal = horizontal_sq.sqrt()
         pathgain = physics.pathgain_linear(torch.addcmul(horizontal_sq, below, below),
                                            carrier_ghz=cfg.carrier_ghz, pathloss_const_db=cfg.pathloss_const_db)
-        radius = physics.coverage_radius_m(self.uav_pos[..., 2], self.ue_pos[..., 2], beamwidth_deg=cfg.beamwidth_deg)
+        radius = physics.coverage_radius_m(uav_pos[..., 2], ue_pos[..., 2], beamwidth_deg=cfg.beamwidth_deg)
         serving, best_gain = physics.associate_mw(horizontal, radius, pathgain, active)  # same EIRP for all: strongest = best gain
         signal_mw = best_gain * self.rx_eirp_mw  # [E, N]
         psi = physics.off_boresight_deg(horizontal, below)
@@ -183,14 +195,14 @@ class World:
         else:
             effective = 10.0 * torch.log10(signal_mw) - 10.0 * torch.log10(1.0 + interference_mw / self.noise_mw)
             rate = physics.mcs_rate_mbps(effective, self.mcs_sens, self.mcs_rate) * served
-        q = physics.qos(rate, self.ue_service, video_slope=cfg.video_qos_slope, video_midpoint_mbps=cfg.video_qos_midpoint_mbps) * served
+        q = physics.qos(rate, ue_service, video_slope=cfg.video_qos_slope, video_midpoint_mbps=cfg.video_qos_midpoint_mbps) * served
         support = served.float().mean(-1, keepdim=True)  # [E, 1]
-        ground_r = self.uav_pos[..., 2] * self.tan_half_beam  # disks at altitude 0
-        each, union, inter = physics.coverage_areas(self.uav_pos[..., :2], ground_r, active, map_size_m=cfg.map_size_m,
+        ground_r = uav_pos[..., 2] * self.tan_half_beam  # disks at altitude 0
+        each, union, inter = physics.coverage_areas(uav_pos[..., :2], ground_r, active, map_size_m=cfg.map_size_m,
                                                     rows=cfg.overlap_raster_rows, intersection=cfg.overlap == "paper_printed")
         overlap = physics.overlap_ratio(each, union, inter, mode=cfg.overlap).unsqueeze(-1)  # [E, 1]
         by_agent = serving.unsqueeze(-1) == torch.arange(M, device=self.device)  # [E, N, M]
         r_u = (by_agent.to(q.dtype) * q.unsqueeze(-1)).sum(1)  # [E, M]
-        r_e = self.energy.clamp_min(0.0)
+        r_e = energy.clamp_min(0.0)
         reward = r_e * r_u * (support / (1.0 + overlap))  # [E, M]
         return dict(serving=serving, rate=rate, qos=q, support=support, overlap=overlap, reward=reward, active=active)

@@ -1,9 +1,14 @@
-"""Methods: Proposed and Comp2 (CTDE actor-critic), Comp1 (independent Q-learning), Random."""
+"""Methods: Proposed and Comp2 (CTDE actor-critic), Comp1 (independent Q-learning), Random,
+and the reference policies Spread (a fixed formation) and Planner (one-step lookahead)."""
 from uavmarl.methods.base import Method, expand_done_to_agents
 from uavmarl.methods.ctde import CTDEActorCritic
 from uavmarl.methods.iql import IndependentQLearning
+from uavmarl.methods.reference import ReferenceMethod
 
-ALGORITHMS = {"ctde_sac": CTDEActorCritic, "iql": IndependentQLearning, "random": Method}
+ALGORITHMS = {
+    "ctde_sac": CTDEActorCritic, "iql": IndependentQLearning, "random": Method,
+    "spread": ReferenceMethod, "planner": ReferenceMethod,
+}
 
 
 def build_method(cfg, env, **kwargs) -> Method:

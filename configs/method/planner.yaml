@@ -1,0 +1,6 @@
+# Reference: centralised one-step lookahead that knows the model (uavmarl/methods/reference.py).
+# Coordinate ascent over the agents' actions on the next step's team reward, until no agent
+# changes or max_sweeps sweeps. No learning; the level to compare learners against.
+name: planner
+algorithm: planner
+max_sweeps: 4
