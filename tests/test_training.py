@@ -144,11 +144,14 @@ def test_learning_methods_update_parameters_after_warmup(runs, method):
     assert trained
     for k in trained:
         assert not torch.equal(init["loss"][k], after[k]), f"{k} did not change"
-    # target nets: the paper copies them every 20 episodes; 12 episodes leave them as built
+    # soft targets (the default) move a fraction tau towards the online net at every update:
+    # they leave their initial values but stay apart from the online net
     targets = [k for k in init["loss"] if k.startswith("target_") and k.endswith(("weight", "bias"))]
-    assert targets
+    assert targets and load_ckpt(run_dir)["config"].count("target_update: soft") == 1
     for k in targets:
-        assert torch.equal(init["loss"][k], after[k]), f"{k} changed before target_update_episodes"
+        online = after[k.replace("target_", "", 1)]
+        assert not torch.equal(init["loss"][k], after[k]), f"{k} did not move"
+        assert not torch.equal(online, after[k]), f"{k} was copied, not blended"
 
     rows = as_dict(read_csv(run_dir))
     losses = {s for (s, n) in rows if n.startswith("loss/")}
@@ -192,7 +195,7 @@ def copy_steps(method, n_updates):
 
 
 def small_method(method_name):
-    cfg = compose_cfg(f"method={method_name}", "method.target_update_episodes=8")
+    cfg = compose_cfg(f"method={method_name}", "method.target_update=hard", "method.target_update_episodes=8")
     env = UAVBSEnv(cfg.env, num_envs=NUM_ENVS, seed=0)
     # 4 episodes and 2 updates per batch: 8 episodes are 4 updates
     return build_method(cfg.method, env, total_frames=96, episodes_per_batch=NUM_ENVS, updates_per_batch=2)

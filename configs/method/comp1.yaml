@@ -7,12 +7,14 @@ actor:
   num_cells: 64
   activation: relu
   init: xavier
+reward: team                   # team | individual (see proposed.yaml)
+reward_scale: 0.1
 lr: 1.0e-3
 max_grad_norm: 10.0
-gamma: 0.95
-eps_init: 1.0
-eps_end: 0.05
+gamma: 0.8
+eps_init: 0.5
+eps_end: 0.02
 eps_anneal_fraction: 0.5
-target_update: hard
+target_update: soft
 target_update_episodes: 20
 tau: 0.01

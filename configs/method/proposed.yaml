@@ -1,7 +1,8 @@
 # Proposed: CommNet leader (agent M-1) + DNN followers, centralised critic,
 # CTDE off-policy actor-critic (discrete SAC) with replay, target critic and epsilon-greedy.
+# Values where the paper is silent come from the tuning study in docs/learning.md.
 name: proposed
-algorithm: ctde_sac            # ctde_sac | iql | random
+algorithm: ctde_sac            # ctde_sac | iql | random | spread | planner
 actor:
   actor: leader_commnet        # dnn | commnet | leader_commnet
   depth: 5                     # hidden layers (CommNet: encoder + depth-1 communication layers); +1 output layer
@@ -9,21 +10,25 @@ actor:
   activation: relu
   init: xavier                 # xavier | default
 critic:
+  trunk: shared                # shared (one trunk over all observations, a head per agent) | per_agent
   depth: 5
   num_cells: 64
   activation: relu
   init: xavier
-lr: 1.0e-3                     # Adam, actor and critic
+reward: team                   # team (every agent learns the sum over agents) | individual (its own r_m)
+reward_scale: 0.1              # rewards are multiplied by this before they reach the losses
+lr: 1.0e-3                     # Adam, critic
+actor_lr: 1.0e-3               # Adam, actor
 alpha_lr: 3.0e-4               # Adam, SAC temperature
-max_grad_norm: 10.0
-gamma: 0.95
-eps_init: 0.5                  # epsilon-greedy on top of the sampled action
+max_grad_norm: 10.0            # per network (actor, critic, temperature)
+gamma: 0.8
+eps_init: 0.1                  # epsilon-greedy on top of the sampled action
 eps_end: 0.0
 eps_anneal_fraction: 0.5       # of the run's frames
-target_update: hard            # hard (paper: copy every target_update_episodes) | soft
+target_update: soft            # hard (paper: copy every target_update_episodes) | soft (Polyak, tau per update)
 target_update_episodes: 20
 tau: 0.01                      # soft updates only
 target_entropy_weight: 0.3     # target entropy = weight * ln(7)
-alpha_init: 1.0
+alpha_init: 0.2
 num_qvalue_nets: 2             # twin critics, min over them in the target
 critic_loss: l2                # Algorithm 1 line 13: squared TD error (l2 | smooth_l1)

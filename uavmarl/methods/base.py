@@ -44,8 +44,6 @@ class Method:
 
     def after_batch(self, frames: int) -> None:
         """Anneal exploration by ``frames`` env steps."""
-        if self.exploration is not None:
-            self.exploration.step(frames)
 
     def update(self, sample: TensorDictBase) -> dict[str, float]:
         return {}
@@ -65,15 +63,35 @@ class OffPolicyMethod(Method):
 
     learns = True
 
+    def transitions(self, batch: TensorDictBase) -> TensorDictBase:
+        """A collector batch ``[E, T]`` as flat replay transitions ``[E * T]``: the large ``info``
+        keys dropped, and with ``reward: team`` every agent's reward replaced by the team's
+        (the sum over agents, the return that is reported), times ``reward_scale``."""
+        flat = batch.exclude("info", ("next", "info")).reshape(-1)
+        key = ("next", "agents", "reward")
+        reward = flat.get(key)
+        if self.cfg.reward == "team":
+            reward = reward.sum(-2, keepdim=True).expand_as(reward)
+        flat.set(key, reward * self.cfg.reward_scale)
+        return flat
+
+    def after_batch(self, frames: int) -> None:
+        """Anneal epsilon linearly by ``frames`` env steps (one tensor write, not one per frame)."""
+        self.frames += frames
+        cfg = self.cfg
+        done = min(1.0, self.frames / self.anneal_frames)
+        self.exploration.eps.fill_(cfg.eps_init + (cfg.eps_end - cfg.eps_init) * done)
+
     def _finish(self, greedy: TensorDictModule, param_groups: list[dict], *, total_frames: int,
                 episodes_per_batch: int, updates_per_batch: int) -> None:
         cfg, env = self.cfg, self.env
-        self.exploration = EGreedyModule(
-            env.full_action_spec_unbatched, eps_init=cfg.eps_init, eps_end=cfg.eps_end,
-            annealing_num_steps=max(1, int(cfg.eps_anneal_fraction * total_frames)), action_key=env.action_key,
-        )
+        self.frames, self.anneal_frames = 0, max(1, int(cfg.eps_anneal_fraction * total_frames))
+        self.exploration = EGreedyModule(env.full_action_spec_unbatched, eps_init=cfg.eps_init, eps_end=cfg.eps_end,
+                                         annealing_num_steps=self.anneal_frames, action_key=env.action_key)
         self.eval_policy = greedy
         self.collect_policy = TensorDictSequential(greedy, self.exploration)
+        self.group_names = [g.pop("name") for g in param_groups]
+        self.param_groups = [g["params"] for g in param_groups]
         self.optimizer = torch.optim.Adam(param_groups)
         if cfg.target_update == "hard":
             # the paper copies the targets every `target_update_episodes` episodes
@@ -89,11 +107,13 @@ class OffPolicyMethod(Method):
         total = sum(v for k, v in out.items() if k.startswith("loss"))
         self.optimizer.zero_grad(set_to_none=True)
         total.backward()
-        grad_norm = torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.max_grad_norm)
+        # each network (actor, critic, temperature) clipped on its own: one shared norm lets the
+        # critic's large TD gradients shrink the actor's step
+        norms = [torch.nn.utils.clip_grad_norm_(p, self.cfg.max_grad_norm) for p in self.param_groups]
         self.optimizer.step()
         self.target_updater.step()
         metrics = {k: float(v.detach()) for k, v in out.items() if v.numel() == 1}
-        metrics["grad_norm"] = float(grad_norm)
+        metrics.update({f"grad_norm_{name}": float(n) for name, n in zip(self.group_names, norms)})
         return metrics
 
     def state_dict(self) -> dict:
@@ -102,11 +122,13 @@ class OffPolicyMethod(Method):
             "optimizer": self.optimizer.state_dict(),
             "exploration": self.exploration.state_dict(),
             "target_update_counter": getattr(self.target_updater, "counter", 0),  # hard-update schedule
+            "frames": self.frames,
         }
 
     def load_state_dict(self, state: dict) -> None:
         self.loss.load_state_dict(state["loss"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.exploration.load_state_dict(state["exploration"])
+        self.frames = int(state.get("frames", 0))
         if hasattr(self.target_updater, "counter"):
             self.target_updater.counter = int(state.get("target_update_counter", 0))

@@ -37,9 +37,9 @@ class CTDEActorCritic(OffPolicyMethod):
         )
         self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
         groups = [
-            {"params": list(self.loss.actor_network_params.values(True, True)), "lr": cfg.lr},
-            {"params": list(self.loss.qvalue_network_params.values(True, True)), "lr": cfg.lr},
-            {"params": [self.loss.log_alpha], "lr": cfg.alpha_lr},
+            {"name": "actor", "params": list(self.loss.actor_network_params.values(True, True)), "lr": cfg.actor_lr},
+            {"name": "critic", "params": list(self.loss.qvalue_network_params.values(True, True)), "lr": cfg.lr},
+            {"name": "alpha", "params": [self.loss.log_alpha], "lr": cfg.alpha_lr},
         ]
         self._finish(self.actor, groups, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
                      updates_per_batch=updates_per_batch)

@@ -27,6 +27,6 @@ class IndependentQLearning(OffPolicyMethod):
             done=("agents", "done"), terminated=("agents", "terminated"),
         )
         self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
-        groups = [{"params": list(self.loss.value_network_params.values(True, True)), "lr": cfg.lr}]
+        groups = [{"name": "qvalue", "params": list(self.loss.value_network_params.values(True, True)), "lr": cfg.lr}]
         self._finish(qnet, groups, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
                      updates_per_batch=updates_per_batch)

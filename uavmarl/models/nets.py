@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import torch
 from torch import nn
-from torchrl.modules import MultiAgentMLP, MultiAgentNetBase
+from torchrl.modules import MLP, MultiAgentMLP, MultiAgentNetBase
 
 from uavmarl.models.commnet import MultiAgentCommNet
 from uavmarl.models.policies import LeaderFollowerNet
@@ -61,7 +61,29 @@ def build_actor_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, devi
     raise ValueError(f"method.model.actor must be one of ['dnn', 'commnet', 'leader_commnet'], got {model.actor!r}")
 
 
-def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device) -> MultiAgentMLP:
-    """Centralised critic: agent ``m``'s action values ``Q_m(o_1..o_M, .)`` from every observation,
-    one net per agent (a shared centralised net would give every agent the same row)."""
+class CentralCritic(nn.Module):
+    """Every agent's action values ``Q_m(o_1..o_M, .)`` from one trunk over all observations and
+    one linear head per agent: ``obs [*B, M, D]`` -> ``[*B, M, A]``.
+
+    The heads are distinct, so agents' rows differ (a single shared output would copy one row to
+    every agent); the trunk is shared, so one forward costs one MLP, not ``M``.
+    """
+
+    def __init__(self, model, n_inputs: int, n_outputs: int, n_agents: int, *, device):
+        super().__init__()
+        self.n_agents, self.n_outputs = n_agents, n_outputs
+        self.net = MLP(in_features=n_agents * n_inputs, out_features=n_agents * n_outputs, depth=model.depth,
+                       num_cells=model.num_cells, activation_class=ACTIVATIONS[model.activation], device=device)
+        if model.init == "xavier":
+            xavier_init_(self.net)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.net(obs.flatten(-2)).unflatten(-1, (self.n_agents, self.n_outputs))
+
+
+def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device) -> nn.Module:
+    """Centralised critic ``Q_m(o_1..o_M, .)`` for every agent ``m``: ``trunk: shared`` is
+    :class:`CentralCritic`; ``trunk: per_agent`` is one centralised MLP per agent."""
+    if model.trunk == "shared":
+        return CentralCritic(model, n_inputs, n_outputs, n_agents, device=device)
     return build_mlp(model, n_inputs, n_outputs, n_agents, centralised=True, device=device)

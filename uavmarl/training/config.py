@@ -52,8 +52,10 @@ def validate_train_config(cfg: DictConfig) -> None:
         raise ValueError(f"device: {cfg.device!r} requested but CUDA is not available")
     m = cfg.method
     _choice(m.get("algorithm"), tuple(ALGORITHMS), "method.algorithm")
-    if m.algorithm != "random":
+    if m.algorithm in ("ctde_sac", "iql"):
         _net(m.actor, "method.actor", actor=True)
+        _choice(m.get("reward"), ("team", "individual"), "method.reward")
+        _num(m, "reward_scale", lo=0, lo_open=True, where="method")
         _num(m, "lr", lo=0, lo_open=True, where="method")
         _num(m, "max_grad_norm", lo=0, lo_open=True, where="method")
         _num(m, "gamma", lo=0, hi=1, hi_open=True, where="method")
@@ -64,11 +66,19 @@ def validate_train_config(cfg: DictConfig) -> None:
         _num(m, "tau", lo=0, hi=1, lo_open=True, where="method")
     if m.algorithm == "ctde_sac":
         _net(m.critic, "method.critic", actor=False)
+        _choice(m.critic.get("trunk"), ("shared", "per_agent"), "method.critic.trunk")
+        _num(m, "actor_lr", lo=0, lo_open=True, where="method")
         _num(m, "alpha_lr", lo=0, lo_open=True, where="method")
         _num(m, "alpha_init", lo=0, lo_open=True, where="method")
         _num(m, "target_entropy_weight", lo=0, hi=1, where="method")
         _num(m, "num_qvalue_nets", lo=1, integer=True, where="method")
         _choice(m.get("critic_loss"), ("l2", "smooth_l1"), "method.critic_loss")
+    if m.algorithm == "spread":
+        _num(m, "radius_m", lo=0, where="method")
+        _num(m, "first_angle_deg", where="method")
+        _num(m, "level", lo=0, hi=len(cfg.env.altitude_levels_m) - 1, integer=True, where="method")
+    if m.algorithm == "planner":
+        _num(m, "max_sweeps", lo=1, integer=True, where="method")
     t = cfg.trainer
     _num(t, "episodes", lo=1, integer=True, where="trainer")
     _num(t, "updates_per_batch", lo=0, integer=True, where="trainer")

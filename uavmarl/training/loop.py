@@ -107,7 +107,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
             episodes = it * cfg.num_envs
             metrics = {f"train/{k}": v for k, v in episode_metrics(batch, env.n_agents).items()}
             if method.learns:
-                buffer.extend(batch.exclude("info", ("next", "info")).reshape(-1))
+                buffer.extend(method.transitions(batch))
                 if episodes > t.warmup_episodes:
                     losses = [method.update(buffer.sample()) for _ in range(t.updates_per_batch)]
                     metrics.update({f"loss/{k}": sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})})
