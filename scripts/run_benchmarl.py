@@ -1,0 +1,74 @@
+"""Run a BenchMARL algorithm on the UAV-BS world and write a run directory the report reads.
+
+Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"):
+
+    python scripts/run_benchmarl.py                                   # MAPPO on the POMDP task, seed 0
+    python scripts/run_benchmarl.py --algorithm ippo --task fomdp --seed 1
+    python scripts/run_benchmarl.py --algorithm qmix -e max_n_frames=655360 -a mixing_embed_dim=64
+    python scripts/run_benchmarl.py --env n_ues=50 --out outputs/benchmarl/mappo_n50
+    python scripts/report.py outputs/benchmarl                        # (main venv) curves beside the paper's methods
+
+Defaults: BenchMARL's own configs, with the budget and sampling layout of this project's quick
+trainer (327,680 frames = 8192 episodes; 64 worlds; greedy evaluation on 64 worlds every
+40,960 frames); see ``uavmarl.integrations.benchmarl.RUN_DEFAULTS``. ``-e`` sets a field of
+BenchMARL's ExperimentConfig, ``-a`` of the algorithm's config, ``--env`` a key of
+configs/env/pomdp.yaml; values are read as YAML (``-e loggers=[csv]``, ``-e lr=3e-4``).
+The run directory (default ``outputs/benchmarl/<date>/<time>_<algorithm>_<task>_seed<seed>``)
+gets ``config.yaml``, ``metrics.csv`` and BenchMARL's own output under ``benchmarl/``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+
+def _pairs(items: list[str], flag: str) -> dict:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"{flag} {item!r}: expected KEY=VALUE")
+        out[key] = yaml.safe_load(value)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--algorithm", default="mappo", help="mappo, ippo, masac, isac, qmix, vdn, iql (default mappo)")
+    p.add_argument("--task", default="pomdp", choices=["pomdp", "fomdp"])
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--model", default="mlp", help="BenchMARL model for policy and critic (default mlp)")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--threads", type=int, default=2, help="torch intra-op threads (default 2)")
+    p.add_argument("--out", type=Path, default=None, help="run directory")
+    p.add_argument("-e", dest="experiment", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("-a", dest="algo", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--env", action="append", default=[], metavar="KEY=VALUE")
+    args = p.parse_args(argv)
+
+    import torch
+
+    torch.set_num_threads(args.threads)
+    from uavmarl.integrations.benchmarl import run_experiment
+
+    out = args.out or Path("outputs/benchmarl") / time.strftime("%Y-%m-%d") / (
+        f"{time.strftime('%H-%M-%S')}_{args.algorithm}_{args.task}_seed{args.seed}")
+    try:
+        final = run_experiment(out, algorithm=args.algorithm, task=args.task, seed=args.seed, model=args.model,
+                               device=args.device, experiment_overrides=_pairs(args.experiment, "-e"),
+                               algorithm_overrides=_pairs(args.algo, "-a"), env_overrides=_pairs(args.env, "--env"))
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    shown = {k: v for k, v in final.items() if "agent" not in k}
+    print(f"run directory: {out}")
+    print("final:", ", ".join(f"{k}={v:.4g}" for k, v in sorted(shown.items())))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,140 @@
+"""The BenchMARL task (BenchMARL 1.5.2, torchrl 0.11): the env under this torchrl, the task's
+specs and transforms, config errors, and tiny experiments whose run directory the report reads.
+Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"); skipped elsewhere."""
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+pytest.importorskip("benchmarl")
+
+from torchrl.envs import TransformedEnv  # noqa: E402
+from torchrl.envs.utils import check_env_specs  # noqa: E402
+
+from uavmarl.envs import UAVBSEnv  # noqa: E402
+from uavmarl.evaluation.runs import load_run  # noqa: E402
+from uavmarl.integrations import benchmarl as bm  # noqa: E402
+
+T, M = 40, 4
+# a few seconds each: 2 iterations of 8 worlds x 1 episode, evaluated on 4 worlds after each
+TINY_ON = dict(max_n_frames=640, on_policy_collected_frames_per_batch=320, on_policy_n_envs_per_worker=8,
+               evaluation_interval=320, evaluation_episodes=4, on_policy_n_minibatch_iters=2, on_policy_minibatch_size=160)
+TINY_OFF = dict(max_n_frames=640, off_policy_collected_frames_per_batch=320, off_policy_n_envs_per_worker=8,
+                evaluation_interval=320, evaluation_episodes=4, off_policy_n_optimizer_steps=2, off_policy_train_batch_size=64)
+
+
+def test_env_runs_under_this_torchrl():
+    env = UAVBSEnv({"overlap_raster_rows": 32}, num_envs=3, seed=0)
+    check_env_specs(env)
+    td = env.rollout(T, break_when_any_done=False)
+    assert td["next", "done"][:, -1].all() and not td["next", "done"][:, :-1].any()
+
+
+@pytest.mark.parametrize("name,full", [("POMDP", False), ("FOMDP", True)])
+def test_task_specs_and_transforms(name, full):
+    task = bm.UAVBSTask[name].get_from_yaml()
+    assert task.config["env"] == name.lower()
+    assert task.env_config()["observability"] == ("full" if full else "partial")
+    env = task.get_env_fun(num_envs=5, continuous_actions=False, seed=0, device="cpu")()
+    assert env.batch_size == (5,)
+    tenv = TransformedEnv(env, task.get_env_transforms(env)[0])
+    check_env_specs(tenv)
+    assert task.group_map(tenv) == {"agents": [f"agent_{m}" for m in range(M)]}
+    assert task.max_steps(tenv) == T
+    obs = task.observation_spec(tenv)
+    assert set(obs.keys(True, True)) == {("agents", "observation")}
+    assert obs["agents", "observation"].shape == (M, 185)
+    act = task.action_spec(tenv)["agents", "action"]
+    assert act.shape == (M,) and act.space.n == 7
+    kept = set(tenv.rollout(3)["next", "info"].keys())
+    assert kept == set(bm.METRIC_INFO_KEYS) and "ue_pos" not in kept
+    assert not task.supports_continuous_actions() and task.supports_discrete_actions()
+    with pytest.raises(ValueError, match="discrete"):
+        task.get_env_fun(num_envs=1, continuous_actions=True, seed=0, device="cpu")
+
+
+@pytest.mark.parametrize("config,match", [
+    ({"env": "pomdp", "colour": 1}, "unknown key"),
+    ({"env": "nowhere"}, "configs/env"),
+    ({"env": "pomdp", "keep_info": ["support_rate", "altitude"]}, "altitude"),
+    ({"env": "pomdp", "env_overrides": {"n_uavs": 3}}, "n_uavs"),
+    ({"env": "pomdp", "env_overrides": {"n_ues": 0}}, "n_ues"),
+])
+def test_task_config_errors_name_the_field(config, match):
+    with pytest.raises(ValueError, match=match):
+        bm.UAVBSTask.POMDP.get_task(config=config).env_config()
+
+
+def test_batch_metrics_of_batches_that_cut_episodes():
+    """Rows that are not whole episodes: only the return, from the agents' episode_reward at each done."""
+    E, S = 2, 6
+    done = torch.zeros(E, S, 1, dtype=torch.bool)
+    done[0, 2] = done[1, 4] = True
+    ep = torch.arange(E * S * M, dtype=torch.float32).reshape(E, S, M, 1)
+    batch = TensorDict({"next": {"done": done, "agents": TensorDict({"episode_reward": ep}, batch_size=(E, S, M))}},
+                       batch_size=(E, S))
+    out = bm.batch_metrics(batch, M, episode_steps=3)
+    assert out == {"return": pytest.approx((ep[0, 2].sum() + ep[1, 4].sum()).item() / 2)}
+    done[:] = False
+    assert bm.batch_metrics(batch, M, episode_steps=3) == {}
+
+
+def _bench_json(run_dir):
+    [path] = (run_dir / "benchmarl").glob("*/*.json")
+    data = json.loads(path.read_text())
+    return data["uavbs"]["pomdp"]
+
+
+def test_tiny_mappo_run_via_the_script_writes_a_run_the_report_reads(tmp_path, capsys):
+    from importlib import util
+
+    spec = util.spec_from_file_location("run_benchmarl", bm.CONFIG_DIR.parent / "scripts" / "run_benchmarl.py")
+    script = util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    args = ["--threads", "1", "--out", str(tmp_path / "run"), "--seed", "3"] + [f"-e{k}={v}" for k, v in TINY_ON.items()]
+    assert script.main(args) == 0
+    assert "eval/return=" in capsys.readouterr().out
+    run = load_run(tmp_path / "run")
+    assert (run.method, run.env, run.seed, run.episodes) == ("benchmarl_mappo", "pomdp", 3, 640 // T)
+    assert run.trained == 640 // T and not run.problems
+    for prefix in ("train", "eval"):
+        for name in ("return", "support_rate", "qos_total", "overlap", "served_by_agents", "energy_final"):
+            assert sorted(run.metrics[f"{prefix}/{name}"]) == [8, 16], (prefix, name)
+    for step in (8, 16):
+        assert 0.0 <= run.at("eval/support_rate", step) <= 1.0
+        per_agent = sum(run.at(f"eval/return_agent{m}", step) for m in range(M))
+        assert run.at("eval/return", step) == pytest.approx(per_agent, rel=1e-4)
+    # BenchMARL's own evaluation record: its return is the mean over agents, ours the sum
+    seeds = _bench_json(tmp_path / "run")["mappo"]["seed_3"]
+    evals = {v["step_count"] // T: v["return"] for k, v in seeds.items() if k.startswith("step_")}
+    for step, returns in evals.items():
+        assert run.at("eval/return", step) == pytest.approx(M * sum(returns) / len(returns), rel=1e-4)
+
+
+def test_tiny_qmix_run(tmp_path):
+    final = bm.run_experiment(tmp_path / "q", algorithm="qmix", seed=1, experiment_overrides=TINY_OFF,
+                              env_overrides={"n_ues": 10})
+    assert math.isfinite(final["eval/return"]) and 0.0 <= final["eval/support_rate"] <= 1.0
+    run = load_run(tmp_path / "q")
+    assert run.method == "benchmarl_qmix" and run.trained == 16
+    cfg = (tmp_path / "q" / "config.yaml").read_text()
+    assert "n_ues: 10" in cfg and "benchmarl:" in cfg
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(algorithm="maddpg"), "continuous"),
+    (dict(algorithm="nope"), "algorithm must be one of"),
+    (dict(task="sparse"), "task must be one of"),
+    (dict(experiment_overrides={**TINY_ON, "max_n_frames": 960, "evaluation_interval": 640}), "multiple of evaluation_interval"),
+    (dict(experiment_overrides={"no_such_field": 1}), "no_such_field"),
+    (dict(algorithm_overrides={"no_such_field": 1}), "no_such_field"),
+    (dict(env_overrides={"n_agents": -1}), "n_agents"),
+])
+def test_bad_runs_fail_before_any_work(tmp_path, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        bm.run_experiment(tmp_path / "bad", **kwargs)
+    assert not (tmp_path / "bad" / "metrics.csv").exists()

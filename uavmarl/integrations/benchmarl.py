@@ -1,0 +1,387 @@
+"""The UAV-BS world as a BenchMARL task, and a runner that writes this project's run directory.
+
+Needs BenchMARL 1.5.2 (torchrl 0.11.1, tensordict 0.11.0) in its own venv; see README,
+"BenchMARL and PettingZoo". :class:`UAVBSTask` (``POMDP``, ``FOMDP``) builds
+:class:`~uavmarl.envs.UAVBSEnv` unmodified, with an ``ExcludeTransform`` dropping the large
+``info`` entries; its config is ``configs/benchmarl/uavbs/<task>.yaml``. One group,
+``"agents"``, holds ``agent_0 .. agent_{M-1}``; actions are categorical (7), so BenchMARL's
+discrete-action algorithms run on it (MAPPO, IPPO, MASAC, ISAC, QMIX, VDN, IQL).
+
+:func:`run_experiment` runs one BenchMARL experiment and writes, beside BenchMARL's own output
+(``benchmarl/``), what ``uavmarl.evaluation.runs.load_run`` and ``scripts/report.py`` read:
+``config.yaml`` (``method.name = benchmarl_<algorithm>``, ``env``, ``seed``,
+``trainer.episodes``) and ``metrics.csv`` (long format ``step,name,value``, step = training
+episodes so far = frames / ``episode_steps``), with the project's episode metrics
+(``uavmarl.training.metrics.episode_values``: ``return`` summed over agents and steps,
+``support_rate``, ``qos_total``, ``overlap``, ...) under ``eval/`` (each BenchMARL evaluation:
+greedy, ``evaluation_episodes`` worlds) and ``train/`` (the episodes of each collected batch).
+BenchMARL's own ``episode_reward_mean`` is the mean over agents, ``1/M`` of ``eval/return``.
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import importlib.util
+import math
+import time
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+import torch
+from omegaconf import OmegaConf
+from tensordict import TensorDictBase
+from torchrl.data import Composite
+from torchrl.envs import EnvBase, ExcludeTransform, Transform
+
+from benchmarl.environments.common import Task, TaskClass
+from benchmarl.experiment import Callback
+
+import uavmarl
+from uavmarl.envs import UAVBSEnv, load_env_config
+from uavmarl.envs.config import CONFIG_DIR
+
+TASK_CONFIG_DIR = CONFIG_DIR / "benchmarl" / "uavbs"
+GROUP = "agents"
+# every info entry of UAVBSEnv, and those that the episode metrics read
+INFO_KEYS = ("ue_pos", "uav_pos", "energy", "uav_active", "ue_service", "serving_uav", "rate_mbps", "qos",
+             "support_rate", "overlap", "step")
+METRIC_INFO_KEYS = ("support_rate", "overlap", "qos", "serving_uav", "energy", "uav_active")
+
+
+@dataclasses.dataclass
+class TaskConfig:
+    """Schema of ``configs/benchmarl/uavbs/<task>.yaml``."""
+
+    env: str = "pomdp"  # configs/env/<env>.yaml
+    env_overrides: dict = dataclasses.field(default_factory=dict)  # keys of configs/env/pomdp.yaml
+    keep_info: list = dataclasses.field(default_factory=lambda: list(METRIC_INFO_KEYS))
+
+
+def check_task_config(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The task config as a plain dict with every field, checked; errors name the field."""
+    config = dict(config or {})
+    known = {f.name for f in dataclasses.fields(TaskConfig)}
+    unknown = sorted(set(config) - known)
+    if unknown:
+        raise ValueError(f"uavbs task: unknown key(s) {unknown}; known keys are {sorted(known)}")
+    out = dataclasses.asdict(TaskConfig(**config))
+    if not isinstance(out["env"], str) or not (CONFIG_DIR / "env" / f"{out['env']}.yaml").is_file():
+        envs = sorted(p.stem for p in (CONFIG_DIR / "env").glob("*.yaml"))
+        raise ValueError(f"uavbs task: env must name one of configs/env/{{{','.join(envs)}}}.yaml, got {out['env']!r}")
+    if not isinstance(out["env_overrides"], Mapping):
+        raise ValueError(f"uavbs task: env_overrides must be a mapping, got {out['env_overrides']!r}")
+    out["env_overrides"] = dict(out["env_overrides"])
+    bad = [k for k in out["keep_info"] if k not in INFO_KEYS]
+    if bad:
+        raise ValueError(f"uavbs task: keep_info {bad} are not info keys of UAVBSEnv {list(INFO_KEYS)}")
+    out["keep_info"] = list(out["keep_info"])
+    return out
+
+
+def env_config(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``UAVBSEnv`` config of a task config: ``configs/env/<env>.yaml`` with
+    ``env_overrides`` on top (checked by :func:`uavmarl.envs.load_env_config`)."""
+    config = check_task_config(config)
+    cfg = OmegaConf.to_container(OmegaConf.load(CONFIG_DIR / "env" / f"{config['env']}.yaml"), resolve=True)
+    cfg.pop("defaults", None)
+    cfg.update(config["env_overrides"])
+    return vars(load_env_config(cfg))
+
+
+class UAVBSClass(TaskClass):
+    """BenchMARL ``TaskClass`` of the UAV-BS world: ``UAVBSEnv(num_envs=num_envs)`` (already
+    batched, so BenchMARL does not wrap it in a SerialEnv), root ``done`` / ``terminated``
+    ``[E, 1]`` at ``t = episode_steps``, per-agent rewards ``("agents","reward") [E, M, 1]``."""
+
+    def env_config(self) -> dict[str, Any]:
+        return env_config(self.config)
+
+    def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: int | None, device: Any) -> Callable[[], EnvBase]:
+        if continuous_actions:
+            raise ValueError("the uavbs task has discrete actions only (7 moves); pick a discrete-action algorithm")
+        cfg = self.env_config()
+        return lambda: UAVBSEnv(cfg, num_envs=num_envs, device=device, seed=seed)
+
+    def supports_continuous_actions(self) -> bool:
+        return False
+
+    def supports_discrete_actions(self) -> bool:
+        return True
+
+    def has_render(self, env: EnvBase) -> bool:
+        return False
+
+    def max_steps(self, env: EnvBase) -> int:
+        return int(self.env_config()["episode_steps"])
+
+    def group_map(self, env: EnvBase) -> dict[str, list[str]]:
+        return {GROUP: [f"agent_{m}" for m in range(int(self.env_config()["n_agents"]))]}
+
+    def observation_spec(self, env: EnvBase) -> Composite:
+        spec = env.full_observation_spec_unbatched.clone()
+        if "info" in spec.keys():
+            del spec["info"]
+        return spec
+
+    def info_spec(self, env: EnvBase) -> Composite | None:
+        return None  # the world's info is at the root, not per group; BenchMARL logs its means
+
+    def state_spec(self, env: EnvBase) -> Composite | None:
+        return None
+
+    def action_spec(self, env: EnvBase) -> Composite:
+        return env.full_action_spec_unbatched
+
+    def action_mask_spec(self, env: EnvBase) -> Composite | None:
+        return None
+
+    def get_env_transforms(self, env: EnvBase) -> list[Transform]:
+        keep = set(check_task_config(self.config)["keep_info"])
+        drop = [("info", k) for k in INFO_KEYS if k not in keep]
+        return [ExcludeTransform(*drop)] if drop else []
+
+    @staticmethod
+    def env_name() -> str:
+        return "uavbs"
+
+
+class UAVBSTask(Task):
+    """The tasks: ``POMDP`` (``configs/env/pomdp.yaml``) and ``FOMDP`` (fully observable)."""
+
+    POMDP = None
+    FOMDP = None
+
+    @staticmethod
+    def associated_class():
+        return UAVBSClass
+
+    def get_from_yaml(self, path: str | None = None) -> UAVBSClass:
+        """The task with its config from ``path`` (default ``configs/benchmarl/uavbs/<task>.yaml``)."""
+        path = Path(path) if path is not None else TASK_CONFIG_DIR / f"{self.name.lower()}.yaml"
+        config = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+        return self.get_task(config=check_task_config(config))
+
+
+# ----------------------------------------------------------------------------- metrics
+
+
+def _load_episode_values():
+    """``uavmarl.training.metrics.episode_values``, read from its file: importing it as
+    ``uavmarl.training.metrics`` would run ``uavmarl.training``'s ``__init__``, which loads the
+    torchrl 0.14 trainer (and TensorBoard), neither of which this venv has."""
+    path = Path(uavmarl.__file__).resolve().parent / "training" / "metrics.py"
+    spec = importlib.util.spec_from_file_location("_uavmarl_training_metrics", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.episode_values
+
+
+episode_values = _load_episode_values()
+
+
+def episode_means(episodes: TensorDictBase, n_agents: int) -> dict[str, float]:
+    """Means over the rows of ``episodes [B, T]`` (each row one whole episode) of the project's
+    episode metrics (``return_agent{m}`` per agent); with some info entries left out of the
+    task (``keep_info``), the return and whichever of ``support_rate`` / ``overlap`` remain."""
+    info = episodes.get(("next", "info"), None)
+    keys = set(info.keys()) if info is not None else set()
+    if set(METRIC_INFO_KEYS) <= keys:
+        values = episode_values(episodes, n_agents)
+        per_agent = values.pop("return_agent").float().mean(0)
+        values.pop("qos_agent")
+        out = {k: float(v.float().mean()) for k, v in values.items()}
+        out.update({f"return_agent{m}": float(v) for m, v in enumerate(per_agent)})
+        return out
+    reward = episodes.get(("next", GROUP, "reward")).squeeze(-1)  # [B, T, M]
+    out = {"return": float(reward.sum((1, 2)).mean())}
+    out.update({f"return_agent{m}": float(v) for m, v in enumerate(reward.sum(1).mean(0))})
+    for k in ("support_rate", "overlap"):
+        if k in keys:
+            out[k] = float(info.get(k).float().mean())
+    return out
+
+
+def batch_metrics(batch: TensorDictBase, n_agents: int, episode_steps: int) -> dict[str, float]:
+    """Episode metrics of a collected batch ``[E, steps]``. When every row is whole episodes
+    (``steps`` a multiple of ``episode_steps``, dones exactly at their ends, as when BenchMARL's
+    frames per batch is a multiple of ``n_envs * episode_steps``) these are :func:`episode_means`
+    over them; otherwise only ``return`` (agents' ``episode_reward`` summed, at each done), or
+    nothing when no episode ended in the batch."""
+    E, steps = batch.batch_size[0], batch.batch_size[-1]
+    done = batch.get(("next", "done")).reshape(E, steps)
+    if batch.batch_dims == 2 and steps % episode_steps == 0:
+        ends = (torch.arange(steps, device=done.device) % episode_steps) == episode_steps - 1
+        if bool((done == ends).all()):
+            return episode_means(batch.reshape(E * (steps // episode_steps), episode_steps), n_agents)
+    ended = batch.get(("next", GROUP, "episode_reward"), None)
+    if ended is None or not bool(done.any()):
+        return {}
+    return {"return": float(ended.reshape(E, steps, n_agents)[done].sum(-1).mean())}
+
+
+class MetricsCallback(Callback):
+    """Appends the project's metrics to ``metrics_path`` (``step,name,value``; step = training
+    episodes so far): ``train/*`` for each collected batch, ``eval/*`` for each evaluation,
+    ``time/episodes``, ``time/frames`` and ``time/fps`` (env steps per second over the
+    iteration: collection, updates and evaluation)."""
+
+    def __init__(self, metrics_path: Path, n_agents: int, episode_steps: int):
+        super().__init__()
+        self.path, self.M, self.T = Path(metrics_path), n_agents, episode_steps
+        self._last_time: float | None = None
+        self._last_frames = 0
+        self.last_eval: dict[str, float] = {}
+        if not self.path.exists():
+            self._write([], header=True)
+
+    def _write(self, rows: list[tuple[int, str, float]], header: bool = False) -> None:
+        with open(self.path, "a", newline="") as f:
+            w = csv.writer(f)
+            if header:
+                w.writerow(["step", "name", "value"])
+            w.writerows([(s, n, f"{v:.6g}") for s, n, v in rows if not math.isnan(v)])
+
+    @property
+    def episodes(self) -> int:
+        return int(self.experiment.total_frames) // self.T
+
+    def on_setup(self) -> None:
+        self._last_time = time.perf_counter()
+
+    def on_batch_collected(self, batch: TensorDictBase) -> None:
+        step = self.episodes
+        rows = [(step, f"train/{k}", v) for k, v in batch_metrics(batch, self.M, self.T).items()]
+        rows += [(step, "time/episodes", float(step)), (step, "time/frames", float(self.experiment.total_frames))]
+        self._write(rows)
+
+    def on_train_end(self, training_td: TensorDictBase, group: str) -> None:
+        now = time.perf_counter()
+        frames = int(self.experiment.total_frames)
+        if self._last_time is not None and now > self._last_time:
+            self._write([(self.episodes, "time/fps", (frames - self._last_frames) / (now - self._last_time))])
+        self._last_time, self._last_frames = now, frames
+
+    def on_evaluation_end(self, rollouts: list[TensorDictBase]) -> None:
+        whole = [r for r in rollouts if r.batch_size[0] == self.T]
+        if not whole:
+            return
+        metrics = episode_means(torch.stack(whole), self.M)
+        self.last_eval = {f"eval/{k}": v for k, v in metrics.items()}
+        self._write([(self.episodes, k, v) for k, v in self.last_eval.items()])
+
+
+# ----------------------------------------------------------------------------- runner
+
+# BenchMARL's defaults (benchmarl/conf/experiment/base_experiment.yaml) except for these: the
+# budget and sampling layout of this project's quick trainer (64 worlds, 8192 episodes of 40
+# steps = 327,680 frames, a greedy evaluation on 64 worlds every 8 iterations), batches of whole
+# episodes (2 per world) and local logging only
+RUN_DEFAULTS = dict(
+    max_n_frames=327_680,
+    on_policy_collected_frames_per_batch=5_120, on_policy_n_envs_per_worker=64,
+    off_policy_collected_frames_per_batch=5_120, off_policy_n_envs_per_worker=64,
+    evaluation_interval=40_960, evaluation_episodes=64,
+    loggers=["csv"], create_json=True, render=False, checkpoint_interval=0, checkpoint_at_end=False,
+)
+
+
+def _plain(x: Any) -> Any:
+    """``x`` with dataclasses, classes and other objects turned into YAML-able values."""
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
+    if isinstance(x, Mapping):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if x is None or isinstance(x, (bool, int, float, str)):
+        return x
+    if isinstance(x, type):
+        return f"{x.__module__}.{x.__qualname__}"
+    return str(x)
+
+
+def _override(obj: Any, overrides: Mapping[str, Any], what: str) -> Any:
+    """``obj`` (a dataclass) with ``overrides`` applied; unknown fields raise a ValueError."""
+    fields = {f.name for f in dataclasses.fields(obj)}
+    unknown = sorted(set(overrides) - fields)
+    if unknown:
+        raise ValueError(f"{what}: unknown field(s) {unknown}; known fields are {sorted(fields)}")
+    return dataclasses.replace(obj, **dict(overrides))
+
+
+def run_experiment(
+    run_dir: str | Path,
+    *,
+    algorithm: str = "mappo",
+    task: str = "pomdp",
+    seed: int = 0,
+    model: str = "mlp",
+    device: str = "cpu",
+    experiment_overrides: Mapping[str, Any] | None = None,
+    algorithm_overrides: Mapping[str, Any] | None = None,
+    env_overrides: Mapping[str, Any] | None = None,
+) -> dict[str, float]:
+    """Run one BenchMARL experiment on the uavbs task and write ``run_dir`` (see the module
+    docstring). ``algorithm``: a key of ``benchmarl.algorithms.algorithm_config_registry``
+    (discrete-action ones); ``model``: of ``benchmarl.models.model_config_registry`` (policy and
+    critic); ``experiment_overrides``: fields of BenchMARL's ``ExperimentConfig`` over
+    :data:`RUN_DEFAULTS`; ``algorithm_overrides``: fields of the algorithm's config;
+    ``env_overrides``: keys of ``configs/env/pomdp.yaml``. ``max_n_frames`` must be a multiple
+    of ``evaluation_interval``, so that the last iteration is evaluated. Returns the last
+    ``eval/*`` metrics."""
+    from benchmarl.algorithms import algorithm_config_registry
+    from benchmarl.experiment import Experiment, ExperimentConfig
+    from benchmarl.models import model_config_registry
+
+    if algorithm not in algorithm_config_registry:
+        raise ValueError(f"algorithm must be one of {sorted(algorithm_config_registry)}, got {algorithm!r}")
+    if model not in model_config_registry:
+        raise ValueError(f"model must be one of {sorted(model_config_registry)}, got {model!r}")
+    if task.upper() not in UAVBSTask.__members__:
+        raise ValueError(f"task must be one of {[t.lower() for t in UAVBSTask.__members__]}, got {task!r}")
+    run_dir = Path(run_dir)
+    task_obj = UAVBSTask[task.upper()].get_from_yaml()
+    if env_overrides:
+        task_obj.config["env_overrides"].update(env_overrides)
+    env_cfg = task_obj.env_config()  # checks the env overrides before any work
+    algo_cfg = _override(algorithm_config_registry[algorithm].get_from_yaml(), algorithm_overrides or {}, "algorithm")
+    if not algo_cfg.supports_discrete_actions():
+        raise ValueError(f"algorithm {algorithm!r} needs continuous actions; the uavbs task has 7 discrete actions")
+    model_cfg = model_config_registry[model].get_from_yaml()
+    exp_cfg = ExperimentConfig.get_from_yaml()
+    exp_cfg = _override(exp_cfg, {**RUN_DEFAULTS, "sampling_device": device, "train_device": device,
+                                  "buffer_device": device, "save_folder": str(run_dir / "benchmarl")}, "experiment")
+    exp_cfg = _override(exp_cfg, experiment_overrides or {}, "experiment")
+    on_policy = algo_cfg.on_policy()
+    exp_cfg.validate(on_policy)
+    frames, interval = exp_cfg.get_max_n_frames(on_policy), exp_cfg.evaluation_interval
+    if exp_cfg.evaluation and frames % interval:
+        raise ValueError(f"experiment: max_n_frames ({frames}) must be a multiple of evaluation_interval ({interval}) "
+                         "so that the last iteration is evaluated")
+
+    T, M = int(env_cfg["episode_steps"]), int(env_cfg["n_agents"])
+    import benchmarl
+    import tensordict
+    import torchrl
+
+    config = {
+        "seed": int(seed), "device": device, "num_envs": exp_cfg.n_envs_per_worker(on_policy),
+        "env": env_cfg,
+        "method": {"name": f"benchmarl_{algorithm}", "framework": "benchmarl", "algorithm": algorithm,
+                   "algorithm_config": _plain(algo_cfg), "model": model, "model_config": _plain(model_cfg)},
+        "trainer": {"name": "benchmarl", "episodes": frames // T, "frames": frames, "experiment": _plain(exp_cfg)},
+        "task": {"name": f"uavbs/{task.lower()}", **_plain(task_obj.config)},
+        "versions": {"benchmarl": str(benchmarl.__version__), "torchrl": str(torchrl.__version__),
+                     "tensordict": str(tensordict.__version__), "torch": str(torch.__version__)},
+    }
+    (run_dir / "benchmarl").mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(OmegaConf.create(config), run_dir / "config.yaml")
+    metrics_path = run_dir / "metrics.csv"
+    if metrics_path.exists():
+        metrics_path.unlink()  # a fresh run in this directory
+    callback = MetricsCallback(metrics_path, M, T)
+    experiment = Experiment(task=task_obj, algorithm_config=algo_cfg, model_config=model_cfg, seed=int(seed),
+                            config=exp_cfg, critic_model_config=model_config_registry[model].get_from_yaml(),
+                            callbacks=[callback])
+    experiment.run()
+    return dict(callback.last_eval)
