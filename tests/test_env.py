@@ -63,7 +63,14 @@ def test_observation_size(cfg, D):
 
 
 # ----------------------------------------------------------------------------- observation content
-def _check_observation(obs, info, full, offset=True, time=True):
+def _nearest_first(vis, rel):
+    """``[E, N]`` UE order per env, by hand: visible before unseen, then horizontal distance, then index."""
+    d2 = rel[..., 0] ** 2 + rel[..., 1] ** 2
+    return torch.tensor([sorted(range(vis.shape[1]), key=lambda n: (not bool(vis[e, n]), float(d2[e, n]), n))
+                         for e in range(vis.shape[0])])
+
+
+def _check_observation(obs, info, full, offset=True, time=True, nearest=True):
     E, M, _ = obs.shape
     J = info["uav_pos"].shape[1]
     K, N = J - M, info["ue_pos"].shape[1]
@@ -88,10 +95,12 @@ def _check_observation(obs, info, full, offset=True, time=True):
         pos = rel / SCALE if offset else rel.norm(dim=-1, keepdim=True) / L
         flags = torch.stack([vis, serving >= 0, serving == m], -1).float()
         want = torch.cat([pos, flags], -1) * vis.unsqueeze(-1)
+        order = _nearest_first(vis, rel) if nearest else torch.arange(N).expand(E, N)
+        want = want.gather(1, order.unsqueeze(-1).expand_as(want))
         torch.testing.assert_close(eb[:, m], want, atol=1e-6, rtol=1e-5)
         # served-by-me flag, read straight from the observation, matches info (for visible UEs)
         me_flag = eb[:, m, :, -1] == 1
-        assert (me_flag == ((serving == m) & vis)).all()
+        assert (me_flag == ((serving == m) & vis).gather(1, order)).all()
         n_hidden += (~vis).sum().item()
         n_seen += vis.sum().item()
     return n_hidden, n_seen
@@ -114,7 +123,7 @@ def test_observation_content_over_a_rollout(observability):
 
 
 def test_pomdp_hidden_entities_are_all_zero():
-    env = UAVBSEnv(FAST, num_envs=8, seed=3)
+    env = UAVBSEnv(dict(FAST, obs_ue_order="index"), num_envs=8, seed=3)
     td = env.reset()
     lay = ObsLayout(4, 3, 25)
     obs, info = td["agents", "observation"], td["info"]
@@ -127,6 +136,11 @@ def test_pomdp_hidden_entities_are_all_zero():
     # non-agents are 3000 m from the agents at the centre: hidden at reset
     na = lay.uav_block(obs)[:, :, 3:]  # others of each agent: 3 agents, then 3 non-agents
     assert (na == 0).all()
+    # nearest-first order: the same entries, the visible ones first
+    nearest = ObsLayout(4, 3, 25).ue_block(UAVBSEnv(FAST, num_envs=8, seed=3).reset()["agents", "observation"])
+    n_seen = (~far).sum(-1, keepdim=True)  # [E, M, 1]
+    assert torch.equal(nearest[..., 3] == 1, torch.arange(25) < n_seen)
+    assert (nearest[torch.arange(25).expand_as(far) >= n_seen] == 0).all()
     fomdp = UAVBSEnv(dict(FAST, observability="full"), num_envs=8, seed=3).reset()["agents", "observation"]
     na_full = lay.uav_block(fomdp)[:, :, 3:]
     assert (na_full[..., 3] == 1).all() and (na_full[..., 4] == 1).all()
@@ -134,11 +148,13 @@ def test_pomdp_hidden_entities_are_all_zero():
 
 @pytest.mark.parametrize("observability", ["partial", "full"])
 def test_observation_distance_features_no_time(observability):
-    env = UAVBSEnv(dict(FAST, observability=observability, obs_features="distance", obs_time=False), num_envs=8, seed=4)
+    env = UAVBSEnv(dict(FAST, observability=observability, obs_features="distance", obs_time=False, obs_ue_order="index"),
+                   num_envs=8, seed=4)
     td = run(env, 10, seed=5)
     for t in (0, 9):
         src = td[:, t]["next"]
-        _check_observation(src["agents", "observation"], src["info"], full=observability == "full", offset=False, time=False)
+        _check_observation(src["agents", "observation"], src["info"], full=observability == "full", offset=False, time=False,
+                           nearest=False)
 
 
 def test_time_feature_is_t_over_T():

@@ -74,3 +74,4 @@ overlap_raster_rows: 32         # raster rows (187.5 m strips), exact union per 
 obs_radius_m: 2100.0            # POMDP visibility radius (horizontal)
 obs_features: offset            # [D-10] offset (dx, dy, dz) | distance (paper)
 obs_time: true                  # [D-11] append t / T
+obs_ue_order: nearest           # UE entries nearest first (horizontal distance; unseen UEs last) | index (UE 0..N-1)

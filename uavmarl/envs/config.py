@@ -26,6 +26,7 @@ CHOICES = {
     "rate_model": ("shannon", "mcs"),
     "overlap": ("union_ratio", "paper_printed"),
     "obs_features": ("offset", "distance"),
+    "obs_ue_order": ("nearest", "index"),
 }
 POSITIVE_INTS = ("n_ues", "n_agents", "episode_steps", "overlap_raster_rows")
 NONNEGATIVE_INTS = ("n_nonagents", "agent_start_level")

@@ -4,7 +4,8 @@ Layout per agent ``m`` (``offset`` features): own position / (L, L, H_max) (3), 
 battery fraction (1); for each other agent then each non-agent: relative position (3),
 visible, active (5 each); for each UE: relative position (3), visible, served by anyone,
 served by me (6 each); ``t / T`` (1). With ``distance`` features the three offsets become
-one 3-D distance / L. Invisible entities have every feature zeroed.
+one 3-D distance / L. Invisible entities have every feature zeroed. With ``obs_ue_order:
+nearest`` (default) the UE entries are sorted per agent by horizontal distance, visible first.
 """
 from __future__ import annotations
 
@@ -60,7 +61,15 @@ def observe(
     _entities(cfg, out[..., a:b].view(E, M, J1, P + 2), others_t, me_t, [active.index_select(1, flat).view(E, M, J1)], scale)
     served_any = (serving >= 0).unsqueeze(1)  # [E, 1, N]
     served_me = serving.unsqueeze(1) == torch.arange(M, device=serving.device).view(1, M, 1)  # [E, M, N]
-    _entities(cfg, out[..., b:c].view(E, M, N, P + 3), ue_pos.transpose(1, 2).contiguous().unsqueeze(2), me_t, [served_any, served_me], scale)
+    ue_block = out[..., b:c].view(E, M, N, P + 3)
+    _entities(cfg, ue_block, ue_pos.transpose(1, 2).contiguous().unsqueeze(2), me_t, [served_any, served_me], scale)
+    if cfg.obs_ue_order == "nearest":
+        # each agent's UE entries sorted by horizontal distance, unseen ones (all-zero) last: the
+        # k-th entry is the k-th nearest visible UE, whatever the UEs' indices (a stable sort)
+        horizontal_sq = (ue_pos[:, None, :, :2] - me[:, :, None, :2]).square().sum(-1)  # [E, M, N]
+        visible = ue_block[..., P] > 0
+        order = torch.where(visible, horizontal_sq, torch.inf).argsort(dim=-1, stable=True)
+        ue_block.copy_(ue_block.gather(2, order.unsqueeze(-1).expand_as(ue_block)))
     if cfg.obs_time:
         out[..., c] = (step.float() / cfg.episode_steps).unsqueeze(-1)
     return out

@@ -10,6 +10,7 @@ import math
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
+from torch.profiler import record_function
 from torchrl.envs import EnvBase
 from torchrl.modules import EGreedyModule
 from torchrl.objectives import HardUpdate, LossModule, SoftUpdate
@@ -103,15 +104,21 @@ class OffPolicyMethod(Method):
             self.target_updater = SoftUpdate(self.loss, tau=cfg.tau)
 
     def update(self, sample: TensorDictBase) -> dict[str, float]:
-        out = self.loss(sample)
-        total = sum(v for k, v in out.items() if k.startswith("loss"))
-        self.optimizer.zero_grad(set_to_none=True)
-        total.backward()
-        # each network (actor, critic, temperature) clipped on its own: one shared norm lets the
-        # critic's large TD gradients shrink the actor's step
-        norms = [torch.nn.utils.clip_grad_norm_(p, self.cfg.max_grad_norm) for p in self.param_groups]
-        self.optimizer.step()
-        self.target_updater.step()
+        """One gradient step on ``sample``; the loss terms and per-network gradient norms.
+        The labelled sections show up in ``torch.profiler`` traces (scripts/profile_train.py)."""
+        with record_function("loss_forward"):
+            out = self.loss(sample)
+            total = sum(v for k, v in out.items() if k.startswith("loss"))
+        with record_function("backward"):
+            self.optimizer.zero_grad(set_to_none=True)
+            total.backward()
+        with record_function("optimizer"):
+            # each network (actor, critic, temperature) clipped on its own: one shared norm lets the
+            # critic's large TD gradients shrink the actor's step
+            norms = [torch.nn.utils.clip_grad_norm_(p, self.cfg.max_grad_norm) for p in self.param_groups]
+            self.optimizer.step()
+        with record_function("target_update"):
+            self.target_updater.step()
         metrics = {k: float(v.detach()) for k, v in out.items() if v.numel() == 1}
         metrics.update({f"grad_norm_{name}": float(n) for name, n in zip(self.group_names, norms)})
         return metrics

@@ -5,6 +5,7 @@ import os
 from pathlib import Path
 
 import torch
+from torch.profiler import record_function
 
 
 def save_checkpoint(state: dict, path: Path) -> None:
@@ -12,7 +13,7 @@ def save_checkpoint(state: dict, path: Path) -> None:
     run leaves either the previous checkpoint or the new one, never a partial file."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "wb") as f:
+    with record_function("checkpoint"), open(tmp, "wb") as f:
         torch.save(state, f)
         f.flush()
         os.fsync(f.fileno())

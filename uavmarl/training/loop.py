@@ -15,6 +15,7 @@ from pathlib import Path
 
 import torch
 from omegaconf import DictConfig, OmegaConf
+from torch.profiler import record_function
 from tqdm import tqdm
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
@@ -30,9 +31,14 @@ from uavmarl.training.metrics import episode_metrics
 
 def evaluate(method: Method, env: UAVBSEnv) -> dict[str, float]:
     """One greedy episode in each of ``env``'s worlds; the episode metrics."""
-    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC), record_function("evaluate"):
         rollout = env.rollout(env.cfg.episode_steps, method.eval_policy, break_when_any_done=False)
     return episode_metrics(rollout, env.n_agents)
+
+
+def _sample(buffer: TensorDictReplayBuffer):
+    with record_function("buffer_sample"):
+        return buffer.sample()
 
 
 def _differences(saved: DictConfig, given: DictConfig) -> list[str]:
@@ -107,9 +113,10 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
             episodes = it * cfg.num_envs
             metrics = {f"train/{k}": v for k, v in episode_metrics(batch, env.n_agents).items()}
             if method.learns:
-                buffer.extend(method.transitions(batch))
+                with record_function("buffer_extend"):
+                    buffer.extend(method.transitions(batch))
                 if episodes > t.warmup_episodes:
-                    losses = [method.update(buffer.sample()) for _ in range(t.updates_per_batch)]
+                    losses = [method.update(_sample(buffer)) for _ in range(t.updates_per_batch)]
                     metrics.update({f"loss/{k}": sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})})
                 collector.update_policy_weights_()
             method.after_batch(batch.numel())
@@ -121,7 +128,8 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
             if t.eval_every and (it % t.eval_every == 0 or it == iterations):
                 metrics.update({f"eval/{k}": v for k, v in evaluate(method, eval_env).items()})
                 last_eval = metrics["eval/return"]
-            logger.log(metrics, step=episodes)
+            with record_function("log"):
+                logger.log(metrics, step=episodes)
             if it % t.checkpoint_every == 0 or it == iterations:
                 state = dict(iteration=it, episodes=episodes, method=method.state_dict(), rng=torch.get_rng_state(),
                              env_rng=env.rng_state, eval_rng=eval_env.rng_state, config=OmegaConf.to_yaml(cfg))
