@@ -145,6 +145,8 @@ def test_evaluate_runs_result_layout(runs, evaluated):
         assert g["runs"] == [str(runs[g["method"]][0])] and g["skipped"] == []
         assert set(g["metrics"]) == set(METRICS)
         assert all(len(v) == 2 and math.isfinite(v[0]) and v[1] >= 0 for v in g["metrics"].values())
+        assert set(g["per_run"]) == set(METRICS)  # one run: its mean is the pooled mean
+        assert all(g["per_run"][n] == pytest.approx([g["metrics"][n][0]]) for n in METRICS)
         tab = g["table_iv"]
         assert tab["t"] == [0, 5]  # T = 8 is not a multiple of 5
         assert len(tab["agents"]) == len(tab["nonagents"]) == 2
@@ -222,6 +224,7 @@ def test_runs_of_a_group_are_pooled_over_episodes(runs):
     two = evaluate_runs([runs["random"][0]] * 2, episodes=3, seed=5)["groups"]["pomdp/random"]
     assert len(two["runs"]) == 2
     assert two["metrics"]["return"][0] == pytest.approx(one["metrics"]["return"][0])
+    assert two["per_run"]["return"] == pytest.approx(one["per_run"]["return"] * 2)  # one mean per run
     assert two["metrics"]["return"][1] < one["metrics"]["return"][1] or one["metrics"]["return"][1] == 0
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import re
 import shutil
+import statistics
 import struct
 import subprocess
 import sys
@@ -19,7 +20,7 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 
-from uavmarl.evaluation import curves, paper, report
+from uavmarl.evaluation import aggregates, curves, paper, report
 from uavmarl.evaluation.runs import Run, load_run, mean_ci95, scan_runs
 from uavmarl.training import train
 
@@ -61,6 +62,11 @@ def fake_run(root: Path, env: str, method: str, seed: int, *, episodes: int = 40
     return d
 
 
+# two-sided 95 % Student-t quantiles in closed form: 1 degree of freedom tan(0.475 pi), 2: 0.95 / sqrt(2 * 0.975 * 0.025)
+T95_1 = math.tan(0.475 * math.pi)  # 12.706
+T95_2 = 0.95 / math.sqrt(2 * 0.975 * 0.025)  # 4.303
+
+
 def run_of(series: dict[str, dict[int, float]], episodes: int = 100, seed: int = 0) -> Run:
     return Run(Path(f"/x/{seed}"), "proposed", "pomdp", seed, series, episodes)
 
@@ -91,7 +97,7 @@ def test_binned_curve_mean_and_ci_over_seeds():
     assert n == 3
     # seeds give 1+k, 2+k, 6+k: mean 3+k, sd sqrt(((-2)^2+(-1)^2+3^2)/2) = sqrt(7), t(2) = 4.303
     assert mean == pytest.approx([3.0 + k for k in range(10)])
-    assert ci == pytest.approx([4.303 * math.sqrt(7) / math.sqrt(3)] * 10)
+    assert ci == pytest.approx([T95_2 * math.sqrt(7) / math.sqrt(3)] * 10)
 
 
 def test_seed_curve_mean_ci_and_alignment():
@@ -102,9 +108,11 @@ def test_seed_curve_mean_ci_and_alignment():
     assert curve.steps == [0, 4, 8] and curve.n == 2
     assert curve.mean == pytest.approx([2.0, 3.0, 4.0])
     # two values 2 apart: sd sqrt(2), t(1) = 12.706, CI = 12.706 sqrt(2) / sqrt(2)
-    assert curve.ci == pytest.approx([12.706] * 3)
+    assert curve.ci == pytest.approx([T95_1] * 3)
     assert "aligned on the 3 steps" in curve.note
-    assert mean_ci95([1.0, 2.0, 3.0]) == pytest.approx((2.0, 4.303 / math.sqrt(3)))
+    assert mean_ci95([1.0, 2.0, 3.0]) == pytest.approx((2.0, T95_2 / math.sqrt(3)))
+    sixty_one = [float(i % 2) for i in range(61)]  # 60 degrees of freedom: t = 2.000298, not the normal 1.96
+    assert mean_ci95(sixty_one)[1] == pytest.approx(2.000298 * statistics.stdev(sixty_one) / math.sqrt(61), rel=1e-5)
     # no common step: each step averages the seeds that logged it
     d = run_of({"eval/x": {2: 10.0}}, seed=3)
     e = run_of({"eval/x": {6: 20.0}}, seed=4)
@@ -167,6 +175,9 @@ def test_missing_metrics_are_skipped_with_a_note(tmp_path):
 # ---------------------------------------------------------------- the report, stub evaluation
 
 
+METHOD_RANK = {"random": 0, "comp1": 1, "proposed": 2}  # the stub's scores: 1000 + 100 rank + seed
+
+
 def stub_evaluate_runs(run_dirs, *, episodes=100, seed=12345, device="cpu", out_dir=None):
     """The interface of uavmarl.evaluation.evaluate.evaluate_runs with fixed numbers."""
     from matplotlib.figure import Figure
@@ -181,6 +192,7 @@ def stub_evaluate_runs(run_dirs, *, episodes=100, seed=12345, device="cpu", out_
             "metrics": {"return": (1234.5, 6.7), "support_rate": (0.875, 0.01), "qos_total": (42.0, 1.0),
                         "overlap": (0.25, 0.02), "energy_mean": (0.9, 0.01), "energy_final": (0.8, 0.01),
                         "discharged": (0.0, 0.0)},
+            "per_run": {"return": []},
             "table_iv": {"t": paper.TABLE_IV_T, "agents": [float(i) for i in range(9)], "nonagents": [1.0] * 9,
                          "total_agents": 4.0, "total_nonagents": 1.0},
             "per_agent": {"return": [(100.0 + m, 1.0) for m in range(4)], "qos": [(10.0 + m, 0.5) for m in range(4)]},
@@ -189,6 +201,7 @@ def stub_evaluate_runs(run_dirs, *, episodes=100, seed=12345, device="cpu", out_
                 "trained_mean": 0.8, "untrained_mean": 0.64, "gain_mean_pct": 25.0},
             "energy_curve": {"trained": [1.0, 0.9], "untrained": [1.0, 0.8]}})
         g["runs"].append(str(d))
+        g["per_run"]["return"].append(1000.0 + 100 * METHOD_RANK[g["method"]] + int(cfg.seed))
         if out_dir is not None and f"{key}/map" not in figures:
             Path(out_dir).mkdir(parents=True, exist_ok=True)
             stem = Path(out_dir) / key.replace("/", "_")
@@ -228,7 +241,7 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_eval
     for m in ("proposed", "comp1", "random"):
         for s in (0, 1):
             fake_checkpoint(fake_run(root, "pomdp", m, s, n_agents=4))
-    assert report.main([str(root), "--episodes", "3"]) == 0
+    assert report.main([str(root), "--episodes", "3", "--reps", "200"]) == 0
     text = (root / "report" / "report.md").read_text()
     positions = [text.index(h + "\n") for h in report.SECTIONS]
     assert positions == sorted(positions)
@@ -243,6 +256,44 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_eval
     for link in links(text):
         assert (root / "report" / link).exists(), link
     assert "evaluation" in capsys.readouterr().err
+    # rliable's aggregates of the stub's per-run returns: two seeds each, 1000 + 100 rank + seed
+    agg = text[text.index(report.SECTIONS[3]):text.index(report.SECTIONS[4])]
+    assert "| Proposed | 2 | 1200.5 ± 6.4 | 1200.5 [1200.0, 1201.0] | 1200.5 [1200.0, 1201.0] |" in agg
+    assert "| Proposed | — | 1.00 [1.00, 1.00] | 1.00 [1.00, 1.00] |" in agg  # P(row > column)
+    assert "| Random | 0.00 [0.00, 0.00] | 0.00 [0.00, 0.00] | — |" in agg  # below both others in every resample
+    for kind in ("iqm", "profile", "improvement"):
+        assert f"(figures/pomdp_{kind}.png)" in agg
+
+
+def test_rliable_aggregates_against_hand_computations(tmp_path):
+    import numpy as np
+
+    state = np.random.get_state()
+    scores = {"x": [3.0, 4.0], "y": [1.0, 2.0, 3.0], "z": [float(v) for v in range(1, 9)]}
+    agg = aggregates.aggregate(scores, reps=300, seed=1)
+    assert np.array_equal(np.random.get_state()[1], state[1])  # numpy's global generator left as it was
+    again = aggregates.aggregate(scores, reps=300, seed=1)
+    assert agg.iqm == again.iqm and agg.improvement == again.improvement  # seeded: reproducible
+    assert agg.iqm["z"].value == pytest.approx(4.5)  # the middle half of 1..8: mean of 3, 4, 5, 6
+    assert agg.mean["y"].value == pytest.approx(2.0)
+    # P(x > y): of the 6 pairs, 5 wins and one tie (3 = 3) -> 5.5 / 6
+    assert agg.improvement[("x", "y")].value == pytest.approx(5.5 / 6)
+    assert list(agg.improvement) == [("x", "y"), ("x", "z"), ("y", "z")]
+    for e in (*agg.iqm.values(), *agg.mean.values(), *agg.improvement.values()):
+        assert e.low <= e.value <= e.high
+    # profiles: the fraction of runs above each threshold, from 1 below every score to 0 above
+    for m, v in scores.items():
+        p = agg.profiles[m]
+        assert p[0] == 1.0 and p[-1] == 0.0 and np.all(np.diff(p) <= 0)
+        assert p == pytest.approx([np.mean(np.array(v) > t) for t in agg.taus])
+        lo, hi = agg.profile_cis[m]
+        assert np.all(lo <= p + 1e-12) and np.all(p <= hi + 1e-12)
+    figs = [aggregates.interval_figure(agg, tmp_path / "i.png", labels={}, colors={}, title="t", score="s"),
+            aggregates.profile_figure(agg, tmp_path / "p.png", labels={}, colors={}, title="t", score="s"),
+            aggregates.improvement_figure(agg, tmp_path / "q.png", labels={}, title="t")]
+    assert png_size(figs[1]) == px(aggregates.PROFILE_SIZE)
+    assert png_size(figs[0])[1] > png_size(aggregates.interval_figure(
+        aggregates.aggregate({"x": [1.0]}, reps=10), tmp_path / "one.png", labels={}, colors={}, title="t", score="s"))[1]
 
 
 # ---------------------------------------------------------------- the report on a tiny trained sweep
@@ -298,7 +349,7 @@ def tiny_report(tiny_sweep):
             mod = types.ModuleType("uavmarl.evaluation.evaluate")
             mod.evaluate_runs = stub_evaluate_runs
             mp.setitem(sys.modules, "uavmarl.evaluation.evaluate", mod)
-        rc = report.main([str(tiny_sweep), "--episodes", "2", "--out", str(tiny_sweep / "out")])
+        rc = report.main([str(tiny_sweep), "--episodes", "2", "--reps", "200", "--out", str(tiny_sweep / "out")])
     return rc, (tiny_sweep / "out" / "report.md").read_text(), err.getvalue()
 
 

@@ -58,6 +58,7 @@ def evaluate_runs(run_dirs: list[Path], *, episodes: int = 100, seed: int = 1234
             "runs": [str],                    # evaluated run paths, as given
             "skipped": [(str, str)],          # (path, reason)
             "metrics": {name: (mean, ci95)},  # METRICS; per-episode values of all runs pooled
+            "per_run": {name: [float]},       # METRICS; each evaluated run's mean over its episodes
             "table_iv": {"t": [0, 5, ...], "agents": [...], "nonagents": [...],
                          "total_agents": float, "total_nonagents": float},
             "per_agent": {"return": [(mean, ci95)] * M, "qos": [(mean, ci95)] * M},
@@ -154,7 +155,7 @@ def _reduce(rollout, M: int) -> dict[str, Any]:
 def _group(groups: dict, key: str) -> dict:
     if key not in groups:
         env, _, method = key.partition("/")
-        groups[key] = {"env": env, "method": method, "runs": [], "skipped": [], "metrics": {}, "table_iv": None,
+        groups[key] = {"env": env, "method": method, "runs": [], "skipped": [], "metrics": {}, "per_run": {}, "table_iv": None,
                        "per_agent": None, "energy": None, "energy_curve": None}
     return groups[key]
 
@@ -188,6 +189,7 @@ def _summarise(runs: list[dict]) -> dict:
     curve = torch.cat([r["energy_curve"][:, : T + 1] for r in runs])
     out = {
         "metrics": {name: _ci(values[name]) for name in METRICS},
+        "per_run": {name: [float(r["values"][name].mean()) for r in runs] for name in METRICS},
         "table_iv": {"t": times, "agents": [float(agents[:, t].mean()) for t in times],
                      "nonagents": [float(nonagents[:, t].mean()) for t in times],
                      "total_agents": float(agents.mean()), "total_nonagents": float(nonagents.mean())},

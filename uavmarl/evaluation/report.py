@@ -24,7 +24,7 @@ from pathlib import Path
 
 import torch
 
-from uavmarl.evaluation import curves, paper
+from uavmarl.evaluation import aggregates, curves, paper
 from uavmarl.evaluation.curves import ENV_LABELS, METHOD_LABELS, by_env_method
 from uavmarl.evaluation.runs import Run, mean_ci95, scan_runs
 
@@ -36,6 +36,7 @@ SECTIONS = (
     "## Runs found",
     "## Learning curves",
     "## Final results",
+    "## Aggregates over seeds (rliable)",
     "## Table IV: UEs served per time step",
     "## Residual energy: trained vs untrained",
     "## Per-agent return and QoS",
@@ -321,8 +322,59 @@ def section_final(eval_groups: dict, by_group, episodes: int, seed: int, eval_no
     return lines
 
 
-def section_table_iv(eval_groups: dict, figs: dict[str, Path], paths: _Paths, used: set[str]) -> list[str]:
+def section_aggregates(eval_groups: dict, episodes: int, fig_dir: Path, paths: _Paths, *, reps: int,
+                       seed: int) -> list[str]:
     lines = [SECTIONS[3], "",
+             f"A run's score is its mean greedy return over the {episodes} evaluation episodes above; per env, over "
+             "the runs (seeds) of each method: the mean with its 95 % Student-t CI (`scipy.stats.t`), and rliable's "
+             "aggregates (Agarwal et al., 2021): the mean and the interquartile mean (IQM, the mean of the middle 50 % "
+             f"of runs) with 95 % stratified-bootstrap CIs ({reps} resamples, seed {seed}), the performance profile "
+             "(the fraction of runs scoring above τ) and the probability of improvement P(X > Y) that a run of X "
+             "scores above a run of Y (Mann-Whitney U / (n_X n_Y); ties count one half).", ""]
+    envs = _groups_in_order(eval_groups)
+    for env, methods in envs:
+        scores = {m: g["per_run"]["return"] for m, g in methods}
+        agg = aggregates.aggregate(scores, reps=reps, seed=seed)
+        labels = {m: _mlabel(m) for m in scores}
+        rows = [[labels[m], str(len(v)), _pm(mean_ci95(v), ".1f"), _interval(agg.mean[m], ".1f"),
+                 _interval(agg.iqm[m], ".1f")] for m, v in scores.items()]
+        lines += [f"### {ENV_LABELS.get(env, env)}", ""]
+        lines += _table(["method", "runs", "mean ± 95 % t-CI", "mean [95 % bootstrap CI]", "IQM [95 % bootstrap CI]"], rows)
+        if agg.improvement:
+            lines += ["", "P(row > column), 95 % bootstrap CI:", ""]
+            rows = [[labels[x]] + [_improvement(agg, x, y) for y in scores] for x in scores]
+            lines += _table(["X \\ Y", *labels.values()], rows)
+        lines.append("")
+        what = f"{ENV_LABELS.get(env, env)}: greedy return per run"
+        kw = dict(labels=labels, colors=curves.COLORS, score="return per episode")
+        figs = [(aggregates.interval_figure(agg, fig_dir / f"{env}_iqm.png", title=what, **kw), "IQM and mean"),
+                (aggregates.profile_figure(agg, fig_dir / f"{env}_profile.png", title=what, **kw), "performance profile")]
+        if agg.improvement:
+            figs.append((aggregates.improvement_figure(agg, fig_dir / f"{env}_improvement.png", labels=labels, title=what),
+                         "probability of improvement"))
+        for path, caption in figs:
+            lines += [f"![{env}: {caption}]({paths.link(path)})", "", f"*{ENV_LABELS.get(env, env)}: {caption} (rliable).*", ""]
+    if not envs:
+        lines += ["No evaluation result.", ""]
+    return lines
+
+
+def _interval(e: aggregates.Estimate, fmt: str) -> str:
+    return f"{e.value:{fmt}} [{e.low:{fmt}}, {e.high:{fmt}}]"
+
+
+def _improvement(agg: aggregates.Aggregates, x: str, y: str) -> str:
+    """P(x > y) from the pair stored in either order (P(y > x) = 1 - P(x > y), ties counting one half)."""
+    if x == y:
+        return "—"
+    if (x, y) in agg.improvement:
+        return _interval(agg.improvement[(x, y)], ".2f")
+    e = agg.improvement[(y, x)]
+    return _interval(aggregates.Estimate(1 - e.value, 1 - e.high, 1 - e.low), ".2f")
+
+
+def section_table_iv(eval_groups: dict, figs: dict[str, Path], paths: _Paths, used: set[str]) -> list[str]:
+    lines = [SECTIONS[4], "",
              "UEs served per time step by the agent UAV-BSs and by the non-agent UAV-BSs in the evaluation "
              "episodes (mean over the evaluation episodes of all seeds), each cell `agents + non-agents = total`; "
              "\"Total\" sums the listed steps, as the paper's last row does; the last row is the mean over "
@@ -382,7 +434,7 @@ def section_table_iv(eval_groups: dict, figs: dict[str, Path], paths: _Paths, us
 
 
 def section_energy(eval_groups: dict, figs: dict[str, Path], paths: _Paths, used: set[str]) -> list[str]:
-    lines = [SECTIONS[4], "",
+    lines = [SECTIONS[5], "",
              "Agents' residual battery fraction with the trained policy and with the same network before "
              "training (untrained), in the same evaluation worlds; gain = trained / untrained − 1. "
              f"Paper (Proposed, Fig. 9): **+{paper.ENERGY_GAIN_FINAL_PCT} %** at the end of the episode, "
@@ -409,7 +461,7 @@ def section_energy(eval_groups: dict, figs: dict[str, Path], paths: _Paths, used
 
 
 def section_per_agent(eval_groups: dict, figs: dict[str, Path], paths: _Paths, used: set[str]) -> list[str]:
-    lines = [SECTIONS[5], "",
+    lines = [SECTIONS[6], "",
              "Each agent's return per episode and the QoS it serves, summed over UEs and steps (mean ± 95 % CI "
              "over the evaluation episodes of all seeds); agent `b4` (the last) is the Proposed leader. Paper: Fig. 4 (POMDP, "
              "training; the QoS per agent of Fig. 7 has no numbers).", ""]
@@ -437,7 +489,7 @@ def section_per_agent(eval_groups: dict, figs: dict[str, Path], paths: _Paths, u
 
 
 def section_episode(figs: dict[str, Path], paths: _Paths, used: set[str]) -> list[str]:
-    lines = [SECTIONS[6], "",
+    lines = [SECTIONS[7], "",
              "One evaluation episode of the trained policy: positions and coverage at t = 0, 5, …, 40 "
              "(paper Fig. 10), altitudes over time (Fig. 11), and an animation.", ""]
     rest = {k: v for k, v in figs.items() if k not in used}
@@ -494,7 +546,7 @@ def _figure_lines(figs: dict[str, Path], keys, paths: _Paths, used: set[str]) ->
 
 
 def section_flops(paths: _Paths) -> list[str]:
-    lines = [SECTIONS[7], ""]
+    lines = [SECTIONS[8], ""]
     if FLOPS_DOC.is_file():
         text = FLOPS_DOC.read_text().splitlines()
         tables, cur = [], []
@@ -520,7 +572,8 @@ def section_flops(paths: _Paths) -> list[str]:
 # ---------------------------------------------------------------- driver
 
 
-def write_report(sweep: Path, out: Path, *, episodes: int = 100, seed: int = 12345, device: str = "cpu") -> tuple[Path, int]:
+def write_report(sweep: Path, out: Path, *, episodes: int = 100, seed: int = 12345, device: str = "cpu",
+                 reps: int = aggregates.REPS) -> tuple[Path, int]:
     """Write ``out/report.md`` for the runs under ``sweep``; ``(path, number of readable runs)``.
     Raises ``FileNotFoundError`` when ``sweep`` does not exist or holds no run directory."""
     sweep, out = Path(sweep), Path(out)
@@ -557,11 +610,13 @@ def write_report(sweep: Path, out: Path, *, episodes: int = 100, seed: int = 123
     by_group = by_env_method(runs)
     now = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     lines = [f"# Evaluation report: `{sweep}`", "",
-             f"Written {now} by `python scripts/report.py {sweep} --episodes {episodes} --seed {seed}`. "
+             f"Written {now} by `python scripts/report.py {sweep} --episodes {episodes} --seed {seed} --reps {reps}`. "
              "Paper values: `uavmarl/evaluation/paper.py` (transcribed from the paper's Section V).", ""]
     lines += section_runs(by_group, unreadable, problems, result["groups"], paths)
     lines += section_curves(figs, curve_notes, paths)
     lines += section_final(result["groups"], by_group, episodes, seed, eval_notes)
+    log(f"rliable aggregates ({reps} bootstrap resamples) ...")
+    lines += section_aggregates(result["groups"], episodes, out / "figures", paths, reps=reps, seed=seed)
     used: set[str] = set()
     lines += section_table_iv(result["groups"], eval_figs, paths, used)
     lines += section_energy(result["groups"], eval_figs, paths, used)
@@ -578,11 +633,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("sweep", type=Path, metavar="SWEEP_DIR", help="a Hydra multirun directory or any directory of run directories")
     p.add_argument("--episodes", type=int, default=100, help="greedy evaluation episodes per run (default 100)")
     p.add_argument("--seed", type=int, default=12345, help="seed of the evaluation worlds (default 12345)")
+    p.add_argument("--reps", type=int, default=aggregates.REPS,
+                   help=f"bootstrap resamples of the rliable aggregates (default {aggregates.REPS})")
     p.add_argument("--device", default="cpu")
     p.add_argument("--out", type=Path, default=None, help="output folder (default SWEEP_DIR/report)")
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error("--episodes must be at least 1")
+    if args.reps < 1:
+        p.error("--reps must be at least 1")
     out = args.out if args.out is not None else args.sweep / "report"
     progress = logging.getLogger("uavmarl.evaluation")  # evaluate_runs logs one line per run
     if not progress.handlers:
@@ -591,7 +650,8 @@ def main(argv: list[str] | None = None) -> int:
         progress.addHandler(handler)
         progress.setLevel(logging.INFO)
     try:
-        report, n = write_report(args.sweep, out, episodes=args.episodes, seed=args.seed, device=args.device)
+        report, n = write_report(args.sweep, out, episodes=args.episodes, seed=args.seed, device=args.device,
+                                 reps=args.reps)
     except FileNotFoundError as err:
         log(f"error: {err}")
         return 2

@@ -7,16 +7,13 @@ import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import scipy.stats
 from omegaconf import OmegaConf
-
-# two-sided 95 % quantiles of Student's t for 1..30 degrees of freedom
-_T95 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
-        2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
 
 
 def mean_ci95(values: list[float]) -> tuple[float, float]:
-    """Mean and the half-width of its 95 % Student-t confidence interval (0 for one value);
-    NaNs (missing values) are left out."""
+    """Mean and the half-width of its 95 % Student-t confidence interval (``scipy.stats.t``;
+    0 for one value); NaNs (missing values) are left out."""
     values = [v for v in values if not math.isnan(v)]
     n = len(values)
     if n == 0:
@@ -24,8 +21,7 @@ def mean_ci95(values: list[float]) -> tuple[float, float]:
     mean = statistics.fmean(values)
     if n == 1:
         return mean, 0.0
-    t = _T95[n - 2] if n - 1 <= len(_T95) else 1.96
-    return mean, t * statistics.stdev(values) / math.sqrt(n)
+    return mean, float(scipy.stats.t.ppf(0.975, n - 1)) * statistics.stdev(values) / math.sqrt(n)
 
 
 @dataclass
