@@ -1,0 +1,184 @@
+"""The learners' targets by hand, greedy evaluation without exploration, the planner's optimality
+against single-agent deviations, and a learning smoke test on a tiny world.
+
+TD targets: with every weight zero and chosen output biases, each network's output is a known
+constant, so the loss a TorchRL loss module computes on a hand-built batch can be written down
+from SPEC-free arithmetic (uniform policy, ``max`` / ``min`` over known numbers).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from tensordict import TensorDict
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from uavmarl.envs import UAVBSEnv
+from uavmarl.methods import build_method
+from uavmarl.methods.reference import PlannerNet
+from uavmarl.training import train
+from uavmarl.training.loop import evaluate
+
+REPO = Path(__file__).resolve().parents[1]
+A = 7
+SMALL_ENV = ["env.n_ues=5", "env.n_agents=2", "env.n_nonagents=1", "env.episode_steps=4"]
+
+
+def compose_cfg(*overrides: str):
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
+        return compose("config", overrides=[*SMALL_ENV, "trainer.num_threads=1", *overrides])
+
+
+def make_method(*overrides: str, num_envs: int = 4):
+    cfg = compose_cfg(*overrides)
+    env = UAVBSEnv(cfg.env, num_envs=num_envs, seed=0)
+    return cfg, env, build_method(cfg.method, env, total_frames=1000, episodes_per_batch=num_envs, updates_per_batch=1)
+
+
+def set_constant_output(params, bias: torch.Tensor) -> None:
+    """Zero every weight and bias, then set the output layers' biases (those whose last dim is
+    ``bias.shape[-1]``: one, or the leader's and the followers') so the network outputs ``bias``
+    whatever its input."""
+    outputs = []
+    for key, p in params.items(True, True):
+        p.data.zero_()
+        if key[-1].endswith("bias") and p.shape[-1] == bias.shape[-1]:
+            outputs.append(p)
+    assert outputs
+    for p in outputs:
+        p.data.copy_(bias.expand_as(p))
+
+
+def hand_batch(env, B: int, reward, terminated, action):
+    """A replay batch ``[B]`` with the per-agent keys the collector's postproc writes."""
+    M, D = env.n_agents, env.observation_spec["agents", "observation"].shape[-1]
+    g = torch.Generator().manual_seed(1)
+    done = terminated.clone()
+    agents = lambda **kw: TensorDict(kw, batch_size=(B, M))  # noqa: E731
+    return TensorDict({
+        "agents": agents(observation=torch.rand(B, M, D, generator=g), action=action),
+        "next": TensorDict({
+            "agents": agents(observation=torch.rand(B, M, D, generator=g), reward=reward, done=done, terminated=terminated),
+            "done": done[:, :1], "terminated": terminated[:, :1],
+        }, batch_size=(B,)),
+    }, batch_size=(B,))
+
+
+# reward [B=3, M=2, 1]; the middle transition is the episode's last (terminated for both agents)
+REWARD = torch.tensor([[[1.0], [2.0]], [[0.5], [-1.0]], [[3.0], [0.0]]])
+TERMINATED = torch.tensor([[[False], [False]], [[True], [True]], [[False], [False]]])
+ACTION = torch.tensor([[0, 6], [3, 1], [5, 5]])
+
+
+def test_sac_td_target_by_hand():
+    """Discrete SAC: target = r + gamma (1 - terminated) sum_a pi(a) (min_k Qt_k(a) - alpha log pi(a))."""
+    cfg, env, method = make_method("method=proposed", "method.gamma=0.9", "method.alpha_init=0.5")
+    loss, M = method.loss, env.n_agents
+    online = torch.tensor([[float(i) for i in range(M * A)], [float(2 * i) - 3 for i in range(M * A)]])  # [K=2, M*A]
+    target = torch.tensor([[10.0 - i for i in range(M * A)], [float(i % 5) for i in range(M * A)]])
+    set_constant_output(loss.actor_network_params, torch.zeros(A))  # uniform policy: log pi = -ln 7
+    set_constant_output(loss.qvalue_network_params, online)
+    set_constant_output(loss.target_qvalue_network_params, target)
+    batch = hand_batch(env, 3, REWARD, TERMINATED, ACTION)
+    out = loss(batch)
+
+    alpha, gamma = 0.5, 0.9
+    want = 0.0
+    for b in range(3):
+        for m in range(M):
+            v_next = sum(min(target[0, m * A + a], target[1, m * A + a]) for a in range(A)) / A + alpha * math.log(A)
+            y = REWARD[b, m, 0] + gamma * (1.0 - float(TERMINATED[b, m, 0])) * v_next
+            want += sum((online[k, m * A + ACTION[b, m]] - y) ** 2 for k in range(2))
+    want /= 3 * M
+    assert out["loss_qvalue"].item() == pytest.approx(float(want), rel=1e-5)
+    assert out["alpha"].item() == pytest.approx(alpha, rel=1e-6)
+    assert out["entropy"].item() == pytest.approx(math.log(A), rel=1e-5)
+
+
+def test_dqn_td_target_by_hand():
+    """Independent Q-learning: target = r + gamma (1 - terminated) max_a Qt_m(a)."""
+    cfg, env, method = make_method("method=comp1", "method.gamma=0.7")
+    loss, M = method.loss, env.n_agents
+    online = torch.tensor([[0.0, 1, 2, 3, 4, 5, 6], [-1.0, 4, 0, 2, 2, 7, 1]])  # [M, A]
+    target = torch.tensor([[3.0, 1, 9, 0, 0, 0, 2], [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.25]])
+    set_constant_output(loss.value_network_params, online)
+    set_constant_output(loss.target_value_network_params, target)
+    out = loss(hand_batch(env, 3, REWARD, TERMINATED, ACTION))
+    want = 0.0
+    for b in range(3):
+        for m in range(M):
+            y = REWARD[b, m, 0] + 0.7 * (1.0 - float(TERMINATED[b, m, 0])) * target[m].max()
+            want += (online[m, ACTION[b, m]] - y) ** 2
+    assert out["loss"].item() == pytest.approx(float(want) / (3 * M), rel=1e-5)
+
+
+@pytest.mark.parametrize("reward,scale", [("team", 0.1), ("individual", 2.0)])
+def test_transitions_team_or_individual_reward(reward, scale):
+    cfg, env, method = make_method("method=proposed", f"method.reward={reward}", f"method.reward_scale={scale}", num_envs=2)
+    batch = env.rollout(3, break_when_any_done=False)  # [E=2, T=3], random actions
+    r = batch["next", "agents", "reward"]  # [2, 3, M, 1]
+    flat = method.transitions(batch)
+    assert flat.batch_size == torch.Size([6]) and "info" not in flat.keys() and ("next", "info") not in flat.keys(True)
+    got = flat["next", "agents", "reward"].view(2, 3, env.n_agents)
+    for e in range(2):
+        for t in range(3):
+            for m in range(env.n_agents):
+                want = sum(r[e, t, k, 0] for k in range(env.n_agents)) if reward == "team" else r[e, t, m, 0]
+                assert got[e, t, m].item() == pytest.approx(scale * float(want), rel=1e-5)
+
+
+@pytest.mark.parametrize("method_name", ["proposed", "comp2", "comp1"])
+def test_greedy_policy_ignores_epsilon(method_name):
+    cfg, env, method = make_method(f"method={method_name}", num_envs=64)
+    method.exploration.eps.fill_(1.0)  # every collected action random
+    td = env.reset()
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        greedy = method.eval_policy(td.clone())["agents", "action"]
+        again = method.eval_policy(td.clone())["agents", "action"]
+    out = method.eval_policy(td.clone())
+    scores = out["agents", "logits"] if ("agents", "logits") in out.keys(True) else out["agents", "action_value"]
+    assert torch.equal(greedy, again) and torch.equal(greedy, scores.argmax(-1))
+    with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
+        explored = method.collect_policy(td.clone())["agents", "action"]
+    assert (explored != greedy).float().mean() > 0.5  # eps = 1: about 6/7 differ
+
+
+def test_planner_joint_action_beats_every_single_agent_deviation():
+    env = UAVBSEnv({"n_ues": 25, "n_agents": 4}, num_envs=6, seed=3)
+    td = env.rollout(5, break_when_any_done=False)[:, -1]["next"]  # a mid-episode state, agents moved apart
+    info = td["info"]
+    state = (info["uav_pos"], info["ue_pos"], info["ue_service"], info["energy"], info["uav_active"])
+    planner = PlannerNet(env.world, max_sweeps=20)
+    joint = planner(*state)
+    best = planner.team_reward(*state, joint)
+    assert (best > 0).all()
+    for m in range(4):
+        for a in range(A):
+            deviation = joint.clone()
+            deviation[:, m] = a
+            assert (planner.team_reward(*state, deviation) <= best + 1e-4).all(), (m, a)
+    # it also beats hovering in place, where hovering is not its choice
+    hover = planner.team_reward(*state, torch.zeros_like(joint))
+    assert (best >= hover).all() and (best > hover).any()
+
+
+def test_learning_smoke_tiny_world(tmp_path):
+    """One agent, three UEs, six-step episodes: a short Proposed run beats its untrained network
+    on the same 64 fresh worlds by a margin."""
+    tiny = ["env.n_agents=1", "env.n_nonagents=0", "env.n_ues=3", "env.episode_steps=6", "num_envs=16",
+            "trainer.episodes=640", "trainer.updates_per_batch=16", "trainer.batch_size=128", "trainer.warmup_episodes=32",
+            "trainer.eval_every=0", "trainer.checkpoint_every=40", "trainer.progress=false", "seed=0"]
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
+        cfg = compose("config", overrides=["trainer.num_threads=1", *tiny])
+    train(cfg, tmp_path)
+    eval_env = UAVBSEnv(cfg.env, num_envs=64, seed=99)
+    torch.manual_seed(cfg.seed)  # train() builds its networks right after seeding the same way
+    untrained = build_method(cfg.method, eval_env, total_frames=1, episodes_per_batch=16, updates_per_batch=1)
+    before = evaluate(untrained, eval_env)["return"]
+    untrained.load_state_dict(torch.load(tmp_path / "checkpoints" / "last.pt", weights_only=True)["method"])
+    eval_env.set_seed(99)  # the same 64 worlds again
+    after = evaluate(untrained, eval_env)["return"]
+    assert after > before * 1.2 + 5.0, (before, after)
