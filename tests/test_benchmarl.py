@@ -89,12 +89,24 @@ def _bench_json(run_dir):
     return data["uavbs"]["pomdp"]
 
 
-def test_tiny_mappo_run_via_the_script_writes_a_run_the_report_reads(tmp_path, capsys):
+def _script():
     from importlib import util
 
     spec = util.spec_from_file_location("run_benchmarl", bm.CONFIG_DIR.parent / "scripts" / "run_benchmarl.py")
     script = util.module_from_spec(spec)
     spec.loader.exec_module(script)
+    return script
+
+
+def test_script_reads_override_values_as_yaml():
+    pairs = _script()._pairs(["lr=3e-4", "loggers=[csv]", "max_n_frames=640", "render=false", "sampling_device=cpu"], "-e")
+    assert pairs == {"lr": 3e-4, "loggers": ["csv"], "max_n_frames": 640, "render": False, "sampling_device": "cpu"}
+    with pytest.raises(SystemExit, match="KEY=VALUE"):
+        _script()._pairs(["lr"], "-e")
+
+
+def test_tiny_mappo_run_via_the_script_writes_a_run_the_report_reads(tmp_path, capsys):
+    script = _script()
     args = ["--threads", "1", "--out", str(tmp_path / "run"), "--seed", "3"] + [f"-e{k}={v}" for k, v in TINY_ON.items()]
     assert script.main(args) == 0
     assert "eval/return=" in capsys.readouterr().out
