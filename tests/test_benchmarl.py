@@ -135,6 +135,11 @@ def test_tiny_qmix_run(tmp_path):
     assert run.method == "benchmarl_qmix" and run.trained == 16
     cfg = (tmp_path / "q" / "config.yaml").read_text()
     assert "n_ues: 10" in cfg and "benchmarl:" in cfg
+    from omegaconf import OmegaConf
+
+    method = OmegaConf.load(tmp_path / "q" / "config.yaml").method
+    assert method.benchmarl.algorithm == "qmix" and "algorithm" not in method  # not one of uavmarl's own
+    assert method.benchmarl.algorithm_config.mixing_embed_dim == 32
 
 
 @pytest.mark.parametrize("kwargs,match", [

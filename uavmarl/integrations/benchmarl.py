@@ -10,7 +10,8 @@ discrete-action algorithms run on it (MAPPO, IPPO, MASAC, ISAC, QMIX, VDN, IQL).
 :func:`run_experiment` runs one BenchMARL experiment and writes, beside BenchMARL's own output
 (``benchmarl/``), what ``uavmarl.evaluation.runs.load_run`` and ``scripts/report.py`` read:
 ``config.yaml`` (``method.name = benchmarl_<algorithm>``, ``env``, ``seed``,
-``trainer.episodes``) and ``metrics.csv`` (long format ``step,name,value``, step = training
+``trainer.episodes``; BenchMARL's settings under ``method.benchmarl`` and
+``trainer.experiment``) and ``metrics.csv`` (long format ``step,name,value``, step = training
 episodes so far = frames / ``episode_steps``), with the project's episode metrics
 (``uavmarl.training.metrics.episode_values``: ``return`` summed over agents and steps,
 ``support_rate``, ``qos_total``, ``overlap``, ...) under ``eval/`` (each BenchMARL evaluation:
@@ -367,8 +368,11 @@ def run_experiment(
     config = {
         "seed": int(seed), "device": device, "num_envs": exp_cfg.n_envs_per_worker(on_policy),
         "env": env_cfg,
-        "method": {"name": f"benchmarl_{algorithm}", "framework": "benchmarl", "algorithm": algorithm,
-                   "algorithm_config": _plain(algo_cfg), "model": model, "model_config": _plain(model_cfg)},
+        # BenchMARL's settings sit under method.benchmarl: method.algorithm names this project's own
+        # algorithms (uavmarl.methods.ALGORITHMS), and a BenchMARL run is none of them
+        "method": {"name": f"benchmarl_{algorithm}", "framework": "benchmarl",
+                   "benchmarl": {"algorithm": algorithm, "algorithm_config": _plain(algo_cfg), "model": model,
+                                 "model_config": _plain(model_cfg)}},
         "trainer": {"name": "benchmarl", "episodes": frames // T, "frames": frames, "experiment": _plain(exp_cfg)},
         "task": {"name": f"uavbs/{task.lower()}", **_plain(task_obj.config)},
         "versions": {"benchmarl": str(benchmarl.__version__), "torchrl": str(torchrl.__version__),
