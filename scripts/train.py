@@ -16,10 +16,13 @@ from uavmarl.training import train
 
 
 @hydra.main(config_path="../configs", config_name="config", version_base=None)
-def main(cfg: DictConfig) -> None:
+def main(cfg: DictConfig) -> float | None:
+    """One training run; returns the greedy return on the held-out worlds (``final/return``,
+    the objective a sweeper such as Optuna maximises), or None when ``trainer.final_eval_envs=0``."""
     metrics = train(cfg, Path(HydraConfig.get().runtime.output_dir))
-    shown = {k: v for k, v in metrics.items() if k.startswith("eval/") and "agent" not in k}
+    shown = {k: v for k, v in metrics.items() if k.startswith(("eval/", "final/")) and "agent" not in k}
     print("final:", ", ".join(f"{k}={v:.3g}" for k, v in sorted(shown.items())))
+    return metrics.get("final/return")
 
 
 if __name__ == "__main__":

@@ -7,6 +7,8 @@ buffer_size: 100000            # transitions kept in the replay buffer
 warmup_episodes: 128           # collect this many episodes before the first update
 eval_every: 8                  # iterations between greedy evaluations
 eval_envs: 64                  # worlds in a greedy evaluation
+final_eval_envs: 100           # held-out worlds of the greedy evaluation after training (0: none); logged as final/*
+final_eval_seed: 987654321     # their seed: the same worlds for every run and seed
 checkpoint_every: 16           # iterations between checkpoints
-num_threads: 2                 # torch intra-op threads
+num_threads: auto              # torch intra-op threads: auto = usable cores / parallel runs of the launcher (1 when the load says the cores are taken), or an int
 progress: true

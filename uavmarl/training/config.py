@@ -10,6 +10,7 @@ from uavmarl.envs.config import load_env_config
 from uavmarl.methods import ALGORITHMS
 from uavmarl.models.nets import ACTIVATIONS
 from uavmarl.training.checkpoint import resolve_checkpoint
+from uavmarl.training.threads import check_num_threads
 
 ACTORS = ("dnn", "commnet", "leader_commnet")
 
@@ -87,7 +88,9 @@ def validate_train_config(cfg: DictConfig) -> None:
     _num(t, "warmup_episodes", lo=0, integer=True, where="trainer")
     _num(t, "eval_every", lo=0, integer=True, where="trainer")
     _num(t, "eval_envs", lo=1, integer=True, where="trainer")
+    _num(t, "final_eval_envs", lo=0, integer=True, where="trainer")
+    _num(t, "final_eval_seed", lo=0, integer=True, where="trainer")
     _num(t, "checkpoint_every", lo=1, integer=True, where="trainer")
-    _num(t, "num_threads", lo=1, integer=True, where="trainer")
+    check_num_threads(t.get("num_threads"))
     if cfg.get("resume"):
         resolve_checkpoint(str(cfg.resume))

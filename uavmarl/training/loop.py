@@ -10,6 +10,8 @@ The untrained policy is evaluated once before the first iteration and logged at 
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -25,8 +27,10 @@ from uavmarl.envs import UAVBSEnv
 from uavmarl.methods import Method, build_method, expand_done_to_agents
 from uavmarl.training.checkpoint import load_checkpoint, resolve_checkpoint, save_checkpoint
 from uavmarl.training.config import validate_train_config
+from uavmarl.training.factory import build_training
 from uavmarl.training.logger import RunLogger
 from uavmarl.training.metrics import episode_metrics
+from uavmarl.training.threads import resolve_num_threads
 
 
 def evaluate(method: Method, env: UAVBSEnv) -> dict[str, float]:
@@ -71,17 +75,21 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
             print(f"resume: continuing {path} with its own config; ignoring overrides of {', '.join(ignored)}")
         cfg = saved
         run_dir = path.parent.parent if path.parent.name == "checkpoints" else path.parent
-    run_dir.mkdir(parents=True, exist_ok=True)
+    try:  # an unwritable or full output directory fails here, before any work
+        run_dir.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=run_dir) as probe:
+            probe.write(b"\0" * 4096)
+            probe.flush()
+            os.fsync(probe.fileno())
+    except OSError as err:
+        raise OSError(err.errno, f"output directory {run_dir} is not writable ({err.strerror or err}); "
+                                 "choose another with hydra.run.dir=... or free some space") from err
     t = cfg.trainer
-    torch.manual_seed(cfg.seed)
-    torch.set_num_threads(t.num_threads)
+    torch.set_num_threads(resolve_num_threads(t.num_threads))
 
-    env = UAVBSEnv(cfg.env, num_envs=cfg.num_envs, device=cfg.device, seed=cfg.seed)
-    eval_env = UAVBSEnv(cfg.env, num_envs=t.eval_envs, device=cfg.device, seed=cfg.seed + 10_000)
-    frames_per_batch = cfg.num_envs * env.cfg.episode_steps  # one whole episode per world
-    iterations = math.ceil(t.episodes / cfg.num_envs)
-    method = build_method(cfg.method, env, total_frames=iterations * frames_per_batch,
-                          episodes_per_batch=cfg.num_envs, updates_per_batch=t.updates_per_batch)
+    setup = build_training(cfg, build=build_method)  # seeds torch with cfg.seed, then env, eval_env, method
+    env, eval_env, method = setup.env, setup.eval_env, setup.method
+    frames_per_batch, iterations = setup.frames_per_batch, setup.iterations  # one whole episode per world
     start = 0
     if ckpt is not None:
         method.load_state_dict(ckpt["method"])
@@ -118,6 +126,12 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
                 if episodes > t.warmup_episodes:
                     losses = [method.update(_sample(buffer)) for _ in range(t.updates_per_batch)]
                     metrics.update({f"loss/{k}": sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})})
+                    bad = sorted(k for k, v in metrics.items() if k.startswith("loss/") and not math.isfinite(v))
+                    if bad:
+                        last = run_dir / "checkpoints" / "last.pt"
+                        raise RuntimeError(f"non-finite loss at iteration {it} (episodes {episodes}): "
+                                           + ", ".join(f"{k} = {metrics[k]}" for k in bad) + "; training stopped, "
+                                           + (f"the last good checkpoint {last} is kept" if last.exists() else "no checkpoint was written yet"))
                 collector.update_policy_weights_()
             method.after_batch(batch.numel())
             if method.exploration is not None:
@@ -138,6 +152,11 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
                              "eval": f"{last_eval:.0f}", "fps": f"{metrics['time/fps']:.0f}"})
             bar.update(1)
             tic = time.perf_counter()
+        if t.final_eval_envs:  # held-out worlds, the same for every run: the objective of tuning studies
+            held_out = UAVBSEnv(cfg.env, num_envs=t.final_eval_envs, device=cfg.device, seed=t.final_eval_seed)
+            final = {f"final/{k}": v for k, v in evaluate(method, held_out).items()}
+            logger.log(final, step=iterations * cfg.num_envs)
+            metrics.update(final)
     finally:
         bar.close()
         collector.shutdown()

@@ -1,0 +1,39 @@
+"""The tuning study: ``+hparams=<method>`` runs an Optuna study through Hydra's sweeper whose
+objective is each trial's greedy return on the held-out worlds (``final/return``)."""
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+REPO = Path(__file__).resolve().parents[1]
+TINY = ["trainer.episodes=8", "num_envs=4", "trainer.warmup_episodes=4",
+        "trainer.eval_envs=2", "trainer.final_eval_envs=6", "env.episode_steps=5", "trainer.progress=false",
+        "trainer.num_threads=1"]
+
+
+def final_return(run_dir: Path) -> float:
+    with open(run_dir / "metrics.csv", newline="") as f:
+        return next(float(v) for _, n, v in list(csv.reader(f))[1:] if n == "final/return")
+
+
+@pytest.mark.parametrize("method", ["proposed", "comp1"])
+def test_optuna_study_maximises_the_held_out_return(tmp_path, method):
+    cmd = [sys.executable, "scripts/train.py", "-m", f"method={method}", f"+hparams={method}",
+           "hydra.sweeper.n_trials=2", "hydra.sweeper.sampler.n_startup_trials=2", f"hydra.sweep.dir={tmp_path}", *TINY]
+    proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    results = yaml.safe_load((tmp_path / "optimization_results.yaml").read_text())
+    trials = [final_return(tmp_path / str(i)) for i in range(2)]
+    assert results["best_value"] == pytest.approx(max(trials), rel=1e-4)
+    searched = set(results["best_params"])
+    assert {"method.gamma", "method.lr", "trainer.updates_per_batch", "trainer.batch_size", "method.reward"} <= searched
+    # each trial ran with the values the sweeper drew, recorded in its composed config
+    best = yaml.safe_load((tmp_path / str(trials.index(max(trials))) / "config.yaml").read_text())
+    assert best["method"]["gamma"] == results["best_params"]["method.gamma"]
+    assert best["trainer"]["batch_size"] == results["best_params"]["trainer.batch_size"]
