@@ -36,6 +36,16 @@ POSITIVE_FLOATS = (
     "rotor_radius_m", "uav_mass_kg", "gravity_mps2", "tip_speed_mps", "hover_induced_velocity_mps",
     "carrier_ghz", "bandwidth_hz", "antenna_3db_deg", "video_qos_slope", "obs_radius_m",
 )
+# every number of the config: beyond these float32 positions, powers and their squares overflow or vanish
+MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-15, 1e15
+MAGNITUDE_WHY = "(beyond that the world's float32 state overflows or vanishes)"
+MAX_LINEAR = 1e30  # a power in W or mW that float32 (max 3.4e38) still carries with headroom
+LINK_DB_LIMIT = 300.0  # dB: 10^(300/10) = 1e30
+POWER_FIELDS = (
+    "profile_drag_coef", "air_density", "rotor_solidity", "rotor_disc_area_m2", "blade_angular_velocity",
+    "rotor_radius_m", "induced_power_factor", "uav_mass_kg", "gravity_mps2", "tip_speed_mps",
+    "hover_induced_velocity_mps", "fuselage_drag_ratio", "uav_speed_mps",
+)
 NONNEGATIVE_FLOATS = (
     "nonagent_radius_m", "ue_altitude_mean_m", "ue_max_speed_kmh", "profile_drag_coef",
     "induced_power_factor", "fuselage_drag_ratio",
@@ -79,11 +89,15 @@ def _validate(c: dict[str, Any]) -> None:
         if isinstance(default, bool) and not isinstance(v, bool):
             _fail(field, f"must be true or false, got {v!r}")
         if isinstance(default, (int, float)) and not isinstance(default, bool):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v):
                 _fail(field, f"must be a finite number, got {v!r}")
+            if not _magnitude_ok(v):
+                _fail(field, f"must be 0 or of magnitude in [{MIN_MAGNITUDE:g}, {MAX_MAGNITUDE:g}], got {v!r} {MAGNITUDE_WHY}")
         if isinstance(default, list):
-            if not isinstance(v, (list, tuple)) or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v):
+            if not isinstance(v, (list, tuple)) or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not _finite(x) for x in v):
                 _fail(field, f"must be a list of finite numbers, got {v!r}")
+            if not all(_magnitude_ok(x) for x in v):
+                _fail(field, f"entries must be 0 or of magnitude in [{MIN_MAGNITUDE:g}, {MAX_MAGNITUDE:g}], got {v!r} {MAGNITUDE_WHY}")
     for field, allowed in CHOICES.items():
         if c[field] not in allowed:
             _fail(field, f"must be one of {list(allowed)}, got {c[field]!r}")
@@ -121,7 +135,17 @@ def _validate(c: dict[str, Any]) -> None:
     size = c["map_size_m"]
     xy = c["agent_start_xy_m"]
     if len(xy) != 2 or any(not 0.0 <= v <= size for v in xy):
-        _fail("agent_start_xy_m", f"must be [x, y] inside [0, {size}], got {xy}")
+        _fail("agent_start_xy_m", f"must be [x, y] inside the map [0, map_size_m={size}], got {xy}")
+    r, k = c["nonagent_radius_m"], c["n_nonagents"]
+    for i in range(k):  # on a circle around the map centre, evenly spaced from nonagent_first_angle_deg
+        a = math.radians(c["nonagent_first_angle_deg"] + 360.0 / k * i)
+        if not all(-1e-3 <= size / 2.0 + r * f(a) <= size + 1e-3 for f in (math.cos, math.sin)):
+            _fail("nonagent_radius_m", f"non-agents at radius {r} m around the centre of the map_size_m={size} m map "
+                                       f"(angles from nonagent_first_angle_deg={c['nonagent_first_angle_deg']}) leave the map")
+    ue_step = c["ue_max_speed_kmh"] / 3.6 * c["dt_s"]
+    if ue_step > size:  # a UE is reflected at most once per step at the map edge
+        _fail("ue_max_speed_kmh", f"a UE step of up to ue_max_speed_kmh / 3.6 * dt_s = {ue_step:g} m must not exceed "
+                                  f"map_size_m={size}, got ue_max_speed_kmh={c['ue_max_speed_kmh']}, dt_s={c['dt_s']}")
     if not 0.0 < c["nonagent_altitude_m"] <= c["max_altitude_m"]:
         _fail("nonagent_altitude_m", f"must lie in (0, max_altitude_m={c['max_altitude_m']}], got {c['nonagent_altitude_m']}")
     if not 0.0 < c["beamwidth_deg"] < 180.0:
@@ -131,3 +155,64 @@ def _validate(c: dict[str, Any]) -> None:
         _fail("mcs_rate_mbps", f"must have one rate per entry of mcs_sensitivity_dbm ({len(sens)}), got {len(rates)}")
     if any(b <= a for a, b in zip(sens, sens[1:])):
         _fail("mcs_sensitivity_dbm", f"must be strictly increasing, got {sens}")
+    _check_power(c)
+    _check_link_budget(c)
+
+
+def _finite(x: float) -> bool:
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # an int beyond the float range
+        return False
+
+
+def _magnitude_ok(x: float) -> bool:
+    return x == 0 or MIN_MAGNITUDE <= abs(x) <= MAX_MAGNITUDE
+
+
+def _culprit(c: dict[str, Any], fields: tuple[str, ...]) -> str:
+    """The first of ``fields`` changed from its default (the likely cause of a joint check failing)."""
+    return next((f for f in fields if c[f] != _defaults()[f]), fields[0])
+
+
+def _check_power(c: dict[str, Any]) -> None:
+    """The hover and move power of the rotary-wing model must be finite, positive and fit in float32."""
+    from uavmarl.physics import rotary_wing_power
+
+    kw = {f: c[f] for f in POWER_FIELDS if f not in ("uav_mass_kg", "gravity_mps2", "uav_speed_mps")}
+    kw.update(weight_n=c["uav_mass_kg"] * c["gravity_mps2"], blade_profile=c["blade_profile"])
+    try:
+        powers = [rotary_wing_power(v, **kw) for v in (0.0, c["uav_speed_mps"])]
+        bad = next((f"{p!r} W" for p in powers if not (math.isfinite(p) and 0.0 < p <= MAX_LINEAR)), None)
+    except (ArithmeticError, ValueError) as err:  # overflow, division by zero, sqrt of a negative
+        bad = f"no number ({err})"
+    if bad is not None:
+        _fail(_culprit(c, POWER_FIELDS), f"the rotary-wing power model (hover and at uav_speed_mps) of "
+                                         f"{', '.join(POWER_FIELDS)} gives {bad}; it must be a finite positive power "
+                                         f"up to {MAX_LINEAR:g} W")
+
+
+def _check_link_budget(c: dict[str, Any]) -> None:
+    """Every linear power the world computes in float32 must stay within 10^(+-LINK_DB_LIMIT/10)."""
+    loss_1m = c["pathloss_const_db"] + 20.0 * math.log10(c["carrier_ghz"])
+    eirp = c["tx_gain_dbi"] + c["tx_power_dbm"] + c["rx_gain_dbi"]
+    noise = c["thermal_noise_dbm_hz"] + 10.0 * math.log10(c["bandwidth_hz"]) + c["noise_figure_db"]
+    levels = (  # name, value in dB, the fields it comes from
+        ("the path loss at 1 m, pathloss_const_db + 20 log10(carrier_ghz)", loss_1m, ("pathloss_const_db", "carrier_ghz")),
+        ("the antenna gain tx_gain_dbi", c["tx_gain_dbi"], ("tx_gain_dbi",)),
+        ("the transmit power tx_power_dbm", c["tx_power_dbm"], ("tx_power_dbm",)),
+        ("tx_gain_dbi + tx_power_dbm + rx_gain_dbi", eirp, ("tx_gain_dbi", "tx_power_dbm", "rx_gain_dbi")),
+        ("the noise, thermal_noise_dbm_hz + 10 log10(bandwidth_hz) + noise_figure_db", noise,
+         ("thermal_noise_dbm_hz", "bandwidth_hz", "noise_figure_db")),
+        ("the received power at 1 m, tx_gain_dbi + tx_power_dbm + rx_gain_dbi - the path loss at 1 m", eirp - loss_1m,
+         ("tx_gain_dbi", "tx_power_dbm", "rx_gain_dbi", "pathloss_const_db", "carrier_ghz")),
+        ("an interferer's peak power at 1 m, tx_gain_dbi + tx_power_dbm - the path loss at 1 m",
+         c["tx_gain_dbi"] + c["tx_power_dbm"] - loss_1m, ("tx_gain_dbi", "tx_power_dbm", "pathloss_const_db", "carrier_ghz")),
+        ("the SNR at 1 m, the received power at 1 m - the noise", eirp - loss_1m - noise,
+         ("tx_gain_dbi", "tx_power_dbm", "rx_gain_dbi", "pathloss_const_db", "carrier_ghz", "thermal_noise_dbm_hz",
+          "bandwidth_hz", "noise_figure_db")),
+    )
+    for name, db, fields in levels:
+        if not -LINK_DB_LIMIT <= db <= LINK_DB_LIMIT:
+            _fail(_culprit(c, fields), f"{name} is {db:g} dB; it must lie in [-{LINK_DB_LIMIT:g}, {LINK_DB_LIMIT:g}] dB "
+                                       "so that the link budget's powers in mW stay finite and nonzero in float32")

@@ -101,7 +101,7 @@ class World:
             bad = (x < 0.0) | (x > size) | (y < 0.0) | (y > size)
         if bad.any():
             raise ValueError(f"env.ue_distance_mean_m: {self.cfg.ue_distance_mean_m} m puts too few UEs on the "
-                             f"{size} m map ({MAX_PLACEMENT_DRAWS} draws left some off it); use a smaller mean")
+                             f"map_size_m={size} m map ({MAX_PLACEMENT_DRAWS} draws left some off it); use a smaller mean")
         return torch.stack([x, y], dim=-1)
 
     def reset(self, mask: Tensor) -> None:
