@@ -113,10 +113,10 @@ def test_tiny_mappo_run_via_the_script_writes_a_run_the_report_reads(tmp_path, c
     run = load_run(tmp_path / "run")
     assert (run.method, run.env, run.seed, run.episodes) == ("benchmarl_mappo", "pomdp", 3, 640 // T)
     assert run.trained == 640 // T and not run.problems
-    for prefix in ("train", "eval"):
+    for prefix, steps in (("train", [8, 16]), ("eval", [0, 8, 16])):  # eval at 0: the untrained policy
         for name in ("return", "support_rate", "qos_total", "overlap", "served_by_agents", "energy_final"):
-            assert sorted(run.metrics[f"{prefix}/{name}"]) == [8, 16], (prefix, name)
-    for step in (8, 16):
+            assert sorted(run.metrics[f"{prefix}/{name}"]) == steps, (prefix, name)
+    for step in (0, 8, 16):
         assert 0.0 <= run.at("eval/support_rate", step) <= 1.0
         per_agent = sum(run.at(f"eval/return_agent{m}", step) for m in range(M))
         assert run.at("eval/return", step) == pytest.approx(per_agent, rel=1e-4)

@@ -222,7 +222,8 @@ def batch_metrics(batch: TensorDictBase, n_agents: int, episode_steps: int) -> d
 
 class MetricsCallback(Callback):
     """Appends the project's metrics to ``metrics_path`` (``step,name,value``; step = training
-    episodes so far): ``train/*`` for each collected batch, ``eval/*`` for each evaluation,
+    episodes so far): ``train/*`` for each collected batch, ``eval/*`` for each evaluation and
+    for the untrained policy at step 0 (on BenchMARL's evaluation worlds, the same settings),
     ``time/episodes``, ``time/frames`` and ``time/fps`` (env steps per second over the
     iteration: collection, updates and evaluation)."""
 
@@ -244,9 +245,21 @@ class MetricsCallback(Callback):
 
     @property
     def episodes(self) -> int:
-        return int(self.experiment.total_frames) // self.T
+        return int(getattr(self.experiment, "total_frames", 0)) // self.T
 
     def on_setup(self) -> None:
+        """Evaluate the untrained policy (step 0), as this project's trainer does; BenchMARL's
+        own first evaluation comes after the first iteration's updates."""
+        exp = self.experiment
+        # on_setup runs inside Experiment.__init__, before total_frames exists (and before a restore)
+        if exp.config.evaluation and exp.config.restore_file is None and exp.test_env.batch_size != ():
+            from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+            kind = ExplorationType.DETERMINISTIC if exp.config.evaluation_deterministic_actions else ExplorationType.RANDOM
+            with torch.random.fork_rng(devices=[]), torch.no_grad(), set_exploration_type(kind):
+                rollouts = exp.test_env.rollout(max_steps=exp.max_steps, policy=exp.policy, auto_cast_to_device=True,
+                                                break_when_any_done=False)
+            self.on_evaluation_end(list(rollouts.unbind(0)))
         self._last_time = time.perf_counter()
 
     def on_batch_collected(self, batch: TensorDictBase) -> None:
