@@ -7,7 +7,7 @@ QoS, and the episode figures:
 A RUN_DIR is a training run directory (its checkpoints/last.pt is evaluated), a checkpoint
 file, or a sweep directory (every run below it). A random-method run evaluates uniform random
 actions. Every run is evaluated in the same --episodes worlds (--seed). With --out, the
-figures (PNG, GIF) and evaluation.json (the returned dict) are written there, and the episode
+figures (PNG, GIF) and evaluation.json (the evaluation's records) are written there, and the episode
 frames are logged to each group's first run's tb/ under eval/episode_frames.
 """
 from __future__ import annotations
@@ -22,14 +22,9 @@ from pathlib import Path
 
 import torch
 
-from uavmarl.evaluation.evaluate import METRICS, PAPER_ENERGY_GAIN_PCT, evaluate_runs, to_jsonable
-
-# paper Table IV (one episode, POMDP): t -> (agents, non-agents) for Proposed, Comp1, Comp2
-PAPER_TABLE_IV = {
-    "proposed": [(10, 8), (15, 6), (16, 7), (16, 7), (17, 5), (15, 7), (20, 0), (21, 0), (22, 0)],
-    "comp1": [(10, 8), (17, 5), (17, 5), (17, 5), (17, 5), (17, 1), (18, 2), (19, 0), (20, 0)],
-    "comp2": [(10, 8), (13, 7), (18, 3), (16, 3), (15, 3), (18, 3), (16, 3), (17, 3), (18, 0)],
-}
+from uavmarl.evaluation import paper
+from uavmarl.evaluation.evaluate import METRICS, evaluate_runs
+from uavmarl.evaluation.results import Evaluation, Stat
 
 
 def expand(paths: list[Path]) -> list[Path]:
@@ -49,75 +44,70 @@ def expand(paths: list[Path]) -> list[Path]:
 DIGITS = {"support_rate": 3, "overlap": 3, "energy_mean": 3, "energy_final": 3, "discharged": 2}
 
 
-def _ci(v, digits: int = 1) -> str:
-    m, h = v
-    if m is None or math.isnan(m):
-        return "n/a"
-    return f"{m:.{digits}f} ± {h:.{digits}f}"
+def _ci(v: Stat, digits: int = 1) -> str:
+    return "n/a" if math.isnan(v.mean) else f"{v.mean:.{digits}f} ± {v.ci:.{digits}f}"
 
 
 def _num(v, fmt: str = "{:.1f}") -> str:
     return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt.format(v)
 
 
-def print_report(result: dict, *, episodes: int, seed: int, file=sys.stdout) -> None:
+def print_report(result: Evaluation, *, episodes: int, seed: int, file=sys.stdout) -> None:
     p = lambda *a: print(*a, file=file)  # noqa: E731
-    groups = result["groups"]
-    done = {k: g for k, g in groups.items() if g["runs"]}
+    done = result.evaluated
     p(f"\n## Metrics (greedy; mean ± 95 % CI over {episodes} episodes × runs; worlds seed {seed})\n")
     p("| group | runs | " + " | ".join(METRICS) + " |")
     p("|---|---|" + "---|" * len(METRICS))
-    for key, g in done.items():
-        p(f"| {key} | {len(g['runs'])} | " + " | ".join(_ci(g["metrics"][n], DIGITS.get(n, 1)) for n in METRICS) + " |")
+    for g in done:
+        p(f"| {g.key} | {len(g.runs)} | " + " | ".join(_ci(g.metrics[n], DIGITS.get(n, 1)) for n in METRICS) + " |")
 
     if done:
         p("\n## Table IV: UEs served per time step (mean over episodes; t = 0 is after reset)\n")
-        p("| t | " + " | ".join(f"{k} agents | {k} non-agents" for k in done) + " |")
+        p("| t | " + " | ".join(f"{g.key} agents | {g.key} non-agents" for g in done) + " |")
         p("|---|" + "---|---|" * len(done))
-        times = max((g["table_iv"]["t"] for g in done.values()), key=len)
+        times = max((g.table_iv.t for g in done), key=len)
         for i, t in enumerate(times):
             cells = []
-            for g in done.values():
-                tab = g["table_iv"]
-                cells += [_num(tab["agents"][i]), _num(tab["nonagents"][i])] if i < len(tab["t"]) else ["", ""]
+            for g in done:
+                tab = g.table_iv
+                cells += [_num(tab.agents[i]), _num(tab.nonagents[i])] if i < len(tab.t) else ["", ""]
             p(f"| {t} | " + " | ".join(cells) + " |")
         p("| total: mean over all steps | " + " | ".join(
-            f"{_num(g['table_iv']['total_agents'])} | {_num(g['table_iv']['total_nonagents'])}" for g in done.values()) + " |")
+            f"{_num(g.table_iv.total_agents)} | {_num(g.table_iv.total_nonagents)}" for g in done) + " |")
         p("| total: sum of the rows above (paper's Total) | " + " | ".join(
-            f"{sum(g['table_iv']['agents']):.1f} | {sum(g['table_iv']['nonagents']):.1f}" for g in done.values()) + " |")
-        paper = [(k, g) for k, g in done.items() if g["method"] in PAPER_TABLE_IV]
-        if paper:
+            f"{sum(g.table_iv.agents):.1f} | {sum(g.table_iv.nonagents):.1f}" for g in done) + " |")
+        in_paper = [m for m in dict.fromkeys(g.method for g in done) if m in paper.TABLE_IV]
+        if in_paper:
             p("\npaper's Table IV (a single episode), agents / non-agents at t = 0, 5, ..., 40 and the sum:")
-            for name in dict.fromkeys(g["method"] for _, g in paper):
-                rows = PAPER_TABLE_IV[name]
-                p(f"  {name}: " + ", ".join(f"{a}/{n}" for a, n in rows)
-                  + f"; total {sum(a for a, _ in rows)}/{sum(n for _, n in rows)}")
+            for name in in_paper:
+                tab = paper.TABLE_IV[name]
+                p(f"  {name}: " + ", ".join(f"{a}/{n}" for a, n in zip(tab["agents"], tab["nonagents"]))
+                  + f"; total {tab['sum_agents']}/{tab['sum_nonagents']}")
 
         p(f"\n## Residual energy of the agents: trained vs untrained network (paper, Proposed: "
-          f"+{PAPER_ENERGY_GAIN_PCT['final']} % at the episode end, +{PAPER_ENERGY_GAIN_PCT['mean']} % averaged over the episode)\n")
+          f"+{paper.ENERGY_GAIN_FINAL_PCT} % at the episode end, +{paper.ENERGY_GAIN_MEAN_PCT} % averaged over the episode)\n")
         p("| group | final: trained | final: untrained | final: gain | mean: trained | mean: untrained | mean: gain |")
         p("|---|---|---|---|---|---|---|")
-        for key, g in done.items():
-            e = g["energy"]
+        for g in done:
+            e = g.energy
             if e is None:
-                final = g["metrics"]["energy_final"][0]
-                p(f"| {key} | {100 * final:.1f} % (random actions) | n/a | n/a | "
-                  f"{100 * g['metrics']['energy_mean'][0]:.1f} % | n/a | n/a |")
+                p(f"| {g.key} | {100 * g.metrics['energy_final'].mean:.1f} % (no learning) | n/a | n/a | "
+                  f"{100 * g.metrics['energy_mean'].mean:.1f} % | n/a | n/a |")
                 continue
-            p(f"| {key} | {100 * e['trained_final']:.1f} % | {100 * e['untrained_final']:.1f} % | "
-              f"{_num(e['gain_final_pct'], '{:+.1f} %')} | {100 * e['trained_mean']:.1f} % | "
-              f"{100 * e['untrained_mean']:.1f} % | {_num(e['gain_mean_pct'], '{:+.2f} %')} |")
+            p(f"| {g.key} | {100 * e.trained_final:.1f} % | {100 * e.untrained_final:.1f} % | "
+              f"{_num(e.gain_final_pct, '{:+.1f} %')} | {100 * e.trained_mean:.1f} % | "
+              f"{100 * e.untrained_mean:.1f} % | {_num(e.gain_mean_pct, '{:+.2f} %')} |")
 
         p("\n## Per-agent return and served QoS (summed over the episode; mean ± 95 % CI)\n")
         p("| group | agent | return | QoS |")
         p("|---|---|---|---|")
-        for key, g in done.items():
-            n = len(g["per_agent"]["return"])
-            for m, (r, q) in enumerate(zip(g["per_agent"]["return"], g["per_agent"]["qos"])):
-                lead = " (leader)" if g["method"] == "proposed" and m == n - 1 else ""
-                p(f"| {key} | b{m + 1}{lead} | {_ci(r)} | {_ci(q)} |")
+        for g in done:
+            n = len(g.per_agent_return)
+            for m, (r, q) in enumerate(zip(g.per_agent_return, g.per_agent_qos)):
+                lead = " (leader)" if g.method == "proposed" and m == n - 1 else ""
+                p(f"| {g.key} | b{m + 1}{lead} | {_ci(r)} | {_ci(q)} |")
 
-    skipped = [(k, s) for k, g in groups.items() for s in g["skipped"]]
+    skipped = [(g.key, s) for g in result.groups for s in g.skipped]
     if skipped:
         p("\n## Skipped runs\n")
         for key, (path, reason) in skipped:
@@ -149,11 +139,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         json_path = args.out / "evaluation.json"
-        json_path.write_text(json.dumps(to_jsonable(result), indent=1, allow_nan=False))
-        print(f"\nwrote {len(result['figures'])} figure(s) and {json_path} in {time.perf_counter() - tic:.0f} s")
-        for name, path in result["figures"].items():
-            print(f"  {name}: {path}")
-    return 0 if any(g["runs"] for g in result["groups"].values()) else 1
+        json_path.write_text(json.dumps(result.to_json(), indent=1, allow_nan=False))
+        figures = [(g.key, kind, path) for g in result.groups for kind, path in g.figures.items()]
+        print(f"\nwrote {len(figures)} figure(s) and {json_path} in {time.perf_counter() - tic:.0f} s")
+        for key, kind, path in figures:
+            print(f"  {key} {kind}: {path}")
+    return 0 if result.evaluated else 1
 
 
 if __name__ == "__main__":

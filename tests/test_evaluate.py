@@ -26,6 +26,7 @@ from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation.episodes import served_counts, states
 from uavmarl.evaluation.evaluate import (METRICS, energy_gain_pct, evaluate_runs, greedy_rollout, load_trained,
                                          untrained_like)
+from uavmarl.evaluation.results import EnergyGain
 from uavmarl.training import train
 from uavmarl.training.metrics import episode_metrics
 
@@ -138,47 +139,44 @@ def test_greedy_rollouts_share_the_worlds_and_are_deterministic(runs):
 
 def test_evaluate_runs_result_layout(runs, evaluated):
     result, _ = evaluated
-    groups = result["groups"]
-    assert set(groups) == {"pomdp/proposed", "pomdp/random"}
-    for key, g in groups.items():
-        assert g["env"] == "pomdp" and g["method"] == key.split("/")[1]
-        assert g["runs"] == [str(runs[g["method"]][0])] and g["skipped"] == []
-        assert set(g["metrics"]) == set(METRICS)
-        assert all(len(v) == 2 and math.isfinite(v[0]) and v[1] >= 0 for v in g["metrics"].values())
-        assert set(g["per_run"]) == set(METRICS)  # one run: its mean is the pooled mean
-        assert all(g["per_run"][n] == pytest.approx([g["metrics"][n][0]]) for n in METRICS)
-        tab = g["table_iv"]
-        assert tab["t"] == [0, 5]  # T = 8 is not a multiple of 5
-        assert len(tab["agents"]) == len(tab["nonagents"]) == 2
-        assert len(g["per_agent"]["return"]) == len(g["per_agent"]["qos"]) == M
-        assert len(g["energy_curve"]["trained"]) == T + 1 and g["energy_curve"]["trained"][0] == 1.0
-    e = groups["pomdp/proposed"]["energy"]
-    assert set(e) == {"trained_final", "untrained_final", "gain_final_pct", "trained_mean", "untrained_mean", "gain_mean_pct"}
-    assert len(groups["pomdp/proposed"]["energy_curve"]["untrained"]) == T + 1
-    assert groups["pomdp/random"]["energy"] is None and groups["pomdp/random"]["energy_curve"]["untrained"] is None
+    assert [(g.env, g.method) for g in result.groups] == [("pomdp", "proposed"), ("pomdp", "random")]
+    for g in result.groups:
+        assert g.key == f"pomdp/{g.method}" and g.learns == (g.method == "proposed")
+        assert g.runs == [str(runs[g.method][0])] and g.skipped == []
+        assert set(g.metrics) == set(METRICS)
+        assert all(math.isfinite(v.mean) and v.ci >= 0 for v in g.metrics.values())
+        assert set(g.per_run) == set(METRICS)  # one run: its mean is the pooled mean
+        assert all(g.per_run[n] == pytest.approx([g.metrics[n].mean]) for n in METRICS)
+        assert g.table_iv.t == [0, 5]  # T = 8 is not a multiple of 5
+        assert len(g.table_iv.agents) == len(g.table_iv.nonagents) == 2
+        assert len(g.per_agent_return) == len(g.per_agent_qos) == M
+        assert len(g.energy_curve) == T + 1 and g.energy_curve[0] == 1.0
+    proposed, random = result.groups
+    assert isinstance(proposed.energy, EnergyGain) and len(proposed.energy_curve_untrained) == T + 1
+    assert random.energy is None and random.energy_curve_untrained is None
 
 
 @pytest.mark.parametrize("name", ["proposed", "random"])
 def test_metrics_match_the_training_logs_definitions(runs, evaluated, name):
     """Means equal ``episode_metrics`` (the ``eval/`` metrics of training) on the same rollout."""
-    g = evaluated[0]["groups"][f"pomdp/{name}"]
+    g = evaluated[0].group("pomdp", name)
     cfg, method = load_trained(runs[name][0])
     rollout = greedy_rollout(cfg, method, episodes=EPISODES, seed=SEED)
     ref = episode_metrics(rollout, M)
     for metric in METRICS:
-        assert g["metrics"][metric][0] == pytest.approx(ref[metric], rel=1e-5, abs=1e-6), metric
+        assert g.metrics[metric].mean == pytest.approx(ref[metric], rel=1e-5, abs=1e-6), metric
     for m in range(M):
-        assert g["per_agent"]["return"][m][0] == pytest.approx(ref[f"return_agent{m}"], rel=1e-5, abs=1e-6)
+        assert g.per_agent_return[m].mean == pytest.approx(ref[f"return_agent{m}"], rel=1e-5, abs=1e-6)
     # per-agent QoS: agent m's served QoS summed over UEs and steps, recounted by hand
     info = rollout["next", "info"]
     for m in range(M):
         per_ep = [sum(float(info["qos"][e, t, n]) for t in range(T) for n in range(info["qos"].shape[-1])
                       if int(info["serving_uav"][e, t, n]) == m) for e in range(EPISODES)]
-        assert g["per_agent"]["qos"][m][0] == pytest.approx(sum(per_ep) / EPISODES, rel=1e-5, abs=1e-6)
+        assert g.per_agent_qos[m].mean == pytest.approx(sum(per_ep) / EPISODES, rel=1e-5, abs=1e-6)
 
 
 def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
-    tab = evaluated[0]["groups"]["pomdp/proposed"]["table_iv"]
+    tab = evaluated[0].group("pomdp", "proposed").table_iv
     cfg, method = load_trained(runs["proposed"][0])
     rollout = greedy_rollout(cfg, method, episodes=EPISODES, seed=SEED)
 
@@ -188,11 +186,11 @@ def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
 
     agents = {t: [sum(0 <= j < M for j in serving_at(e, t)) for e in range(EPISODES)] for t in range(T + 1)}
     nonagents = {t: [sum(j >= M for j in serving_at(e, t)) for e in range(EPISODES)] for t in range(T + 1)}
-    for i, t in enumerate(tab["t"]):
-        assert tab["agents"][i] == pytest.approx(sum(agents[t]) / EPISODES)
-        assert tab["nonagents"][i] == pytest.approx(sum(nonagents[t]) / EPISODES)
-    assert tab["total_agents"] == pytest.approx(sum(map(sum, agents.values())) / (EPISODES * (T + 1)))
-    assert tab["total_nonagents"] == pytest.approx(sum(map(sum, nonagents.values())) / (EPISODES * (T + 1)))
+    for i, t in enumerate(tab.t):
+        assert tab.agents[i] == pytest.approx(sum(agents[t]) / EPISODES)
+        assert tab.nonagents[i] == pytest.approx(sum(nonagents[t]) / EPISODES)
+    assert tab.total_agents == pytest.approx(sum(map(sum, agents.values())) / (EPISODES * (T + 1)))
+    assert tab.total_nonagents == pytest.approx(sum(map(sum, nonagents.values())) / (EPISODES * (T + 1)))
     # every state t = 0..T, not only the listed rows
     by_agents, by_nonagents, per_agent = served_counts(rollout, M)
     assert by_agents.tolist() == [[agents[t][e] for t in range(T + 1)] for e in range(EPISODES)]
@@ -205,27 +203,38 @@ def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
 
 
 def test_energy_gain_against_the_untrained_network(runs, evaluated):
-    e = evaluated[0]["groups"]["pomdp/proposed"]["energy"]
-    assert e["gain_final_pct"] == pytest.approx(100 * (e["trained_final"] / e["untrained_final"] - 1))
-    assert e["gain_mean_pct"] == pytest.approx(100 * (e["trained_mean"] / e["untrained_mean"] - 1))
+    e = evaluated[0].group("pomdp", "proposed").energy
+    assert e.gain_final_pct == pytest.approx(100 * (e.trained_final / e.untrained_final - 1))
+    assert e.gain_mean_pct == pytest.approx(100 * (e.trained_mean / e.untrained_mean - 1))
     cfg, _ = load_trained(runs["proposed"][0])
     ref = episode_metrics(greedy_rollout(cfg, untrained_like(cfg), episodes=EPISODES, seed=SEED), M)
-    assert e["untrained_final"] == pytest.approx(ref["energy_final"], rel=1e-5)
-    assert e["untrained_mean"] == pytest.approx(ref["energy_mean"], rel=1e-5)
-    m = evaluated[0]["groups"]["pomdp/proposed"]["metrics"]
-    assert e["trained_final"] == pytest.approx(m["energy_final"][0]) and e["trained_mean"] == pytest.approx(m["energy_mean"][0])
+    assert e.untrained_final == pytest.approx(ref["energy_final"], rel=1e-5)
+    assert e.untrained_mean == pytest.approx(ref["energy_mean"], rel=1e-5)
+    m = evaluated[0].group("pomdp", "proposed").metrics
+    assert e.trained_final == pytest.approx(m["energy_final"].mean) and e.trained_mean == pytest.approx(m["energy_mean"].mean)
     assert energy_gain_pct(0.6, 0.2) == pytest.approx(200.0)
     assert energy_gain_pct(0.18, 0.24) == pytest.approx(-25.0)
     assert energy_gain_pct(0.3, 0.0) is None
 
 
 def test_runs_of_a_group_are_pooled_over_episodes(runs):
-    one = evaluate_runs([runs["random"][0]], episodes=3, seed=5)["groups"]["pomdp/random"]
-    two = evaluate_runs([runs["random"][0]] * 2, episodes=3, seed=5)["groups"]["pomdp/random"]
-    assert len(two["runs"]) == 2
-    assert two["metrics"]["return"][0] == pytest.approx(one["metrics"]["return"][0])
-    assert two["per_run"]["return"] == pytest.approx(one["per_run"]["return"] * 2)  # one mean per run
-    assert two["metrics"]["return"][1] < one["metrics"]["return"][1] or one["metrics"]["return"][1] == 0
+    one = evaluate_runs([runs["random"][0]], episodes=3, seed=5).group("pomdp", "random")
+    two = evaluate_runs([runs["random"][0]] * 2, episodes=3, seed=5).group("pomdp", "random")
+    assert len(two.runs) == 2
+    assert two.metrics["return"].mean == pytest.approx(one.metrics["return"].mean)
+    assert two.per_run["return"] == pytest.approx(one.per_run["return"] * 2)  # one mean per run
+    assert two.metrics["return"].ci < one.metrics["return"].ci or one.metrics["return"].ci == 0
+
+
+def test_a_reference_method_acts_with_its_own_policy_and_has_no_untrained_baseline(tmp_path):
+    train(compose_cfg("method=spread"), tmp_path / "spread")
+    g = evaluate_runs([tmp_path / "spread"], episodes=3, seed=5).group("pomdp", "spread")
+    assert g.runs and not g.learns and g.energy is None and g.energy_curve_untrained is None
+    cfg, method = load_trained(tmp_path / "spread")
+    ref = episode_metrics(greedy_rollout(cfg, method, episodes=3, seed=5), M)
+    assert g.metrics["return"].mean == pytest.approx(ref["return"], rel=1e-5)
+    rand = episode_metrics(greedy_rollout(cfg, None, episodes=3, seed=5), M)
+    assert g.metrics["return"].mean != pytest.approx(rand["return"])  # the formation, not random actions
 
 
 # ---------------------------------------------------------------- figures
@@ -233,15 +242,14 @@ def test_runs_of_a_group_are_pooled_over_episodes(runs):
 
 def test_every_figure_is_a_valid_image_of_the_expected_size(runs, evaluated):
     result, out_dir = evaluated
-    figs = result["figures"]
+    figs = {(g.method, kind): path for g in result.groups for kind, path in g.figures.items()}
     kinds = ("energy", "map", "altitude", "per_agent", "served", "episode_gif")
-    assert set(figs) == {f"pomdp/{m}/{k}" for m in ("proposed", "random") for k in kinds}
+    assert set(figs) == {(m, k) for m in ("proposed", "random") for k in kinds}
     sizes = {"energy": plots.ENERGY_SIZE, "altitude": plots.ALTITUDE_SIZE, "per_agent": plots.PER_AGENT_SIZE,
              "served": plots.SERVED_SIZE, "map": plots.map_grid_size(len(plots.map_grid_times(T)))}
     for name, path in figs.items():
-        path = Path(path)
         assert path.is_file() and path.stat().st_size > 1000 and path.parent == out_dir, name
-        kind = name.split("/")[-1]
+        kind = name[1]
         if kind == "episode_gif":
             with Image.open(path) as im:
                 assert im.format == "GIF" and im.size == plots.pixel_size(plots.FRAME_SIZE, plots.GIF_DPI)
@@ -301,17 +309,17 @@ def test_evaluate_runs_skips_bad_runs_and_evaluates_the_rest(runs, bad_runs):
     good = runs["proposed"][0]
     bad = [v[0] for v in bad_runs.values()]
     result = evaluate_runs([good, *bad], episodes=2, seed=1)
-    groups = result["groups"]
-    g = groups["pomdp/proposed"]
-    assert g["runs"] == [str(good)] and g["metrics"]
+    g = result.group("pomdp", "proposed")
+    assert g.runs == [str(good)] and g.metrics
     # the two bad run dirs with a config.yaml join their group; the others are unknown
-    assert {p for p, _ in g["skipped"]} == {str(bad_runs["no_ckpt"][0]), str(bad_runs["truncated"][0])}
-    unknown = groups["unknown/unknown"]
-    assert unknown["runs"] == [] and unknown["metrics"] == {} and unknown["table_iv"] is None
-    assert {p for p, _ in unknown["skipped"]} == {str(bad_runs[k][0]) for k in ("missing", "text", "foreign")}
-    for _, reason in g["skipped"] + unknown["skipped"]:
+    assert {p for p, _ in g.skipped} == {str(bad_runs["no_ckpt"][0]), str(bad_runs["truncated"][0])}
+    unknown = result.group("unknown", "unknown")
+    assert len(result.groups) == 2 and result.evaluated == [g]
+    assert unknown.runs == [] and unknown.metrics == {} and unknown.table_iv is None
+    assert {p for p, _ in unknown.skipped} == {str(bad_runs[k][0]) for k in ("missing", "text", "foreign")}
+    for _, reason in g.skipped + unknown.skipped:
         assert reason
-    assert result["figures"] == {}
+    assert g.figures == {} and unknown.figures == {}  # no out_dir
 
 
 # ---------------------------------------------------------------- command line
@@ -330,4 +338,5 @@ def test_cli_prints_the_tables_and_writes_figures_and_json(runs, tmp_path, capsy
         assert needle in text, needle
     data = json.loads((out / "evaluation.json").read_text())
     assert data["groups"]["pomdp/random"]["table_iv"]["t"] == [0, 5]
-    assert all(Path(p).is_file() for p in data["figures"].values()) and len(data["figures"]) == 6
+    figures = data["groups"]["pomdp/random"]["figures"]
+    assert all(Path(p).is_file() for p in figures.values()) and len(figures) == 6

@@ -21,6 +21,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from uavmarl.evaluation import aggregates, curves, paper, report
+from uavmarl.evaluation.results import EnergyGain, Evaluation, Stat, TableIV
 from uavmarl.evaluation.runs import Run, load_run, mean_ci95, scan_runs
 from uavmarl.training import train
 
@@ -44,13 +45,18 @@ def px(figsize) -> tuple[int, int]:
     return round(figsize[0] * curves.DPI), round(figsize[1] * curves.DPI)
 
 
+ALGORITHM_OF = {"proposed": "ctde_sac", "comp1": "iql", "comp2": "ctde_sac", "random": "random", "spread": "spread",
+                "planner": "planner"}
+
+
 def fake_run(root: Path, env: str, method: str, seed: int, *, episodes: int = 40, steps=(8, 16, 24, 32, 40),
              n_agents: int = 3, skip: tuple[str, ...] = (), scale: float = 1.0) -> Path:
     """A hand-written run directory: config.yaml and metrics.csv with train/ and eval/ metrics
     (eval also at step 0); values are simple functions of step and seed."""
     d = root / f"{env}_{method}_{seed}"
     d.mkdir(parents=True)
-    (d / "config.yaml").write_text(f"seed: {seed}\nenv:\n  name: {env}\nmethod:\n  name: {method}\ntrainer:\n  episodes: {episodes}\n")
+    (d / "config.yaml").write_text(f"seed: {seed}\nenv:\n  name: {env}\nmethod:\n  name: {method}\n"
+                                   f"  algorithm: {ALGORITHM_OF[method]}\ntrainer:\n  episodes: {episodes}\n")
     names = [*QUANTITIES, *(f"return_agent{m}" for m in range(n_agents))]
     lines = ["step,name,value"]
     for src, ss in (("eval", (0, *steps)), ("train", steps)):
@@ -132,9 +138,10 @@ def test_every_learning_curve_figure_written(tmp_path):
                 fake_run(root, env, m, s, scale=1 + s)
     fake_run(root, "pomdp", "proposed", 3, steps=(8, 16), episodes=40)  # a shorter run of a 4th seed
     runs, bad = scan_runs(root)
-    assert len(runs) == 25 and not bad
+    assert len(runs) == 2 * len(curves.METHODS) * 3 + 1 and not bad
     notes: list[str] = []
-    figs = curves.learning_curve_figures(runs, tmp_path / "figs", notes=notes)
+    figs = {f"{env}/{kind}": path for env, kinds in curves.learning_curve_figures(runs, tmp_path / "figs", notes=notes).items()
+            for kind, path in kinds.items()}
     expected = {}
     for env in curves.ENVS:
         for q in QUANTITIES:
@@ -162,9 +169,9 @@ def test_missing_metrics_are_skipped_with_a_note(tmp_path):
     runs, _ = scan_runs(root)
     notes: list[str] = []
     figs = curves.learning_curve_figures(runs, tmp_path / "figs", notes=notes)
-    assert "pomdp/overlap" not in figs and "pomdp/binned_overlap" not in figs
-    assert "pomdp/support_rate" in figs  # the train panel and Proposed's eval remain
-    assert "fomdp/return_per_agent_eval" not in figs and "fomdp/return" in figs
+    assert "overlap" not in figs["pomdp"] and "binned_overlap" not in figs["pomdp"]
+    assert "support_rate" in figs["pomdp"]  # the train panel and Proposed's eval remain
+    assert "return_per_agent_eval" not in figs["fomdp"] and "return" in figs["fomdp"]
     text = "\n".join(notes)
     assert "pomdp: no overlap logged by any run" in text
     assert "pomdp/comp1: no eval/support_rate" in text
@@ -172,10 +179,32 @@ def test_missing_metrics_are_skipped_with_a_note(tmp_path):
     assert "empty_metrics: no readable metrics" in text
 
 
+def test_methods_without_learning_are_reference_lines(tmp_path):
+    from matplotlib.figure import Figure
+
+    root = tmp_path / "sweep"
+    for m in ("proposed", "spread"):
+        for s in (0, 1):
+            fake_run(root, "pomdp", m, s)
+    runs, _ = scan_runs(root)
+    assert {r.method: r.learns for r in runs} == {"proposed": True, "spread": False}
+    assert run_of({}).learns  # no method.algorithm in the config: treated as learning
+    ax = Figure().subplots()
+    assert curves.plot_lines(ax, curves.by_env_method(runs)["pomdp"], "eval/return", "pomdp", [])
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    # spread: one level, the mean over both seeds and every logged step (0, 8, ..., 40) of (step + seed + 6) / 10
+    level = statistics.fmean((step + seed + 6) / 10 for seed in (0, 1) for step in (0, 8, 16, 24, 32, 40))
+    spread = lines[f"Spread (reference) (2 seeds), mean {level:.3g}"]
+    assert list(spread.get_ydata()) == pytest.approx([level, level]) and spread.get_linestyle() == "--"
+    proposed = lines["Proposed (2 seeds)"]
+    assert list(proposed.get_xdata()) == [0, 8, 16, 24, 32, 40]  # a curve over training
+    assert math.isnan(curves.reference_level(runs, "eval/missing"))
+
+
 # ---------------------------------------------------------------- the report, stub evaluation
 
 
-METHOD_RANK = {"random": 0, "comp1": 1, "proposed": 2}  # the stub's scores: 1000 + 100 rank + seed
+METHOD_RANK = {"random": 0, "spread": 1, "comp1": 2, "proposed": 3}  # the stub's scores: 1000 + 100 rank + seed
 
 
 def stub_evaluate_runs(run_dirs, *, episodes=100, seed=12345, device="cpu", out_dir=None):
@@ -183,36 +212,34 @@ def stub_evaluate_runs(run_dirs, *, episodes=100, seed=12345, device="cpu", out_
     from matplotlib.figure import Figure
     from omegaconf import OmegaConf
 
-    groups, figures = {}, {}
+    result = Evaluation()
     for d in map(Path, run_dirs):
         cfg = OmegaConf.load(d / "config.yaml")
-        key = f"{cfg.env.name}/{cfg.method.name}"
-        g = groups.setdefault(key, {
-            "env": str(cfg.env.name), "method": str(cfg.method.name), "runs": [], "skipped": [],
-            "metrics": {"return": (1234.5, 6.7), "support_rate": (0.875, 0.01), "qos_total": (42.0, 1.0),
-                        "overlap": (0.25, 0.02), "energy_mean": (0.9, 0.01), "energy_final": (0.8, 0.01),
-                        "discharged": (0.0, 0.0)},
-            "per_run": {"return": []},
-            "table_iv": {"t": paper.TABLE_IV_T, "agents": [float(i) for i in range(9)], "nonagents": [1.0] * 9,
-                         "total_agents": 4.0, "total_nonagents": 1.0},
-            "per_agent": {"return": [(100.0 + m, 1.0) for m in range(4)], "qos": [(10.0 + m, 0.5) for m in range(4)]},
-            "energy": None if cfg.method.name == "random" else {
-                "trained_final": 0.6, "untrained_final": 0.2, "gain_final_pct": 200.0,
-                "trained_mean": 0.8, "untrained_mean": 0.64, "gain_mean_pct": 25.0},
-            "energy_curve": {"trained": [1.0, 0.9], "untrained": [1.0, 0.8]}})
-        g["runs"].append(str(d))
-        g["per_run"]["return"].append(1000.0 + 100 * METHOD_RANK[g["method"]] + int(cfg.seed))
-        if out_dir is not None and f"{key}/map" not in figures:
-            Path(out_dir).mkdir(parents=True, exist_ok=True)
-            stem = Path(out_dir) / key.replace("/", "_")
-            for kind in ("map", "energy", "altitude"):
-                fig = Figure(figsize=(2, 2))
-                fig.subplots().plot([0, 1], [0, 1])
-                fig.savefig(f"{stem}_{kind}.png")
-                figures[f"{key}/{kind}"] = Path(f"{stem}_{kind}.png")
-            Path(f"{stem}_episode.gif").write_bytes(b"GIF89a")
-            figures[f"{key}/episode_gif"] = Path(f"{stem}_episode.gif")
-    return {"groups": groups, "figures": figures}
+        g = result.group(str(cfg.env.name), str(cfg.method.name))
+        if not g.runs:
+            g.learns = learns = g.method not in ("random", "spread")
+            g.metrics = {"return": Stat(1234.5, 6.7), "support_rate": Stat(0.875, 0.01), "qos_total": Stat(42.0, 1.0),
+                         "overlap": Stat(0.25, 0.02), "energy_mean": Stat(0.9, 0.01), "energy_final": Stat(0.8, 0.01),
+                         "discharged": Stat(0.0, 0.0)}
+            g.per_run = {"return": []}
+            g.table_iv = TableIV(paper.TABLE_IV_T, [float(i) for i in range(9)], [1.0] * 9, 4.0, 1.0)
+            g.per_agent_return = [Stat(100.0 + m, 1.0) for m in range(4)]
+            g.per_agent_qos = [Stat(10.0 + m, 0.5) for m in range(4)]
+            g.energy = EnergyGain(0.6, 0.2, 200.0, 0.8, 0.64, 25.0) if learns else None
+            g.energy_curve, g.energy_curve_untrained = [1.0, 0.9], [1.0, 0.8] if learns else None
+            if out_dir is not None:
+                Path(out_dir).mkdir(parents=True, exist_ok=True)
+                stem = Path(out_dir) / f"{g.env}_{g.method}"
+                for kind in ("map", "energy", "altitude"):
+                    fig = Figure(figsize=(2, 2))
+                    fig.subplots().plot([0, 1], [0, 1])
+                    fig.savefig(f"{stem}_{kind}.png")
+                    g.figures[kind] = Path(f"{stem}_{kind}.png")
+                Path(f"{stem}_episode.gif").write_bytes(b"GIF89a")
+                g.figures["episode_gif"] = Path(f"{stem}_episode.gif")
+        g.runs.append(str(d))
+        g.per_run["return"].append(1000.0 + 100 * METHOD_RANK[g.method] + int(cfg.seed))
+    return result
 
 
 @pytest.fixture
@@ -238,7 +265,7 @@ def links(text: str) -> list[str]:
 
 def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_evaluate, capsys):
     root = tmp_path / "sweep"
-    for m in ("proposed", "comp1", "random"):
+    for m in ("proposed", "comp1", "random", "spread"):
         for s in (0, 1):
             fake_checkpoint(fake_run(root, "pomdp", m, s, n_agents=4))
     assert report.main([str(root), "--episodes", "3", "--reps", "200"]) == 0
@@ -258,9 +285,16 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_eval
     assert "evaluation" in capsys.readouterr().err
     # rliable's aggregates of the stub's per-run returns: two seeds each, 1000 + 100 rank + seed
     agg = text[text.index(report.SECTIONS[3]):text.index(report.SECTIONS[4])]
-    assert "| Proposed | 2 | 1200.5 ± 6.4 | 1200.5 [1200.0, 1201.0] | 1200.5 [1200.0, 1201.0] |" in agg
-    assert "| Proposed | — | 1.00 [1.00, 1.00] | 1.00 [1.00, 1.00] |" in agg  # P(row > column)
-    assert "| Random | 0.00 [0.00, 0.00] | 0.00 [0.00, 0.00] | — |" in agg  # below both others in every resample
+    assert "| Proposed | 2 | 1300.5 ± 6.4 | 1300.5 [1300.0, 1301.0] | 1300.5 [1300.0, 1301.0] |" in agg
+    assert "| Spread (reference) | 2 | 1100.5 ± 6.4 |" in agg
+    assert "| Proposed | — | 1.00 [1.00, 1.00] | 1.00 [1.00, 1.00] | 1.00 [1.00, 1.00] |" in agg  # P(row > column)
+    assert "| Random | 0.00 [0.00, 0.00] | 0.00 [0.00, 0.00] | — | 0.00 [0.00, 0.00] |" in agg  # below all others
+    # the reference method is a row of every table, with no untrained baseline and no paper column
+    assert "| pomdp | Spread (reference) | 0, 1 | 40 (of 40) | 2 |" in text
+    assert "| pomdp | Spread (reference) | — | — | — | — | — | — | — |" in text  # residual energy
+    final = text[text.index(report.SECTIONS[2]):text.index(report.SECTIONS[3])]
+    assert "| Random | paper | Spread (reference) |\n" in final
+    assert "| Random end | Spread (reference) end |\n" in final  # no untrained (step 0) column for either
     for kind in ("iqm", "profile", "improvement"):
         assert f"(figures/pomdp_{kind}.png)" in agg
 
@@ -337,18 +371,12 @@ def tiny_sweep(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def tiny_report(tiny_sweep):
-    """The report of the tiny sweep, with the real evaluation (the stub where it is missing)."""
+    """The report of the tiny sweep, with the real evaluation."""
     import contextlib
     import io
 
     err = io.StringIO()
-    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stderr(err):
-        try:
-            import uavmarl.evaluation.evaluate  # noqa: F401
-        except ImportError:
-            mod = types.ModuleType("uavmarl.evaluation.evaluate")
-            mod.evaluate_runs = stub_evaluate_runs
-            mp.setitem(sys.modules, "uavmarl.evaluation.evaluate", mod)
+    with contextlib.redirect_stderr(err):
         rc = report.main([str(tiny_sweep), "--episodes", "2", "--reps", "200", "--out", str(tiny_sweep / "out")])
     return rc, (tiny_sweep / "out" / "report.md").read_text(), err.getvalue()
 

@@ -21,9 +21,10 @@ from rliable import library as rly
 from rliable import metrics as rly_metrics
 from rliable import plot_utils
 
+from uavmarl.evaluation.plots_episode import DPI, save_png
+
 REPS = 1000  # bootstrap replications (`scripts/report.py --reps`)
 N_TAUS = 51  # thresholds of a performance profile
-DPI = 100
 PROFILE_SIZE = (7.0, 4.5)  # inches: 700 x 450 px
 INTERVAL_ROW_IN, IMPROVEMENT_ROW_IN = 0.45, 0.45  # height per method / per pair, inches
 
@@ -85,12 +86,6 @@ def aggregate(scores: dict[str, list[float]], *, reps: int = REPS, seed: int = 0
                       improvement)
 
 
-def _save(fig: Figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI, format="png")
-    return path
-
-
 def interval_figure(agg: Aggregates, path: Path, *, labels: dict[str, str], colors: dict[str, str], title: str,
                     score: str) -> Path:
     """IQM and mean of each method as a dot with its 95 % CI bar, one row per method, two panels."""
@@ -107,7 +102,7 @@ def interval_figure(agg: Aggregates, path: Path, *, labels: dict[str, str], colo
         ax.set_title(f"{name} with 95 % stratified-bootstrap CI", fontsize=10)
         ax.grid(axis="x", alpha=0.3)
     fig.suptitle(title, fontsize=11)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def profile_figure(agg: Aggregates, path: Path, *, labels: dict[str, str], colors: dict[str, str], title: str,
@@ -122,7 +117,7 @@ def profile_figure(agg: Aggregates, path: Path, *, labels: dict[str, str], color
         xlabel=f"{score} τ", ylabel="fraction of runs with score > τ", labelsize="medium", ticklabelsize="small")
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=10)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def improvement_figure(agg: Aggregates, path: Path, *, labels: dict[str, str], title: str) -> Path:
@@ -137,4 +132,4 @@ def improvement_figure(agg: Aggregates, path: Path, *, labels: dict[str, str], t
     ax.axvline(0.5, ls=":", color="gray")
     ax.set_xlim(0, 1)
     ax.set_title(title, fontsize=10)
-    return _save(fig, path)
+    return save_png(fig, path)

@@ -13,10 +13,13 @@ seeds and its 95 % confidence band (Student t, :func:`uavmarl.evaluation.runs.me
   ``(k/10, (k+1)/10]`` of it (step 0 and steps past the end go to the first and last slice); each
   run is averaged within each slice, and the slices are then averaged over seeds.
 
+A method without learning (its runs' ``method.algorithm`` is random, spread or planner; see
+:attr:`Run.learns`) is a dashed horizontal reference line at its mean over seeds and logged steps.
+
 Seeds are aligned on the steps they all logged; if they share none (different lengths or
 batch sizes), every step averages the seeds that logged it. Missing metrics are skipped and
 described in ``notes``. Every function takes a list of :class:`Run` and an output directory
-and returns ``{name: path}``.
+and returns :data:`Figures`, ``{env: {kind: path}}`` (kinds: the file name after ``<env>_``).
 """
 from __future__ import annotations
 
@@ -29,9 +32,9 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from uavmarl.evaluation.plots_episode import DPI, save_png
 from uavmarl.evaluation.runs import Run, mean_ci95
 
-DPI = 100
 FIGSIZE = (11.0, 4.5)  # inches: 1100 x 450 px, two panels
 GRID_FIGSIZE = (11.0, 7.0)  # 1100 x 700 px, one panel per agent
 BAR_FIGSIZE = (11.0, 4.5)
@@ -39,9 +42,11 @@ N_BINS = 10
 
 ENVS = ("pomdp", "fomdp")
 ENV_LABELS = {"pomdp": "POMDP (partial observation)", "fomdp": "FOMDP (full observation)"}
-METHODS = ("proposed", "comp1", "comp2", "random")
-METHOD_LABELS = {"proposed": "Proposed", "comp1": "Comp1", "comp2": "Comp2", "random": "Random"}
-COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "random": "tab:gray"}
+METHODS = ("proposed", "comp1", "comp2", "random", "spread", "planner")
+METHOD_LABELS = {"proposed": "Proposed", "comp1": "Comp1", "comp2": "Comp2", "random": "Random",
+                 "spread": "Spread (reference)", "planner": "Planner (reference)"}
+COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "random": "tab:gray",
+          "spread": "black", "planner": "tab:purple"}
 QUANTITIES = {
     "return": "episode return (reward summed over agents and steps)",
     "support_rate": "support rate τ (fraction of UEs served)",
@@ -51,6 +56,7 @@ QUANTITIES = {
 SHORT = {"return": "Return", "support_rate": "Support rate τ", "qos_total": "Total QoS", "overlap": "Overlap ω"}
 SOURCES = {"eval": "greedy evaluation (step 0 = untrained)", "train": "training episodes (ε-greedy exploration)"}
 X_LABEL = "training episodes"
+Figures = dict[str, dict[str, Path]]  # env -> kind -> PNG file
 
 
 @dataclass
@@ -119,20 +125,19 @@ def by_env_method(runs: list[Run]) -> dict[str, dict[str, list[Run]]]:
     groups: dict[str, dict[str, list[Run]]] = defaultdict(lambda: defaultdict(list))
     for r in runs:
         groups[r.env][r.method].append(r)
-    env_order = sorted(groups, key=lambda e: (ENVS.index(e) if e in ENVS else len(ENVS), e))
-    return {e: {m: sorted(groups[e][m], key=lambda r: r.seed) for m in _method_order(groups[e])} for e in env_order}
+    return {e: {m: sorted(groups[e][m], key=lambda r: r.seed) for m in method_order(groups[e])} for e in env_order(groups)}
 
 
-def _method_order(methods) -> list[str]:
+def env_order(envs) -> list[str]:
+    return sorted(envs, key=lambda e: (ENVS.index(e) if e in ENVS else len(ENVS), e))
+
+
+def method_order(methods) -> list[str]:
     return sorted(methods, key=lambda m: (METHODS.index(m) if m in METHODS else len(METHODS), m))
 
 
 def _label(method: str, n: int) -> str:
     return f"{METHOD_LABELS.get(method, method)} ({n} seed{'s' if n != 1 else ''})"
-
-
-def _color(method: str):
-    return COLORS.get(method)
 
 
 def _n_agents(groups: dict[str, list[Run]]) -> int:
@@ -141,16 +146,30 @@ def _n_agents(groups: dict[str, list[Run]]) -> int:
     return max(ids) + 1 if ids else 0
 
 
-def _save(fig: Figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI, format="png")
-    return path
+def reference_level(runs: list[Run], name: str) -> float:
+    """The mean of metric ``name`` over every logged step of ``runs`` (NaN if none logged it)."""
+    values = [v for r in runs for v in r.metrics.get(name, {}).values() if not math.isnan(v)]
+    return statistics.fmean(values) if values else math.nan
 
 
-def _plot_lines(ax, groups: dict[str, list[Run]], name: str, env: str, notes: list[str], legend: bool = True) -> bool:
-    """One line + CI band per method of ``name``; False if no method has it."""
+def _reference_line(ax, method: str, runs: list[Run], name: str) -> bool:
+    """A method without learning as a dashed horizontal line at its mean; False if it has no ``name``."""
+    level = reference_level(runs, name)
+    if math.isnan(level):
+        return False
+    n = sum(1 for r in runs if r.metrics.get(name))
+    ax.axhline(level, color=COLORS.get(method), ls="--", lw=1.5, label=f"{_label(method, n)}, mean {level:.3g}")
+    return True
+
+
+def plot_lines(ax, groups: dict[str, list[Run]], name: str, env: str, notes: list[str], legend: bool = True) -> bool:
+    """One line + CI band per learning method of ``name``, a reference line per method without
+    learning; False if no method has it."""
     drawn = False
     for method, runs in groups.items():
+        if not all(r.learns for r in runs) and _reference_line(ax, method, runs, name):
+            drawn = True
+            continue
         c = seed_curve(runs, name)
         if c is None:
             notes.append(f"{env}/{method}: no {name} in any of its {len(runs)} run(s); left out")
@@ -159,8 +178,8 @@ def _plot_lines(ax, groups: dict[str, list[Run]], name: str, env: str, notes: li
             notes.append(f"{env}/{method}: {c.note}")
         lo = [m - h for m, h in zip(c.mean, c.ci)]
         hi = [m + h for m, h in zip(c.mean, c.ci)]
-        ax.plot(c.steps, c.mean, color=_color(method), label=_label(method, c.n), marker="." if len(c.steps) < 30 else None)
-        ax.fill_between(c.steps, lo, hi, color=_color(method), alpha=0.2, linewidth=0)
+        ax.plot(c.steps, c.mean, color=COLORS.get(method), label=_label(method, c.n), marker="." if len(c.steps) < 30 else None)
+        ax.fill_between(c.steps, lo, hi, color=COLORS.get(method), alpha=0.2, linewidth=0)
         drawn = True
     if not drawn:
         ax.text(0.5, 0.5, f"no {name} logged", ha="center", va="center", transform=ax.transAxes)
@@ -173,32 +192,32 @@ def _plot_lines(ax, groups: dict[str, list[Run]], name: str, env: str, notes: li
 # ---------------------------------------------------------------- figures
 
 
-def quantity_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES), notes: list[str] | None = None) -> dict[str, Path]:
+def quantity_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES), notes: list[str] | None = None) -> Figures:
     """Per env and quantity, ``<env>_<quantity>.png``: greedy-evaluation and training panels."""
     notes = [] if notes is None else notes
-    out: dict[str, Path] = {}
+    out: Figures = {}
     for env, groups in by_env_method(runs).items():
         for q in quantities:
             fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
             axes = fig.subplots(1, len(SOURCES), sharey=True)
             drawn = False
             for ax, (src, src_label) in zip(axes, SOURCES.items()):
-                drawn |= _plot_lines(ax, groups, f"{src}/{q}", env, notes)
+                drawn |= plot_lines(ax, groups, f"{src}/{q}", env, notes)
                 ax.set_title(src_label, fontsize=10)
                 ax.set_xlabel(X_LABEL)
             axes[0].set_ylabel(SHORT[q] if q in SHORT else q)
             fig.suptitle(f"{ENV_LABELS.get(env, env)}: {QUANTITIES.get(q, q)}; mean and 95 % CI over seeds")
             if drawn:
-                out[f"{env}/{q}"] = _save(fig, Path(out_dir) / f"{env}_{q}.png")
+                out.setdefault(env, {})[q] = save_png(fig, Path(out_dir) / f"{env}_{q}.png")
             else:
                 notes.append(f"{env}: no {q} logged by any run; figure skipped")
     return out
 
 
-def per_agent_figures(runs: list[Run], out_dir: Path, sources=tuple(SOURCES), notes: list[str] | None = None) -> dict[str, Path]:
+def per_agent_figures(runs: list[Run], out_dir: Path, sources=tuple(SOURCES), notes: list[str] | None = None) -> Figures:
     """Per env and source, ``<env>_return_per_agent_<source>.png``: one panel per agent ``b_{m+1}``."""
     notes = [] if notes is None else notes
-    out: dict[str, Path] = {}
+    out: Figures = {}
     for env, groups in by_env_method(runs).items():
         n = _n_agents(groups)
         if n == 0:
@@ -212,7 +231,7 @@ def per_agent_figures(runs: list[Run], out_dir: Path, sources=tuple(SOURCES), no
             drawn = False
             for m in range(n):
                 ax = axes[m]
-                drawn |= _plot_lines(ax, groups, f"{src}/return_agent{m}", env, notes, legend=m == 0)
+                drawn |= plot_lines(ax, groups, f"{src}/return_agent{m}", env, notes, legend=m == 0)
                 leader = " (Proposed's CommNet leader)" if m == n - 1 else ""
                 ax.set_title(f"agent b{m + 1}{leader}", fontsize=10)
                 if m % ncols == 0:
@@ -224,31 +243,33 @@ def per_agent_figures(runs: list[Run], out_dir: Path, sources=tuple(SOURCES), no
                 ax.set_visible(False)
             fig.suptitle(f"{ENV_LABELS.get(env, env)}: each agent's return, {SOURCES[src]}; mean and 95 % CI over seeds")
             if drawn:
-                out[f"{env}/return_per_agent_{src}"] = _save(fig, Path(out_dir) / f"{env}_return_per_agent_{src}.png")
+                out.setdefault(env, {})[f"return_per_agent_{src}"] = save_png(fig, Path(out_dir) / f"{env}_return_per_agent_{src}.png")
     return out
 
 
 def binned_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES), source: str = "train",
-                   notes: list[str] | None = None) -> dict[str, Path]:
+                   notes: list[str] | None = None) -> Figures:
     """Per env and quantity, ``<env>_binned_<quantity>.png``: ``source`` metrics averaged per
     10 % of training, one bar (with 95 % CI) per method and slice."""
     notes = [] if notes is None else notes
-    out: dict[str, Path] = {}
+    out: Figures = {}
     for env, groups in by_env_method(runs).items():
         for q in quantities:
             name = f"{source}/{q}"
-            data = {m: binned_curve(rs, name) for m, rs in groups.items()}
+            learners = {m: rs for m, rs in groups.items() if all(r.learns for r in rs)}
+            data = {m: binned_curve(rs, name) for m, rs in learners.items()}
             data = {m: d for m, d in data.items() if d[2] > 0}
-            if not data:
-                notes.append(f"{env}: no {name} logged by any run; binned figure skipped")
-                continue
             fig = Figure(figsize=BAR_FIGSIZE, dpi=DPI, layout="constrained")
             ax = fig.subplots()
-            width = 0.8 / len(data)
+            references = [_reference_line(ax, m, rs, name) for m, rs in groups.items() if m not in learners]
+            if not data and not any(references):
+                notes.append(f"{env}: no {name} logged by any run; binned figure skipped")
+                continue
+            width = 0.8 / max(len(data), 1)
             blank = []
             for i, (m, (mean, ci, n)) in enumerate(data.items()):
                 xs = [k - 0.4 + width * (i + 0.5) for k in range(N_BINS)]
-                ax.bar(xs, mean, width, yerr=ci, capsize=2, color=_color(m), label=_label(m, n), alpha=0.85)
+                ax.bar(xs, mean, width, yerr=ci, capsize=2, color=COLORS.get(m), label=_label(m, n), alpha=0.85)
                 if any(math.isnan(v) for v in mean):
                     blank.append(METHOD_LABELS.get(m, m))
             if blank:
@@ -261,11 +282,11 @@ def binned_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES),
             ax.legend(fontsize=8)
             ax.set_title(f"{ENV_LABELS.get(env, env)}: {QUANTITIES.get(q, q)}, averaged per 10 % of training\n"
                          f"{SOURCES.get(source, source)}; mean and 95 % CI over seeds", fontsize=10)
-            out[f"{env}/binned_{q}"] = _save(fig, Path(out_dir) / f"{env}_binned_{q}.png")
+            out.setdefault(env, {})[f"binned_{q}"] = save_png(fig, Path(out_dir) / f"{env}_binned_{q}.png")
     return out
 
 
-def learning_curve_figures(runs: list[Run], out_dir: Path, notes: list[str] | None = None) -> dict[str, Path]:
+def learning_curve_figures(runs: list[Run], out_dir: Path, notes: list[str] | None = None) -> Figures:
     """Every learning-curve figure of ``runs`` into ``out_dir``: quantities, per agent, binned."""
     notes = [] if notes is None else notes
     usable = [r for r in runs if r.metrics]
@@ -277,6 +298,7 @@ def learning_curve_figures(runs: list[Run], out_dir: Path, notes: list[str] | No
             if len(rs) == 1:
                 notes.append(f"{env}/{method}: one seed only, so no confidence band (CI 0)")
     out = quantity_figures(usable, out_dir, notes=notes)
-    out.update(per_agent_figures(usable, out_dir, notes=notes))
-    out.update(binned_figures(usable, out_dir, notes=notes))
+    for part in (per_agent_figures(usable, out_dir, notes=notes), binned_figures(usable, out_dir, notes=notes)):
+        for env, figs in part.items():
+            out.setdefault(env, {}).update(figs)
     return out

@@ -26,12 +26,13 @@ from torch.utils.flop_counter import FlopCounterMode
 from uavmarl.envs.config import CONFIG_DIR, load_env_config
 from uavmarl.envs.observation import obs_dim
 from uavmarl.envs.world import N_ACTIONS
+from uavmarl.evaluation import paper
 from uavmarl.models.nets import build_actor_net, build_commnet, build_mlp
 
 METHOD_DIR = CONFIG_DIR / "method"
 
 #: The paper's Table V (FLOPs), for comparison only.
-PAPER_FLOPS = {"DNN": 38_457, "CommNet": 422_201, "Proposed": 537_572, "Comp1": 153_828, "Comp2": 1_688_804}
+PAPER_FLOPS = paper.TABLE_V_FLOPS
 
 #: Which method config each table row is built from; the per-agent rows use the method where
 #: that net is the only actor.

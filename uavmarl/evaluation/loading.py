@@ -7,15 +7,14 @@ the RNG states and ``config`` (the composed config as a YAML string). It loads w
 """
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from uavmarl.envs import UAVBSEnv
-from uavmarl.methods import Method, build_method
+from uavmarl.methods import Method
+from uavmarl.training.factory import build_training
 
 CHECKPOINT = Path("checkpoints") / "last.pt"
 _REQUIRED = ("method", "config")
@@ -64,23 +63,13 @@ def read_checkpoint(path: Path | str) -> tuple[Path, dict[str, Any], DictConfig]
     return file, state, cfg
 
 
-def _build(cfg: DictConfig, device: str) -> Method:
-    """``build_method`` with the same arguments and global-RNG position as ``train()``:
-    ``torch.manual_seed(cfg.seed)``, then the training env, then the method."""
-    env = UAVBSEnv(cfg.env, num_envs=int(cfg.num_envs), device=device, seed=int(cfg.seed))
-    iterations = math.ceil(int(cfg.trainer.episodes) / int(cfg.num_envs))
-    return build_method(cfg.method, env, total_frames=iterations * int(cfg.num_envs) * env.cfg.episode_steps,
-                        episodes_per_batch=int(cfg.num_envs), updates_per_batch=int(cfg.trainer.updates_per_batch))
-
-
 def untrained_like(cfg: DictConfig, *, device: str = "cpu") -> Method:
-    """The method of ``cfg`` freshly initialised exactly as ``train()`` initialised it
-    (``torch.manual_seed(cfg.seed)`` before building): the network before any update.
+    """The method of ``cfg`` freshly initialised exactly as ``train()`` initialised it (both build
+    through :func:`uavmarl.training.factory.build_training`): the network before any update.
     The caller's global RNG state is left as it was."""
     dev = torch.device(device)
     with torch.random.fork_rng(devices=[dev.index or 0] if dev.type == "cuda" else []):
-        torch.manual_seed(int(cfg.seed))
-        return _build(cfg, device)
+        return build_training(cfg, device=device).method
 
 
 def load_trained_checkpoint(path: Path | str, *, device: str = "cpu") -> tuple[DictConfig, Method, dict[str, Any]]:

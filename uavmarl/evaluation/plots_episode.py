@@ -39,7 +39,8 @@ def _figure(size: tuple[float, float], dpi: int = DPI, layout: str | None = "con
     return fig
 
 
-def _save(fig: Figure, path: Path) -> Path:
+def save_png(fig: Figure, path: Path) -> Path:
+    """``fig`` as a PNG at ``path`` (folders made), ``figsize * fig.dpi`` pixels."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=fig.dpi, format="png")  # no bbox_inches="tight": the pixel size stays figsize * dpi
     return path
@@ -96,7 +97,7 @@ def plot_energy(trained: np.ndarray, untrained: np.ndarray | None, path: Path, *
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left", fontsize=9, title=f"mean ± 95 % CI over {trained.shape[0]} episodes", title_fontsize=9)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def _mean_ci_rows(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -137,7 +138,7 @@ def plot_altitude(rec: dict, n_agents: int, path: Path, *, title: str, levels: S
     ax.set_ylabel("altitude [m]")
     ax.grid(alpha=0.3)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_per_agent(returns: Sequence[tuple[float, float]], qos: Sequence[tuple[float, float]], path: Path, *,
@@ -158,7 +159,7 @@ def plot_per_agent(returns: Sequence[tuple[float, float]], qos: Sequence[tuple[f
     axes[0].set_title("return per agent (mean ± 95 % CI)")
     axes[1].set_title("QoS per agent (mean ± 95 % CI)")
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_served(per_agent: np.ndarray, nonagents: np.ndarray, path: Path, *, title: str, leader: int | None = None) -> Path:
@@ -176,7 +177,7 @@ def plot_served(per_agent: np.ndarray, nonagents: np.ndarray, path: Path, *, tit
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax.set_title(title)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 # ----------------------------------------------------------------------------- maps
@@ -251,7 +252,7 @@ def plot_map_grid(rec: dict, env: SimpleNamespace, n_agents: int, path: Path, *,
         ax.set_ylabel("y [m]", fontsize=7)
     fig.legend(handles=map_legend_handles(), loc="outside lower center", ncol=4, fontsize=8)
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def animate_episode(rec: dict, env: SimpleNamespace, n_agents: int, path: Path, *, title: str, fps: float = 3.0,

@@ -10,6 +10,8 @@ from pathlib import Path
 import scipy.stats
 from omegaconf import OmegaConf
 
+from uavmarl.methods import ALGORITHMS
+
 
 def mean_ci95(values: list[float]) -> tuple[float, float]:
     """Mean and the half-width of its 95 % Student-t confidence interval (``scipy.stats.t``;
@@ -33,6 +35,14 @@ class Run:
     metrics: dict[str, dict[int, float]]  # name -> step -> value
     episodes: int = 0  # trainer.episodes of its config (0: unknown)
     problems: list[str] = field(default_factory=list)  # what was wrong with its files, naming the file
+    algorithm: str | None = None  # method.algorithm of its config (None: not given)
+
+    @property
+    def learns(self) -> bool:
+        """False for a method without learning (``Method.learns`` of its ``method.algorithm``:
+        random, spread, planner); True for the others and when the algorithm is unknown."""
+        cls = ALGORITHMS.get(self.algorithm)
+        return True if cls is None else cls.learns
 
     @property
     def trained(self) -> int:
@@ -67,10 +77,12 @@ def load_run(run_dir: Path, *, require_metrics: bool = True) -> Run:
         episodes = int(OmegaConf.select(cfg, "trainer.episodes", default=0) or 0)
     except (TypeError, ValueError):
         episodes = 0
+    algorithm = OmegaConf.select(cfg, "method.algorithm", default=None)
+    algorithm = None if algorithm is None else str(algorithm)
     metrics: dict[str, dict[int, float]] = {}
     bad: list[int] = []
     if not csv_path.is_file():
-        return Run(run_dir, method, env, seed, metrics, episodes, [f"{csv_path}: missing (no learning curves)"])
+        return Run(run_dir, method, env, seed, metrics, episodes, [f"{csv_path}: missing (no learning curves)"], algorithm)
     try:
         with open(csv_path, newline="", errors="replace") as f:
             for i, row in enumerate(csv.reader(f)):
@@ -92,7 +104,7 @@ def load_run(run_dir: Path, *, require_metrics: bool = True) -> Run:
         problems.append(f"{csv_path}: {len(bad)} unreadable row(s) skipped (line {lines}; truncated or garbage)")
     if not metrics:
         problems.append(f"{csv_path}: no readable metrics")
-    return Run(run_dir, method, env, seed, metrics, episodes, problems)
+    return Run(run_dir, method, env, seed, metrics, episodes, problems, algorithm)
 
 
 def find_runs(root: Path) -> list[Run]:

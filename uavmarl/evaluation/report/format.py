@@ -1,0 +1,87 @@
+"""What the report's sections share: numbers with CIs, Markdown tables and figures, relative links,
+and the paper's order of envs and methods."""
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+from uavmarl.evaluation.curves import ENV_LABELS, METHOD_LABELS, env_order, method_order
+from uavmarl.evaluation.results import FIGURE_KINDS, GroupResult, Stat
+
+
+def pm(v: Stat | None, fmt: str = ".3g") -> str:
+    """``mean ± ci``; the mean alone when the CI is NaN; an em dash when missing."""
+    if v is None or math.isnan(v.mean):
+        return "—"
+    return f"{v.mean:{fmt}}" if math.isnan(v.ci) else f"{v.mean:{fmt}} ± {v.ci:{fmt}}"
+
+
+def num(v: float | None, fmt: str = ".1f") -> str:
+    return "—" if v is None or math.isnan(v) else f"{v:{fmt}}"
+
+
+def pct(v: float | None) -> str:
+    return "—" if v is None or math.isnan(v) else f"{v:+.1f} %"
+
+
+def label(method: str) -> str:
+    return METHOD_LABELS.get(method, method)
+
+
+def env_title(env: str) -> str:
+    return ENV_LABELS.get(env, env)
+
+
+def table(header: list[str], rows: list[list[str]]) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|",
+            *("| " + " | ".join(r) + " |" for r in rows)]
+
+
+def by_env(groups: list[GroupResult], evaluated_only: bool = True) -> list[tuple[str, list[GroupResult]]]:
+    """``[(env, [group, ...]), ...]`` in the paper's env and method order; only the groups with an
+    evaluated run unless ``evaluated_only`` is false."""
+    per_env: dict[str, dict[str, GroupResult]] = {}
+    for g in groups:
+        if g.runs or not evaluated_only:
+            per_env.setdefault(g.env, {})[g.method] = g
+    return [(e, [per_env[e][m] for m in method_order(per_env[e])]) for e in env_order(per_env)]
+
+
+class Paths:
+    """Relative links from the report's folder; the sweep's own prefix dropped from messages."""
+
+    def __init__(self, sweep: Path, out: Path):
+        self.sweep, self.out = sweep, out
+
+    def link(self, path: Path) -> str:
+        return Path(os.path.relpath(Path(path).resolve(), self.out.resolve())).as_posix()
+
+    def short(self, text: str) -> str:
+        for prefix in (str(self.sweep.resolve()), str(self.sweep)):
+            text = text.replace(prefix + os.sep, "").replace(prefix, ".")
+        return text
+
+
+def image(path: Path, alt: str, caption: str, paths: Paths) -> list[str]:
+    return [f"![{alt}]({paths.link(path)})", "", f"*{caption}.*", ""]
+
+
+def figure_lines(groups: list[GroupResult], kinds: tuple[str, ...], paths: Paths) -> list[str]:
+    """The evaluation figures of ``kinds`` of each group, in env, method and kind order: a PNG as an
+    image, a GIF as a link, a file that is missing named but not linked."""
+    lines = []
+    for _, env_groups in by_env(groups):
+        for g in env_groups:
+            for kind in kinds:
+                path = g.figures.get(kind)
+                caption = f"{label(g.method)}, {g.env.upper()}: {FIGURE_KINDS[kind]}"
+                if path is None:
+                    continue
+                if not Path(path).is_file():
+                    lines += [f"- {g.key} {kind}: listed by the evaluation but not found at `{path}`", ""]
+                elif Path(path).suffix.lower() == ".gif":
+                    lines += [f"- [{caption}]({paths.link(path)})", ""]
+                else:
+                    lines += image(path, f"{g.key} {kind}", caption, paths)
+    return lines

@@ -1,0 +1,82 @@
+"""Runs found: env, method, seeds and episodes trained of each group, and every skipped or partial
+run with the file and the reason."""
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+
+import torch
+
+from uavmarl.evaluation.loading import CHECKPOINT
+from uavmarl.evaluation.report.context import Context
+from uavmarl.evaluation.report.format import by_env, label, table
+from uavmarl.evaluation.runs import Run
+
+TITLE = "## Runs found"
+
+
+def check_checkpoint(run_dir: Path) -> str | None:
+    """``None`` if ``run_dir``'s checkpoint loads as a training checkpoint, else the reason (naming the file)."""
+    path = run_dir / CHECKPOINT
+    if not path.is_file():
+        return f"{path}: missing; run not evaluated"
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # truncated, garbage, not a torch file
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        return f"{path}: unreadable checkpoint, truncated or corrupt (torch.load: {first[:200]}); run not evaluated"
+    if not isinstance(state, dict) or not {"method", "config"} <= set(state):
+        return f"{path}: not a uavmarl training checkpoint (no method/config entries); run not evaluated"
+    return None
+
+
+def inspect_runs(runs: list[Run]) -> tuple[list[Run], dict[Path, list[str]]]:
+    """Runs whose checkpoint loads (to evaluate), and each run's problems (naming the file)."""
+    problems: dict[Path, list[str]] = defaultdict(list)
+    evaluable = []
+    for r in runs:
+        problems[r.path] += r.problems
+        if r.metrics and r.episodes and r.trained < r.episodes:
+            problems[r.path].append(f"{r.path / 'metrics.csv'}: partial run, trained {r.trained} of {r.episodes} episodes")
+        reason = check_checkpoint(r.path)
+        if reason:
+            problems[r.path].append(reason)
+        else:
+            evaluable.append(r)
+    seen = defaultdict(list)
+    for r in runs:
+        seen[(r.env, r.method, r.seed)].append(r.path)
+    for (env, method, seed), paths in seen.items():
+        for p in paths if len(paths) > 1 else ():
+            problems[p].append(f"{p}: {env}/{method} seed {seed} appears {len(paths)} times in the sweep (all kept)")
+    return evaluable, {p: v for p, v in problems.items() if v}
+
+
+def lines(ctx: Context) -> list[str]:
+    evaluated = {(g.env, g.method): len(g.runs) for _, gs in by_env(ctx.evaluation.groups) for g in gs}
+    rows = []
+    for env, methods in ctx.by_group.items():
+        for m, rs in methods.items():
+            trained = [str(r.trained) if r.metrics else "?" for r in rs]  # "?": no readable metrics.csv
+            configured = ", ".join(map(str, sorted({r.episodes for r in rs if r.episodes}))) or "?"
+            done = trained[0] if len(set(trained)) == 1 else ", ".join(trained)
+            rows.append([env, label(m), ", ".join(str(r.seed) for r in rs), f"{done} (of {configured})",
+                         str(evaluated.get((env, m), 0))])
+    out = [TITLE, ""]
+    out += table(["env", "method", "seeds", "episodes trained (configured)", "runs evaluated"], rows) if rows else ["No readable run."]
+    out += ["", "### Skipped or partial runs", ""]
+    items = [(p, [r]) for p, r in ctx.unreadable] + sorted(ctx.problems.items())
+    items += [(Path(p), [f"evaluation skipped {p}: {reason}"]) for _, gs in by_env(ctx.evaluation.groups, evaluated_only=False)
+              for g in gs for p, reason in g.skipped]
+    if not items:
+        out.append("None: every run is complete and readable.")
+    short = ctx.paths.short
+    for p, reasons in items:
+        for reason in reasons:
+            reason = " ".join(short(reason).split())  # one line per item (YAML errors span several)
+            where, sep, why = reason.partition(": ")
+            if not sep or not where.startswith(short(str(p))):  # the reason does not start with the file
+                where, why = short(str(p)), reason
+            if (text := f"- `{where}`: {why}") not in out:
+                out.append(text)
+    return out + [""]
