@@ -17,7 +17,7 @@ from tensordict import TensorDict
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from uavmarl.envs import UAVBSEnv
-from uavmarl.methods import build_method
+from uavmarl.methods import build_method, expand_done_to_agents
 from uavmarl.methods.reference import PlannerNet
 from uavmarl.training import train
 from uavmarl.training.loop import evaluate
@@ -182,3 +182,22 @@ def test_learning_smoke_tiny_world(tmp_path):
     eval_env.set_seed(99)  # the same 64 worlds again
     after = evaluate(untrained, eval_env)["return"]
     assert after > before * 1.2 + 5.0, (before, after)
+
+
+def test_compiled_loss_equals_eager_on_the_same_batch():
+    """trainer.compile: the torch.compile'd SAC loss (the costlier of the two) gives the eager
+    loss's values and gradients on the same batch."""
+    cfg, env, method = make_method("method=proposed", num_envs=4)
+    _, _, compiled = make_method("method=proposed", num_envs=4)
+    compiled.loss.load_state_dict(method.loss.state_dict())
+    compiled.loss_fn = torch.compile(compiled.loss)
+    batch = method.transitions(expand_done_to_agents(env.rollout(4, break_when_any_done=False)))
+    eager_out, compiled_out = method.loss_fn(batch.clone()), compiled.loss_fn(batch.clone())
+    for key in eager_out.keys():
+        torch.testing.assert_close(compiled_out[key], eager_out[key], rtol=1e-4, atol=1e-5)
+    for loss, out in ((method.loss, eager_out), (compiled.loss, compiled_out)):
+        sum(v for k, v in out.items() if k.startswith("loss")).backward()
+    grads = lambda loss: [p.grad for p in loss.parameters() if p.grad is not None]  # noqa: E731
+    assert len(grads(method.loss)) == len(grads(compiled.loss)) > 0
+    for a, b in zip(grads(method.loss), grads(compiled.loss)):
+        torch.testing.assert_close(b, a, rtol=1e-3, atol=1e-5)

@@ -11,4 +11,5 @@ final_eval_envs: 100           # held-out worlds of the greedy evaluation after 
 final_eval_seed: 987654321     # their seed: the same worlds for every run and seed
 checkpoint_every: 16           # iterations between checkpoints
 num_threads: auto              # torch intra-op threads: auto = usable cores / parallel runs of the launcher (1 when the load says the cores are taken), or an int
+compile: false                 # torch.compile the loss (forward + backward); no faster on a 2-core CPU (docs/benchmarks.md)
 progress: true

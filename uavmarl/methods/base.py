@@ -30,8 +30,9 @@ class Method:
 
     learns = False
 
-    def __init__(self, cfg, env: EnvBase, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int):
-        self.cfg, self.env = cfg, env
+    def __init__(self, cfg, env: EnvBase, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int,
+                 compile: bool = False):
+        self.cfg, self.env, self.compile = cfg, env, compile
         self.n_agents = env.n_agents
         self.n_actions = env.full_action_spec_unbatched["agents", "action"].space.n
         self.obs_dim = env.observation_spec["agents", "observation"].shape[-1]
@@ -94,6 +95,8 @@ class OffPolicyMethod(Method):
         self.group_names = [g.pop("name") for g in param_groups]
         self.param_groups = [g["params"] for g in param_groups]
         self.optimizer = torch.optim.Adam(param_groups)
+        # trainer.compile: the loss's forward and backward through torch.compile (same values as eager)
+        self.loss_fn = torch.compile(self.loss) if self.compile else self.loss
         if cfg.target_update == "hard":
             # the paper copies the targets every `target_update_episodes` episodes
             interval = max(1, math.ceil(cfg.target_update_episodes / episodes_per_batch * updates_per_batch))
@@ -107,7 +110,7 @@ class OffPolicyMethod(Method):
         """One gradient step on ``sample``; the loss terms and per-network gradient norms.
         The labelled sections show up in ``torch.profiler`` traces (scripts/profile_train.py)."""
         with record_function("loss_forward"):
-            out = self.loss(sample)
+            out = self.loss_fn(sample)
             total = sum(v for k, v in out.items() if k.startswith("loss"))
         with record_function("backward"):
             self.optimizer.zero_grad(set_to_none=True)

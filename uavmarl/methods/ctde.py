@@ -16,8 +16,9 @@ OBS, LOGITS, ACTION_VALUE = ("agents", "observation"), ("agents", "logits"), ("a
 
 
 class CTDEActorCritic(OffPolicyMethod):
-    def __init__(self, cfg, env, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int):
-        super().__init__(cfg, env, total_frames=total_frames, episodes_per_batch=episodes_per_batch, updates_per_batch=updates_per_batch)
+    def __init__(self, cfg, env, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int, compile: bool = False):
+        super().__init__(cfg, env, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
+                         updates_per_batch=updates_per_batch, compile=compile)
         M, D, A, dev = self.n_agents, self.obs_dim, self.n_actions, env.device
         actor_net = build_actor_net(cfg.actor, D, A, M, device=dev)
         self.actor = ProbabilisticActor(

@@ -13,8 +13,9 @@ OBS, ACTION_VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"
 
 
 class IndependentQLearning(OffPolicyMethod):
-    def __init__(self, cfg, env, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int):
-        super().__init__(cfg, env, total_frames=total_frames, episodes_per_batch=episodes_per_batch, updates_per_batch=updates_per_batch)
+    def __init__(self, cfg, env, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int, compile: bool = False):
+        super().__init__(cfg, env, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
+                         updates_per_batch=updates_per_batch, compile=compile)
         net = build_actor_net(cfg.actor, self.obs_dim, self.n_actions, self.n_agents, device=env.device)
         qnet = SafeSequential(
             TensorDictModule(net, in_keys=[OBS], out_keys=[ACTION_VALUE]),

@@ -89,6 +89,8 @@ def validate_train_config(cfg: DictConfig) -> None:
     _num(t, "eval_every", lo=0, integer=True, where="trainer")
     _num(t, "eval_envs", lo=1, integer=True, where="trainer")
     _num(t, "final_eval_envs", lo=0, integer=True, where="trainer")
+    if not isinstance(t.get("compile"), bool):
+        raise ValueError(f"trainer.compile: must be true or false, got {t.get('compile')!r}")
     _num(t, "final_eval_seed", lo=0, integer=True, where="trainer")
     _num(t, "checkpoint_every", lo=1, integer=True, where="trainer")
     check_num_threads(t.get("num_threads"))

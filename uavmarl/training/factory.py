@@ -39,5 +39,5 @@ def build_training(cfg: DictConfig, *, device: str | None = None,
     frames_per_batch = int(cfg.num_envs) * env.cfg.episode_steps
     iterations = math.ceil(int(t.episodes) / int(cfg.num_envs))
     method = build(cfg.method, env, total_frames=iterations * frames_per_batch, episodes_per_batch=int(cfg.num_envs),
-                   updates_per_batch=int(t.updates_per_batch))
+                   updates_per_batch=int(t.updates_per_batch), compile=bool(t.compile))
     return TrainingSetup(env, eval_env, method, frames_per_batch, iterations)
