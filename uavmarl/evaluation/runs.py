@@ -10,8 +10,6 @@ from pathlib import Path
 import scipy.stats
 from omegaconf import OmegaConf
 
-from uavmarl.methods import ALGORITHMS
-
 
 def mean_ci95(values: list[float]) -> tuple[float, float]:
     """Mean and the half-width of its 95 % Student-t confidence interval (``scipy.stats.t``;
@@ -41,6 +39,8 @@ class Run:
     def learns(self) -> bool:
         """False for a method without learning (``Method.learns`` of its ``method.algorithm``:
         random, spread, planner); True for the others and when the algorithm is unknown."""
+        from uavmarl.methods import ALGORITHMS  # here, so that reading runs needs no torchrl
+
         cls = ALGORITHMS.get(self.algorithm)
         return True if cls is None else cls.learns
 

@@ -104,7 +104,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     collector = Collector(env, method.collect_policy, frames_per_batch=frames_per_batch,
                           total_frames=(iterations - start) * frames_per_batch, postproc=expand_done_to_agents,
                           exploration_type=ExplorationType.RANDOM, auto_register_policy_transforms=False)
-    logger = RunLogger(run_dir, resume_step=start * cfg.num_envs if ckpt is not None else None)
+    logger = RunLogger(run_dir, cfg.get("logger"), resume_step=start * cfg.num_envs if ckpt is not None else None)
     if ckpt is None:
         (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
     bar = tqdm(total=iterations, initial=start, desc=f"{cfg.method.name}/{cfg.env.name}", unit="it",
