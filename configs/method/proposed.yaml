@@ -30,5 +30,6 @@ target_update_episodes: 20
 tau: 0.01                      # soft updates only
 target_entropy_weight: 0.3     # target entropy = weight * ln(7)
 alpha_init: 0.2
+fixed_alpha: false             # true: alpha stays at alpha_init (no temperature learning)
 num_qvalue_nets: 2             # twin critics, min over them in the target
 critic_loss: l2                # Algorithm 1 line 13: squared TD error (l2 | smooth_l1)

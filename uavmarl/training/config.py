@@ -71,6 +71,8 @@ def validate_train_config(cfg: DictConfig) -> None:
         _num(m, "actor_lr", lo=0, lo_open=True, where="method")
         _num(m, "alpha_lr", lo=0, lo_open=True, where="method")
         _num(m, "alpha_init", lo=0, lo_open=True, where="method")
+        if not isinstance(m.get("fixed_alpha"), bool):
+            raise ValueError(f"method.fixed_alpha: must be true or false, got {m.get('fixed_alpha')!r}")
         _num(m, "target_entropy_weight", lo=0, hi=1, where="method")
         _num(m, "num_qvalue_nets", lo=1, integer=True, where="method")
         _choice(m.get("critic_loss"), ("l2", "smooth_l1"), "method.critic_loss")
