@@ -11,7 +11,7 @@ reward: team                   # team | individual (see proposed.yaml)
 reward_scale: 0.1
 lr: 1.0e-3
 max_grad_norm: 10.0
-gamma: 0.8
+gamma: 0.5
 eps_init: 0.5
 eps_end: 0.02
 eps_anneal_fraction: 0.5

@@ -19,17 +19,17 @@ reward: team                   # team (every agent learns the sum over agents) |
 reward_scale: 0.1              # rewards are multiplied by this before they reach the losses
 lr: 1.0e-3                     # Adam, critic
 actor_lr: 1.0e-3               # Adam, actor
-alpha_lr: 3.0e-4               # Adam, SAC temperature
+alpha_lr: 1.0e-3               # Adam, SAC temperature
 max_grad_norm: 10.0            # per network (actor, critic, temperature)
 gamma: 0.8
-eps_init: 0.1                  # epsilon-greedy on top of the sampled action
+eps_init: 0.5                  # epsilon-greedy on top of the sampled action
 eps_end: 0.0
 eps_anneal_fraction: 0.5       # of the run's frames
 target_update: soft            # hard (paper: copy every target_update_episodes) | soft (Polyak, tau per update)
 target_update_episodes: 20
 tau: 0.01                      # soft updates only
-target_entropy_weight: 0.3     # target entropy = weight * ln(7)
-alpha_init: 0.2
+target_entropy_weight: 0.2     # target entropy = weight * ln(7)
+alpha_init: 0.05
 fixed_alpha: false             # true: alpha stays at alpha_init (no temperature learning)
 num_qvalue_nets: 2             # twin critics, min over them in the target
 critic_loss: l2                # Algorithm 1 line 13: squared TD error (l2 | smooth_l1)

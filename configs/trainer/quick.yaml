@@ -1,8 +1,8 @@
 # The default: a short run that finishes within 5 minutes on a 2-core CPU (about 3.5 min for Proposed).
 name: quick
 episodes: 8192                 # training episodes in all (num_envs per iteration)
-updates_per_batch: 16          # gradient steps per collected batch of num_envs episodes
-batch_size: 512                # transitions per gradient step
+updates_per_batch: 32          # gradient steps per collected batch of num_envs episodes
+batch_size: 256                # transitions per gradient step
 buffer_size: 100000            # transitions kept in the replay buffer
 warmup_episodes: 128           # collect this many episodes before the first update
 eval_every: 8                  # iterations between greedy evaluations

@@ -29,7 +29,7 @@ class CTDEActorCritic(OffPolicyMethod):
         critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev), in_keys=[OBS], out_keys=[ACTION_VALUE])
         self.loss = DiscreteSACLoss(
             self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
-            target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.fixed_alpha,
+            target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.get("fixed_alpha", False),
             delay_qvalue=True,
             loss_function=cfg.critic_loss,
         )
