@@ -256,7 +256,8 @@ def fake_checkpoint(run_dir: Path) -> None:
     import torch
 
     (run_dir / "checkpoints").mkdir()
-    torch.save({"method": {}, "config": "seed: 0\n", "episodes": 40}, run_dir / "checkpoints" / "last.pt")
+    torch.save({"method": {}, "config": (run_dir / "config.yaml").read_text(), "episodes": 40},
+               run_dir / "checkpoints" / "last.pt")
 
 
 def links(text: str) -> list[str]:

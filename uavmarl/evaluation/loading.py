@@ -49,7 +49,7 @@ def read_checkpoint(path: Path | str) -> tuple[Path, dict[str, Any], DictConfig]
         state = torch.load(file, map_location="cpu", weights_only=True)
     except Exception as err:  # truncated zip, foreign pickle, text file, ...
         size = file.stat().st_size
-        raise ValueError(f"{file}: not a readable checkpoint ({size} bytes; truncated or corrupt?): "
+        raise ValueError(f"{file}: unreadable checkpoint, truncated or corrupt ({size} bytes): "
                          f"{type(err).__name__}{': ' + str(err) if str(err) else ''}") from err
     if not isinstance(state, dict) or any(k not in state for k in _REQUIRED):
         raise ValueError(f"{file}: not a uavmarl training checkpoint (expected a dict with keys {list(_REQUIRED)})")

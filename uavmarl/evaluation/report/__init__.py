@@ -1,16 +1,10 @@
-"""A Markdown report of a sweep, one module per section: runs found, learning curves, final greedy
-results against the paper, aggregates over seeds (rliable), Table IV, residual energy, per-agent
-return and QoS, episode figures and FLOPs.
+"""A Markdown report of a sweep (``scripts/report.py``), one module per section (``SECTION_MODULES``).
 
-    python scripts/report.py outputs/multirun/quick [--episodes 100] [--seed 12345] [--reps 1000] [--out DIR]
-
-``SWEEP_DIR`` is a Hydra multirun directory or any directory holding run directories (one
-``config.yaml`` + ``metrics.csv`` + ``checkpoints/last.pt`` each). Writes ``<out>/report.md``,
-its learning curves and statistics figures under ``<out>/figures/`` and the evaluation's figures
-under ``<out>/evaluation/`` (default ``<out>`` = ``SWEEP_DIR/report``). A run with a missing,
-partial or corrupt file is named, with the file, on stderr and in "Runs found"; the report
-covers whatever is readable. Exit status 2 when ``SWEEP_DIR`` does not exist or holds no run
-directory, 1 when none of its runs can be read, else 0.
+``<out>/report.md`` links the learning curves and statistics under ``<out>/figures/`` and the
+evaluation's figures under ``<out>/evaluation/``. A run with a missing, partial or corrupt file is
+named, with the file, on stderr and in "Runs found"; the report covers whatever is readable. Exit
+status 2 when ``SWEEP_DIR`` does not exist or holds no run directory, 1 when none of its runs can be
+read, else 0.
 """
 from __future__ import annotations
 
@@ -104,7 +98,7 @@ def write_report(sweep: Path, out: Path, *, episodes: int = 100, seed: int = 123
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="report.py", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="report.py", description="A Markdown report of a training sweep.")
     p.add_argument("sweep", type=Path, metavar="SWEEP_DIR", help="a Hydra multirun directory or any directory of run directories")
     p.add_argument("--episodes", type=int, default=100, help="greedy evaluation episodes per run (default 100)")
     p.add_argument("--seed", type=int, default=12345, help="seed of the evaluation worlds and the bootstrap (default 12345)")

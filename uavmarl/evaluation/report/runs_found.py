@@ -5,9 +5,7 @@ from __future__ import annotations
 from collections import defaultdict
 from pathlib import Path
 
-import torch
-
-from uavmarl.evaluation.loading import CHECKPOINT
+from uavmarl.evaluation.loading import CHECKPOINT, read_checkpoint
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import by_env, label, table
 from uavmarl.evaluation.runs import Run
@@ -16,17 +14,14 @@ TITLE = "## Runs found"
 
 
 def check_checkpoint(run_dir: Path) -> str | None:
-    """``None`` if ``run_dir``'s checkpoint loads as a training checkpoint, else the reason (naming the file)."""
-    path = run_dir / CHECKPOINT
-    if not path.is_file():
-        return f"{path}: missing; run not evaluated"
+    """``None`` if ``run_dir``'s checkpoint loads as a training checkpoint
+    (:func:`uavmarl.evaluation.loading.read_checkpoint`), else the reason, naming the file."""
+    if not (run_dir / CHECKPOINT).is_file():
+        return f"{run_dir / CHECKPOINT}: missing; run not evaluated"
     try:
-        state = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as err:  # truncated, garbage, not a torch file
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        return f"{path}: unreadable checkpoint, truncated or corrupt (torch.load: {first[:200]}); run not evaluated"
-    if not isinstance(state, dict) or not {"method", "config"} <= set(state):
-        return f"{path}: not a uavmarl training checkpoint (no method/config entries); run not evaluated"
+        read_checkpoint(run_dir)
+    except ValueError as err:
+        return f"{str(err)[:300]}; run not evaluated"
     return None
 
 
