@@ -85,7 +85,7 @@ def check_sweep(sweep_dir: Path, basic: dict[str, set[str]]) -> None:
     assert got == basic
     assert set(got) == {f"env=tiny,method={m},num_envs=2,trainer=tiny" for m in METHODS}
     assert all(files == set(RUN_FILES) for files in got.values())
-    assert report.main([str(sweep_dir), "--episodes", "2"]) == 0
+    assert report.main([str(sweep_dir), "--episodes", "2", "--reps", "100"]) == 0
     text = (sweep_dir / "report" / "report.md").read_text()
     for label in ("Random", "Comp1"):  # trained to the end, found and evaluated
         assert re.search(rf"\| pomdp \| {label} \| 0 \| 4 \(of 4\) \| 1 \|", text), label
