@@ -17,8 +17,8 @@ from uavmarl.models import CommNet, MultiAgentCommNet, build_actor_net, build_cr
 D, H, A = 6, 8, 7  # small observation, hidden and action sizes keep every test instant
 
 
-def model_cfg(actor="commnet", depth=3, num_cells=H, init="xavier", activation="relu"):
-    return OmegaConf.create(dict(actor=actor, depth=depth, num_cells=num_cells, activation=activation, init=init))
+def model_cfg(actor="commnet", depth=3, num_cells=H, init="xavier", activation="relu", trunk="shared"):
+    return OmegaConf.create(dict(actor=actor, depth=depth, num_cells=num_cells, activation=activation, init=init, trunk=trunk))
 
 
 def relu(x):
@@ -294,17 +294,18 @@ def test_unknown_actor_raises():
 # ---------------------------------------------------------------- critic
 
 
-def test_critic_rows_are_per_agent_and_centralised():
+@pytest.mark.parametrize("trunk", ["shared", "per_agent"])
+def test_critic_rows_are_per_agent_and_centralised(trunk):
     M = 3
     torch.manual_seed(3)
-    net = build_critic_net(model_cfg(), D, A, M, device="cpu").double()
+    net = build_critic_net(model_cfg(trunk=trunk), D, A, M, device="cpu").double()
     obs = torch.randn(4, M, D, dtype=torch.float64)
     out = net(obs)
     assert out.shape == (4, M, A)
     for i in range(M):
         for k in range(i + 1, M):
             assert not torch.allclose(out[:, i], out[:, k]), f"critic rows {i} and {k} are equal"
-    # identical observation rows: rows still differ (per-agent nets, not a copied output)
+    # identical observation rows: rows still differ (per-agent heads or nets, not a copied output)
     same = net(torch.randn(1, 1, D, dtype=torch.float64).expand(4, M, D))
     assert not torch.allclose(same[:, 0], same[:, 1])
     for k in range(M):
@@ -317,8 +318,11 @@ def test_critic_rows_are_per_agent_and_centralised():
 
 
 def all_linear_weights(net):
-    """(name, [n_agents, out, in] or [out, in] weight) and biases of every built net."""
-    return [(".".join(k), v.detach()) for k, v in net.params.items(True, True)]
+    """(name, [n_agents, out, in] weight or [n_agents, out] bias) of every built net; a net that
+    is not a multi-agent net (the shared-trunk critic) counts as one agent."""
+    if hasattr(net, "params"):
+        return [(".".join(k), v.detach()) for k, v in net.params.items(True, True)]
+    return [(k, v.detach().unsqueeze(0)) for k, v in net.named_parameters()]
 
 
 def nets_under_test(init):
@@ -331,6 +335,7 @@ def nets_under_test(init):
         "leader": build_actor_net(OmegaConf.merge(cfg, {"actor": "leader_commnet"}), D_big, A, M, device="cpu").leader,
         "followers": build_actor_net(OmegaConf.merge(cfg, {"actor": "leader_commnet"}), D_big, A, M, device="cpu").followers,
         "critic": build_critic_net(cfg, D_big, A, M, device="cpu"),
+        "critic_per_agent": build_critic_net(OmegaConf.merge(cfg, {"trunk": "per_agent"}), D_big, A, M, device="cpu"),
     }
 
 
