@@ -4,6 +4,7 @@ defaults:
   - env: pomdp
   - method: proposed
   - trainer: quick
+  - logger: tensorboard   # tensorboard | csv | wandb | mlflow (configs/logger/)
   - _self_
 
 seed: 0

@@ -1,7 +1,7 @@
 """The run's loggers: metrics.csv beside each TorchRL logger of the ``logger`` config group
 (tensorboard, csv, and wandb offline and mlflow on a local SQLite store where installed), each
 resumed at a checkpoint's step without logging a step twice where the logger can drop points; a
-tiny training run with ``+logger=csv`` whose run directory the report reads.
+tiny training run with ``logger=csv`` whose run directory the report reads.
 """
 from __future__ import annotations
 
@@ -120,7 +120,7 @@ def test_training_with_the_csv_logger_writes_both_copies(tmp_path):
             "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1", "env.n_ues=5",
             "env.n_agents=3", "env.n_nonagents=1", "env.episode_steps=5"]
     with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
-        cfg = compose("config", overrides=[*tiny, "method=comp1", "+logger=csv"])
+        cfg = compose("config", overrides=[*tiny, "method=comp1", "logger=csv"])
     train(cfg, tmp_path / "run")
     run = load_run(tmp_path / "run")
     assert not (tmp_path / "run" / "tb").exists() and run.trained == 4
