@@ -172,8 +172,9 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--num-envs", type=int, nargs="+", default=[1, 64, 1024, 4096])
     p.add_argument("--device", default="cpu", help="cpu | cuda | cuda:N")
-    p.add_argument("--num-threads", type=int, nargs="+", default=[torch_default_threads()],
-                   help="torch intra-op threads; several values give one block of rows each")
+    p.add_argument("--num-threads", type=threads_arg, nargs="+", default=["auto"],
+                   help="torch intra-op threads, or auto (as trainer.num_threads: usable cores, 1 when the load "
+                        "says they are taken); several values give one block of rows each")
     p.add_argument("--repeats", type=int, default=5, help="timed runs per E; the median is reported")
     p.add_argument("--min-seconds", type=float, default=1.0, help="minimum length of one timed run (whole episodes)")
     p.add_argument("--seed", type=int, default=0)
@@ -187,7 +188,10 @@ def main() -> None:
     if args.worker is not None:
         print(json.dumps(measure(**args.worker)))
         return
+    from uavmarl.training.threads import resolve_num_threads  # here: a --baseline-src worker may predate it
+
     load_before = os.getloadavg()[0]
+    args.num_threads = [resolve_num_threads(v, jobs=1) for v in args.num_threads]  # "auto" -> an int, once
     results = []
     for threads in args.num_threads:
         for num_envs in args.num_envs:
@@ -219,10 +223,8 @@ def run_worker(job: dict, src: str | None = None) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def torch_default_threads() -> int:
-    import torch
-
-    return torch.get_num_threads()
+def threads_arg(text: str) -> int | str:
+    return text if text == "auto" else int(text)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from hypothesis import HealthCheck, given, note, settings
+from hypothesis import HealthCheck, event, given, note, settings
 from hypothesis import strategies as st
 
 from uavmarl.envs import UAVBSEnv
@@ -192,7 +192,9 @@ def test_env_config_builds_a_sane_world_or_names_the_field(data, cfg, num_envs, 
         msg = str(err)
         assert re.match(r"env(\.\w+)?:", msg), msg
         assert names_a_perturbed_field(msg, perturbed), msg
+        event("refused")
         return
+    event("built and stepped")
     actions = data.draw(action_tensors((STEPS, num_envs, env.n_agents)), label="actions")
     it = iter(actions.tensor)
 
@@ -236,3 +238,159 @@ def test_configs_found_by_fuzzing_fail_naming_the_field(cfg):
 def test_extreme_but_representable_configs_still_run(cfg):
     env = UAVBSEnv(dict(cfg, n_ues=4, overlap_raster_rows=8), num_envs=2, seed=0)
     check_ranges(env.rollout(40, break_when_any_done=False), env.cfg)
+
+
+# ----------------------------------------------------------------------------- training configs
+METHODS = ("proposed", "comp1", "comp2", "random", "spread", "planner")
+TINY_TRAIN = [  # every example is a run of 2-4 episodes in 2 tiny worlds
+    "num_envs=2", "trainer.episodes=4", "trainer.updates_per_batch=2", "trainer.batch_size=8",
+    "trainer.buffer_size=200", "trainer.warmup_episodes=2", "trainer.eval_every=1", "trainer.eval_envs=2",
+    "trainer.final_eval_envs=2", "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1",
+    "env.n_ues=4", "env.n_agents=2", "env.n_nonagents=1", "env.episode_steps=4", "env.overlap_raster_rows=8",
+]
+BAD_INTS = [0, -1, 2.5, "3", None, True, math.nan, 2**63, 2**64, 10**400, [1], {}]
+BAD_FLOATS = [0.0, -1.0, -1e-3, math.nan, math.inf, -math.inf, 1e300, 1e-300, 1e39, 10**400, "0.1", None, True, [0.1]]
+BAD_CHOICES = ["", "nonsense", None, 1, True, [1]]
+# plausible values: small where they set the amount of work, anything where they do not
+INT_RANGES = {
+    "num_envs": (1, 2), "seed": (0, 2**62), "episodes": (2, 4), "updates_per_batch": (0, 3), "batch_size": (1, 32),
+    "buffer_size": (1, 400), "warmup_episodes": (0, 4), "eval_every": (0, 3), "eval_envs": (1, 2),
+    "final_eval_envs": (0, 2), "final_eval_seed": (0, 2**62), "checkpoint_every": (1, 3), "depth": (1, 3),
+    "num_cells": (1, 16), "target_update_episodes": (1, 100), "num_qvalue_nets": (1, 3), "level": (0, 2),
+    "max_sweeps": (1, 2),
+}
+UNIT_FLOATS = ("gamma", "eps_init", "eps_end", "eps_anneal_fraction", "tau", "target_entropy_weight")
+CHOICE_VALUES = {
+    "actor": ("dnn", "commnet", "leader_commnet"), "activation": ("relu", "tanh", "elu"), "init": ("xavier", "default"),
+    "trunk": ("shared", "per_agent"), "target_update": ("hard", "soft"), "critic_loss": ("l2", "smooth_l1"),
+    "reward": ("team", "individual"), "algorithm": ("ctde_sac", "iql", "random", "spread", "planner"),
+}
+
+
+def compose_train(method: str):
+    from hydra import compose, initialize_config_dir
+
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
+        return compose("config", overrides=[f"method={method}", *TINY_TRAIN])
+
+
+def _leaves(node, prefix=""):
+    from omegaconf import DictConfig
+
+    for k, v in node.items():
+        if isinstance(v, DictConfig):
+            yield f"{prefix}{k}", v  # a whole node may be replaced too
+            yield from _leaves(v, f"{prefix}{k}.")
+        else:
+            yield f"{prefix}{k}", v
+
+
+def train_value_strategy(key: str, default) -> st.SearchStrategy:
+    leaf = key.rsplit(".", 1)[-1]
+    if key in ("method.actor", "method.critic"):
+        return st.sampled_from([None, 3, "dnn", [1, 2]])
+    if leaf == "num_threads":
+        return st.one_of(st.sampled_from([1, 2, "auto"]), st.sampled_from([0, -1, "two", None, 1.5, True]))
+    if key == "device":
+        return st.sampled_from(["cpu", "cpu", "cuda", "cuda:1", "meta", "mps", "xla", "tpu", "", None, 3, "cpu:0"])
+    if leaf == "compile":  # true compiles the networks: minutes, not part of a tiny example
+        return st.sampled_from([False, "yes", None, 1])
+    if isinstance(default, bool):
+        return st.sampled_from([True, False, "yes", None, 1])
+    if leaf == "name":
+        return st.sampled_from(["x", "", None, 3])
+    if leaf in CHOICE_VALUES:
+        ok = st.sampled_from(CHOICE_VALUES[leaf])
+        return st.one_of(ok, ok, st.sampled_from(BAD_CHOICES))
+    if leaf in INT_RANGES:
+        lo, hi = INT_RANGES[leaf]
+        ok = st.integers(lo, hi)
+        return st.one_of(ok, ok, st.sampled_from(BAD_INTS))
+    if isinstance(default, float) or leaf in UNIT_FLOATS:
+        ok = st.floats(0.0, 1.0) if leaf in UNIT_FLOATS else st.floats(-2.0, 2.0).map(lambda e: float(default or 1.0) * 10.0 ** e)
+        return st.one_of(ok, ok, st.sampled_from(BAD_FLOATS))
+    return st.sampled_from(BAD_CHOICES + BAD_INTS)
+
+
+@st.composite
+def train_configs(draw):
+    from omegaconf import OmegaConf, open_dict
+
+    method = draw(st.sampled_from(METHODS), label="method")
+    cfg = compose_train(method)
+    keys = [("method." + k, v) for k, v in _leaves(cfg.method)] + [("trainer." + k, v) for k, v in _leaves(cfg.trainer)]
+    keys += [("num_envs", cfg.num_envs), ("seed", cfg.seed), ("device", cfg.device)]
+    chosen = draw(st.lists(st.sampled_from(keys), max_size=4, unique_by=lambda kv: kv[0]), label="fields")
+    changes = {}
+    for key, default in chosen:
+        if any(key.startswith(k + ".") for k in changes):
+            continue  # inside a node already replaced
+        changes[key] = draw(train_value_strategy(key, default), label=key)
+    with open_dict(cfg):
+        for key, value in changes.items():
+            OmegaConf.update(cfg, key, value, merge=False, force_add=True)
+    return method, changes, cfg
+
+
+def names_a_changed_key(msg: str, changes) -> bool:
+    """The message starts with a dotted field name, and names one of the changed keys (or its leaf)."""
+    if not re.match(r"[a-z_]+(\.\w+)*:", msg):
+        return False
+    return any(re.search(rf"\b{re.escape(k)}\b", msg) or re.search(rf"\b{re.escape(k.rsplit('.', 1)[-1])}\b", msg)
+               for k in changes)
+
+
+@settings(max_examples=25 * SCALE, **FUZZ)
+@given(case=train_configs())
+def test_train_config_trains_or_names_the_field(case, tmp_path_factory):
+    from uavmarl.training import train
+    from uavmarl.training.config import validate_train_config
+
+    method, changes, cfg = case
+    note(f"method={method} changes={changes!r}")
+    run_dir = tmp_path_factory.mktemp("fuzz") / "run"
+    try:
+        validate_train_config(cfg)
+    except ValueError as err:
+        assert names_a_changed_key(str(err), changes), str(err)
+        event("refused")
+        with pytest.raises(ValueError):  # train() checks first, before any work
+            train(cfg, run_dir)
+        assert not run_dir.exists()
+        return
+    event("trained")
+    metrics = train(cfg, run_dir)
+    assert metrics and all(math.isfinite(v) for v in metrics.values()), metrics
+    assert (run_dir / "checkpoints" / "last.pt").is_file() and (run_dir / "metrics.csv").is_file()
+
+
+# training configs the fuzzing found before the checks existed: each failed with another error than a
+# ValueError naming the field (or ran without end)
+FOUND_TRAIN = [
+    ("planner", {"method.algorithm": "iql"}),  # omegaconf ConfigAttributeError: method.actor missing
+    ("comp1", {"method.algorithm": "planner"}),  # "method.max_sweeps: must be an integer, got None": missing, not None
+    ("proposed", {"method.actor": None}),  # AttributeError: 'NoneType' object has no attribute 'get'
+    ("proposed", {"method.alpha_init": 1e39}),  # trained into an infinite temperature: non-finite losses
+    ("comp1", {"method.lr": 10.0}),  # losses overflow within two updates
+    ("comp1", {"method.eps_init": 0.0}),  # torchrl RuntimeError: eps should decrease over time
+    ("proposed", {"trainer.updates_per_batch": 2**63}),  # ran "forever"
+    ("proposed", {"trainer.episodes": 10**400}),  # OverflowError: integer division result too large for a float
+    ("random", {"device": "meta"}),  # RuntimeError: META device type not an accelerator
+    ("random", {"trainer.progress": "yes"}),  # trained, but is not a flag: now refused like the env's flags
+]
+
+
+@pytest.mark.parametrize("method,changes", FOUND_TRAIN, ids=[next(iter(c)) for _, c in FOUND_TRAIN])
+def test_training_configs_found_by_fuzzing_fail_naming_the_field(method, changes, tmp_path):
+    from omegaconf import OmegaConf, open_dict
+
+    from uavmarl.training import train
+
+    cfg = compose_train(method)
+    with open_dict(cfg):
+        for key, value in changes.items():
+            OmegaConf.update(cfg, key, value, merge=False, force_add=True)
+    with pytest.raises(ValueError) as info:
+        train(cfg, tmp_path / "run")
+    assert names_a_changed_key(str(info.value), changes), str(info.value)
+    assert not (tmp_path / "run").exists()

@@ -82,8 +82,8 @@ def resolve_num_threads(value: int | str = AUTO, *, jobs: int | None = None) -> 
     if cores_taken(threads, cores, jobs, load):
         if not _warned:
             _warned = True
-            warnings.warn(f"trainer.num_threads=auto: 1-minute load average {load:.2f} on {cores} usable core(s)"
+            warnings.warn(f"num_threads auto: 1-minute load average {load:.2f} on {cores} usable core(s)"
                           f"{f' with {jobs} runs at once' if jobs > 1 else ''}: the cores are taken, using 1 torch "
-                          "thread (set trainer.num_threads to override)", RuntimeWarning, stacklevel=2)
+                          "thread (give an int, e.g. trainer.num_threads=2, to override)", RuntimeWarning, stacklevel=2)
         return 1
     return threads
