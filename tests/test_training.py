@@ -257,9 +257,10 @@ def test_resume_after_crash_finishes_the_run_without_lost_or_repeated_steps(runs
     assert tb_steps(run_b)["train/return"] == STEPS
 
     # resume from the run directory alone: the checkpoint's config sets the total (the
-    # default trainer here would be 4096 episodes of 64 worlds) and the output directory
+    # default trainer here would be 4096 episodes of 64 worlds) and the output directory; the
+    # command line gave only resume= (as Hydra's task overrides would say)
     elsewhere = tmp_path / "not_used"
-    final = train(compose_cfg(f"resume={run_b}", tiny=False), elsewhere)
+    final = train(compose_cfg(f"resume={run_b}", tiny=False), elsewhere, overrides=[f"resume={run_b}"])
     assert not elsewhere.exists()
     ck = load_ckpt(run_b)
     assert ck["iteration"] == 3 and ck["episodes"] == EPISODES
