@@ -220,7 +220,9 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
             metrics = {f"train/{k}": v for k, v in episode_metrics(batch, env.n_agents).items()}
             if method.learns:
                 with record_function("buffer_extend"):
-                    buffer.extend(method.transitions(batch))
+                    # without the collector's trajectory ids: bookkeeping the losses do not read,
+                    # renumbered by a resumed collector
+                    buffer.extend(method.transitions(batch.exclude("collector")))
                 if episodes > t.warmup_episodes:
                     losses = [method.update(_sample(buffer)) for _ in range(t.updates_per_batch)]
                     metrics.update({f"loss/{k}": sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})})
