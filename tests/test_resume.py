@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 from tensordict import TensorDict
 
 import uavmarl.training.loop as loop
@@ -57,6 +58,14 @@ def leaves(node, prefix: str = ""):
             yield from leaves(v, f"{prefix}{k}.")
         else:
             yield f"{prefix}{k}", v
+
+
+def tb_scalars(run_dir: Path) -> dict[str, list[tuple[int, float]]]:
+    """Every scalar tag's (step, value) points, as TensorBoard shows them (purged events dropped)."""
+    acc = EventAccumulator(str(run_dir / "tb"), size_guidance={"scalars": 0})
+    acc.Reload()
+    return {tag: [(e.step, e.value) for e in acc.Scalars(tag)] for tag in acc.Tags()["scalars"]
+            if not tag.startswith("time/")}
 
 
 def buffer_contents(run_dir: Path) -> TensorDict:
@@ -131,6 +140,8 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(reference, tmp_pat
     assert "final:" in out
     assert not (elsewhere / "metrics.csv").exists()
     assert_same_run(run_dir, reference)
+    # the events logged before the kill reached the disk before their checkpoint did
+    assert tb_scalars(run_dir) == tb_scalars(reference)
 
 
 def crash_in(monkeypatch, name: str, iteration: int, inner):

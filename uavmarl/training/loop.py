@@ -34,6 +34,7 @@ from tqdm import tqdm
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs.utils import ExplorationType, set_exploration_type
+from torchrl.record.loggers import TensorboardLogger
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.methods import Method, build_method, expand_done_to_agents
@@ -245,6 +246,8 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
             with record_function("log"):
                 logger.log(metrics, step=episodes)
             if it % t.checkpoint_every == 0 or it == iterations:
+                if isinstance(logger.backend, TensorboardLogger):  # its events up to this step on disk
+                    logger.backend.experiment.flush()  # before a checkpoint says they were logged
                 # the buffer directory first, then last.pt naming it: a kill between the two
                 # leaves the previous last.pt and its own buffer directory
                 name = dump_buffer(buffer, checkpoints, it) if len(buffer) else None
