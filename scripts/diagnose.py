@@ -13,7 +13,6 @@ observed from that step (in reward units, ``reward_scale`` undone).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import torch
 from omegaconf import OmegaConf

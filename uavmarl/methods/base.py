@@ -13,7 +13,7 @@ from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch.profiler import record_function
 from torchrl.envs import EnvBase
 from torchrl.modules import EGreedyModule
-from torchrl.objectives import HardUpdate, LossModule, SoftUpdate
+from torchrl.objectives import HardUpdate, SoftUpdate
 
 
 def expand_done_to_agents(td: TensorDictBase) -> TensorDictBase:

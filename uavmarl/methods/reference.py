@@ -76,9 +76,9 @@ class PlannerNet(nn.Module):
                 trial = joint.repeat_interleave(A, dim=0)
                 trial[:, m] = candidates
                 score = self.team_reward(*state, trial).view(E, A)
-                best = score.argmax(-1)  # ties: the lowest action index (hover first)
+                top, best = score.max(-1)  # ties: the lowest action index (hover first)
                 # keep the current action unless another one is strictly better
-                keep = score.gather(1, joint[:, m : m + 1]).squeeze(1) >= score.gather(1, best.unsqueeze(1)).squeeze(1)
+                keep = score.gather(1, joint[:, m : m + 1]).squeeze(1) >= top
                 joint[:, m] = torch.where(keep, joint[:, m], best)
             if torch.equal(joint, before):
                 break
