@@ -98,6 +98,43 @@ def test_sac_td_target_by_hand():
     assert out["entropy"].item() == pytest.approx(math.log(A), rel=1e-5)
 
 
+@pytest.mark.parametrize("objective", ["sac", "kl"])
+def test_actor_loss_by_hand(objective):
+    """The actor term on constant networks: ``sac`` is sum_a pi(a) (alpha log pi(a) - min_k Q_k(a));
+    ``kl`` is the cross-entropy -sum_a softmax(min_k Q_k / alpha)(a) log pi(a), whose gradient in
+    the logits is pi - softmax(min_k Q_k / alpha)."""
+    cfg, env, method = make_method("method=proposed", f"method.actor_loss={objective}", "method.alpha_init=0.5")
+    loss, M, alpha = method.loss, env.n_agents, 0.5
+    logits = torch.tensor([0.0, 1.0, -1.0, 2.0, 0.5, 0.0, -2.0])
+    q = torch.tensor([[float(i % 4) for i in range(M * A)], [3.0 - 0.5 * i for i in range(M * A)]])  # [K=2, M*A]
+    set_constant_output(loss.actor_network_params, logits)
+    set_constant_output(loss.qvalue_network_params, q)
+    out = loss(hand_batch(env, 3, REWARD, TERMINATED, ACTION))
+    log_pi = [logits[a].item() - math.log(sum(math.exp(x) for x in logits.tolist())) for a in range(A)]
+    want = 0.0
+    for m in range(M):
+        min_q = [min(q[0, m * A + a].item(), q[1, m * A + a].item()) for a in range(A)]
+        if objective == "sac":
+            want += sum(math.exp(log_pi[a]) * (alpha * log_pi[a] - min_q[a]) for a in range(A))
+        else:
+            z = sum(math.exp(v / alpha) for v in min_q)
+            want -= sum(math.exp(min_q[a] / alpha) / z * log_pi[a] for a in range(A))
+    assert out["loss_actor"].item() == pytest.approx(want / M, rel=1e-5)
+    if objective == "kl":  # its gradient in each agent's output bias (= its logits): (pi - target_m) / M
+        out["loss_actor"].backward()
+        biases = {k[3]: p for k, p in loss.actor_network_params.items(True, True)
+                  if k[-1] == "bias" and p.shape[-1] == A}  # followers: agent 0; leader: agent 1
+        min_q = torch.minimum(q[0], q[1]).view(M, A)
+        want_grad = (torch.softmax(logits, -1) - torch.softmax(min_q / alpha, -1)) / M
+        torch.testing.assert_close(biases["followers"].grad[0], want_grad[0])
+        torch.testing.assert_close(biases["leader"].grad[0], want_grad[1])
+
+
+def test_actor_loss_rejects_unknown_objective():
+    with pytest.raises(ValueError, match="method.actor_loss"):
+        make_method("method=proposed", "method.actor_loss=reinforce")
+
+
 def test_dqn_td_target_by_hand():
     """Independent Q-learning: target = r + gamma (1 - terminated) max_a Qt_m(a)."""
     cfg, env, method = make_method("method=comp1", "method.gamma=0.7")

@@ -32,4 +32,5 @@ target_entropy_weight: 0.2     # target entropy = weight * ln(7)
 alpha_init: 0.05
 fixed_alpha: false             # true: alpha stays at alpha_init (no temperature learning)
 num_qvalue_nets: 2             # twin critics, min over them in the target
+actor_loss: sac                # sac (TorchRL: E_pi[alpha log pi - Q]) | kl (cross-entropy to softmax(Q / alpha)); methods/losses.py
 critic_loss: l2                # Algorithm 1 line 13: squared TD error (l2 | smooth_l1)

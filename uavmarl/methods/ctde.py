@@ -1,5 +1,5 @@
 """Proposed and Comp2: CTDE off-policy actor-critic (the paper's Algorithm 1) on TorchRL's
-``DiscreteSACLoss``: per-agent actors (CommNet leader + DNN followers, or all CommNet),
+``DiscreteSACLoss`` (with a choice of actor objective, methods/losses.py): per-agent actors (CommNet leader + DNN followers, or all CommNet),
 a centralised critic ``Q_m(o_1..o_M, a_m)`` per agent with a target copy, replay and
 epsilon-greedy exploration on top of the sampled action."""
 from __future__ import annotations
@@ -7,9 +7,10 @@ from __future__ import annotations
 import torch
 from tensordict.nn import TensorDictModule
 from torchrl.modules import ProbabilisticActor, ValueOperator
-from torchrl.objectives import DiscreteSACLoss, ValueEstimators
+from torchrl.objectives import ValueEstimators
 
 from uavmarl.methods.base import OffPolicyMethod
+from uavmarl.methods.losses import DiscreteSACActorLoss
 from uavmarl.models import build_actor_net, build_critic_net
 
 OBS, LOGITS, ACTION_VALUE = ("agents", "observation"), ("agents", "logits"), ("agents", "action_value")
@@ -27,11 +28,11 @@ class CTDEActorCritic(OffPolicyMethod):
             out_keys=[env.action_key], distribution_class=torch.distributions.Categorical, return_log_prob=False,
         )
         critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev), in_keys=[OBS], out_keys=[ACTION_VALUE])
-        self.loss = DiscreteSACLoss(
+        self.loss = DiscreteSACActorLoss(
             self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
             target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.get("fixed_alpha", False),
             delay_qvalue=True,
-            loss_function=cfg.critic_loss,
+            loss_function=cfg.critic_loss, actor_loss=cfg.get("actor_loss", "sac"),
         )
         self.loss.set_keys(
             action_value=ACTION_VALUE, action=env.action_key, reward=env.reward_key,
