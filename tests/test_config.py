@@ -6,7 +6,8 @@ import math
 import pytest
 from omegaconf import OmegaConf
 
-from uavmarl.envs.config import CONFIG_DIR, default_env_dict, load_env_config
+from uavmarl.envs.config import load_env_config
+from uavmarl.schema import CONFIG_DIR, default_env_dict
 
 
 def test_defaults_are_the_spec_values():

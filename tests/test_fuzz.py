@@ -12,6 +12,7 @@ The number of examples is kept small (fixed, derandomized examples, so CI is rep
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import re
@@ -23,7 +24,7 @@ from hypothesis import HealthCheck, event, given, note, settings
 from hypothesis import strategies as st
 
 from uavmarl.envs import UAVBSEnv
-from uavmarl.envs.config import CHOICES, default_env_dict
+from uavmarl.schema import EnvConfig, default_env_dict
 
 # UAVMARL_FUZZ_SCALE=50 multiplies the example counts (and draws fresh examples each run)
 SCALE = int(os.environ.get("UAVMARL_FUZZ_SCALE", "1"))
@@ -32,6 +33,7 @@ FUZZ = dict(deadline=None, derandomize=SCALE == 1, database=None, print_blob=Tru
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULTS = default_env_dict()
+CHOICES = {f.name: f.metadata["choices"] for f in dataclasses.fields(EnvConfig) if "choices" in f.metadata}
 STEPS = 200
 
 # values that are wrong for any numeric field, or extreme enough to overflow a float
@@ -268,10 +270,14 @@ CHOICE_VALUES = {
 
 
 def compose_train(method: str):
+    """The composed config as an untyped copy: the schema's typed nodes refuse a value of the wrong
+    type on assignment already (tests/test_schema.py); a config from code must be refused by
+    ``validate_train_config`` alike."""
     from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
 
     with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
-        return compose("config", overrides=[f"method={method}", *TINY_TRAIN])
+        return OmegaConf.create(OmegaConf.to_container(compose("config", overrides=[f"method={method}", *TINY_TRAIN])))
 
 
 def _leaves(node, prefix=""):

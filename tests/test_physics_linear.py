@@ -54,7 +54,7 @@ def test_associate_mw_and_sinr_mw_match_the_db_forms():
 def test_overlap_at_the_default_raster_is_within_spec_tolerance():
     """SPEC 6: omega within 0.03 of the exact value at the configured raster (here against a
     raster 32 times finer, itself within 0.001 of exact geometry), on world-like disk sets."""
-    from uavmarl.envs.config import default_env_dict
+    from uavmarl.schema import default_env_dict
 
     rows = default_env_dict()["overlap_raster_rows"]
     g = torch.Generator().manual_seed(3)

@@ -1,6 +1,10 @@
 # The multi-UAV 60 GHz mobile-access world (SPEC.md sections 1-7).
-# Every constant of the model lives here; uavmarl/envs/config.py only checks them.
+# Every constant of the model lives here; its schema (types, ranges) is uavmarl/schema/env.py.
 # Units: metres, seconds, watts, dB/dBm/dBi, Mbps.
+defaults:
+  - /schema/env@_here_   # types and allowed values: uavmarl/schema/
+  - _self_
+
 name: pomdp
 observability: partial          # partial (POMDP) | full (FOMDP)
 

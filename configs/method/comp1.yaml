@@ -1,4 +1,8 @@
 # Comp1: independent Q-learning, one DNN per agent on its own observation, no critic.
+defaults:
+  - /schema/method/iql@_here_   # types and allowed values: uavmarl/schema/
+  - _self_
+
 name: comp1
 algorithm: iql
 actor:

@@ -1,6 +1,10 @@
 # Proposed: CommNet leader (agent M-1) + DNN followers, centralised critic,
 # CTDE off-policy actor-critic (discrete SAC) with replay, target critic and epsilon-greedy.
 # Values where the paper is silent come from the tuning study in docs/learning.md.
+defaults:
+  - /schema/method/ctde_sac@_here_   # types and allowed values: uavmarl/schema/
+  - _self_
+
 name: proposed
 algorithm: ctde_sac            # ctde_sac | iql | random | spread | planner
 actor:

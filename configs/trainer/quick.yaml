@@ -1,4 +1,8 @@
 # The default: a short run that finishes within 5 minutes on a 2-core CPU (about 3.5 min for Proposed).
+defaults:
+  - /schema/trainer@_here_   # types and allowed values: uavmarl/schema/
+  - _self_
+
 name: quick
 episodes: 8192                 # training episodes in all (num_envs per iteration)
 updates_per_batch: 32          # gradient steps per collected batch of num_envs episodes

@@ -23,11 +23,12 @@ from omegaconf import DictConfig, OmegaConf
 from torch import nn
 from torch.utils.flop_counter import FlopCounterMode
 
-from uavmarl.envs.config import CONFIG_DIR, load_env_config
+from uavmarl.envs.config import load_env_config
 from uavmarl.envs.observation import obs_dim
 from uavmarl.envs.world import N_ACTIONS
 from uavmarl.evaluation import paper
 from uavmarl.models.nets import build_actor_net, build_commnet, build_mlp
+from uavmarl.schema import CONFIG_DIR
 
 METHOD_DIR = CONFIG_DIR / "method"
 
@@ -43,7 +44,8 @@ def load_method_config(name: str, method_dir: Path | str = METHOD_DIR) -> DictCo
     """``configs/method/<name>.yaml`` with its Hydra ``defaults`` list merged in.
 
     Entries of ``defaults`` are other files of the same folder, merged in order;
-    ``_self_`` marks where the file's own keys go (last if absent, as in Hydra 1.1+).
+    ``_self_`` marks where the file's own keys go (last if absent, as in Hydra 1.1+); the
+    schema's entry (``/schema/...``) carries no values and is skipped.
     """
     method_dir = Path(method_dir)
     own = OmegaConf.load(method_dir / f"{name}.yaml")
@@ -54,6 +56,8 @@ def load_method_config(name: str, method_dir: Path | str = METHOD_DIR) -> DictCo
     for entry in defaults:
         if entry == "_self_":
             parts.append(own)
+        elif isinstance(entry, str) and entry.startswith("/schema/"):
+            continue
         elif isinstance(entry, str):
             parts.append(load_method_config(entry, method_dir))
         else:

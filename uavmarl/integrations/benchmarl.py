@@ -39,7 +39,7 @@ from benchmarl.experiment import Callback
 
 import uavmarl
 from uavmarl.envs import UAVBSEnv, load_env_config
-from uavmarl.envs.config import CONFIG_DIR
+from uavmarl.schema import CONFIG_DIR
 
 TASK_CONFIG_DIR = CONFIG_DIR / "benchmarl" / "uavbs"
 GROUP = "agents"
@@ -86,7 +86,7 @@ def env_config(config: Mapping[str, Any]) -> dict[str, Any]:
     cfg = OmegaConf.to_container(OmegaConf.load(CONFIG_DIR / "env" / f"{config['env']}.yaml"), resolve=True)
     cfg.pop("defaults", None)
     cfg.update(config["env_overrides"])
-    return vars(load_env_config(cfg))
+    return dataclasses.asdict(load_env_config(cfg))
 
 
 class UAVBSClass(TaskClass):

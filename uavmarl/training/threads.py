@@ -12,7 +12,8 @@ from __future__ import annotations
 import os
 import warnings
 
-AUTO = "auto"
+from uavmarl.schema.run import AUTO, check_num_threads
+
 # the load average may exceed the cores left for others by this much before they count as taken
 LOAD_SLACK = 0.5
 _warned = False
@@ -53,14 +54,6 @@ def cores_taken(threads: int, cores: int, jobs: int, load: float) -> bool:
     ``threads`` threads need. The ``jobs - 1`` sibling runs of a sweep are expected load."""
     others = max(0.0, load - (jobs - 1))
     return others > cores - jobs * threads + LOAD_SLACK
-
-
-def check_num_threads(value) -> None:
-    """``ValueError`` naming ``trainer.num_threads`` unless ``value`` is ``"auto"`` or an int >= 1."""
-    if value == AUTO:
-        return
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ValueError(f"trainer.num_threads: must be 'auto' or an integer >= 1, got {value!r}")
 
 
 def resolve_num_threads(value: int | str = AUTO, *, jobs: int | None = None) -> int:

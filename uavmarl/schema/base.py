@@ -1,0 +1,127 @@
+"""What every schema shares: the configs folder, the :class:`Schema` base whose ``__post_init__``
+checks each field against its annotation and the values declared with it (:func:`choice`,
+:func:`number`), and :func:`build`, a schema instance from a config node or a plain mapping.
+
+Types are strict: an ``int`` field takes no ``2.0``, ``True`` or ``"2"``; a ``float`` field takes
+any finite int or float; a ``bool`` field only ``true``/``false``. Every error is a ``ValueError``
+that starts with the dotted field (``method.actor.depth: must be >= 1, got 0``).
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import operator
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, ClassVar, TypeVar
+
+from omegaconf import DictConfig, OmegaConf
+
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
+INT64 = 2**63
+BOUNDS = {"ge": (">=", operator.ge), "gt": (">", operator.gt), "le": ("<=", operator.le), "lt": ("<", operator.lt)}
+
+
+def choice(*allowed: str, **kwargs):
+    """A ``str`` field whose value is one of ``allowed``."""
+    return dataclasses.field(metadata={"choices": allowed}, **kwargs)
+
+
+def number(*, ge=None, gt=None, le=None, lt=None, **kwargs):
+    """An ``int`` or ``float`` field within the bounds given (``ge``: >=, ``gt``: >, ...)."""
+    bounds = {k: v for k, v in dict(ge=ge, gt=gt, le=le, lt=lt).items() if v is not None}
+    return dataclasses.field(metadata={"bounds": bounds}, **kwargs)
+
+
+def finite(x) -> bool:
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # an int beyond the float range
+        return False
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and finite(x)
+
+
+def _type_error(value, typ) -> str | None:
+    """What is wrong with ``value`` for the annotation ``typ`` (None: nothing)."""
+    if typ is bool and not isinstance(value, bool):
+        return "must be true or false"
+    if typ is int and (isinstance(value, bool) or not isinstance(value, int)):
+        return "must be an integer"
+    if typ is int and not -INT64 <= value < INT64:
+        return "must fit in a 64-bit integer"
+    if typ is float and not _is_number(value):
+        return "must be a finite number"
+    if typ is str and not isinstance(value, str):
+        return "must be a string"
+    if typing.get_origin(typ) is list and not (isinstance(value, (list, tuple)) and all(map(_is_number, value))):
+        return "must be a list of finite numbers"
+    return None
+
+
+S = TypeVar("S", bound="Schema")
+
+
+@dataclasses.dataclass(kw_only=True)
+class Schema:
+    """A config node's schema: subclasses declare the fields, with :func:`choice` or :func:`number`
+    where the values are limited, and add checks across fields in their own ``__post_init__``."""
+
+    where: ClassVar[str] = ""  # the node's dotted path in the composed config, as errors name it
+
+    @classmethod
+    def key(cls, field: str) -> str:
+        return f"{cls.where}.{field}" if cls.where else field
+
+    @classmethod
+    def fail(cls, field: str, msg: str) -> typing.NoReturn:
+        raise ValueError(f"{cls.key(field)}: {msg}")
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value, typ = getattr(self, f.name), _hints(type(self))[f.name]
+            if isinstance(typ, type) and issubclass(typ, Schema):  # a nested node
+                if not isinstance(value, typ):
+                    setattr(self, f.name, build(typ, value))
+                continue
+            err = _type_error(value, typ)
+            if err:
+                self.fail(f.name, f"{err}, got {value!r}")
+            allowed = f.metadata.get("choices")
+            if allowed is not None and value not in allowed:
+                self.fail(f.name, f"must be one of {list(allowed)}, got {value!r}")
+            for bound, limit in f.metadata.get("bounds", {}).items():
+                sign, ok = BOUNDS[bound]
+                if not ok(value, limit):
+                    self.fail(f.name, f"must be {sign} {limit}, got {value!r}")
+
+
+@functools.cache
+def _hints(schema: type) -> dict[str, Any]:
+    return typing.get_type_hints(schema)
+
+
+def build(schema: type[S], node: DictConfig | Mapping[str, Any], *, context: str = "") -> S:
+    """``schema`` built from ``node`` (a config node or a plain mapping), checked: unknown keys,
+    then missing ones, then every field; ``context`` ends the unknown- and missing-key errors."""
+    names = [f.name for f in dataclasses.fields(schema)]
+    if isinstance(node, DictConfig):
+        missing = sorted(OmegaConf.missing_keys(node))
+        if missing:
+            schema.fail(missing[0], f"missing{context}")
+        node = OmegaConf.to_container(node, resolve=True)
+    if not isinstance(node, Mapping):
+        raise ValueError(f"{schema.where}: must be a node with the keys {names}, got {node!r}")
+    unknown = sorted(set(node) - set(names))
+    if unknown:
+        raise ValueError(f"{schema.where}: unknown key(s) {unknown}{context}; known keys are {sorted(names)}")
+    required = [f.name for f in dataclasses.fields(schema)
+                if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
+    missing = [n for n in required if n not in node]
+    if missing:
+        schema.fail(missing[0], f"missing{context}")
+    return schema(**node)

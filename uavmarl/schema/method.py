@@ -1,0 +1,119 @@
+"""Schema of the ``method`` node (``configs/method/*.yaml``): one dataclass per algorithm, the
+fields of ``method.algorithm``'s class and no other. :data:`METHODS` maps each algorithm to it;
+:func:`method_config` picks the class by ``algorithm`` and builds it.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+from uavmarl.models.nets import ACTIVATIONS
+from uavmarl.schema.base import Schema, build, choice, number
+
+# an Adam step above 1 moves each weight by more than 1: a tiny run's losses overflow float32 within
+# two updates at lr 10; rewards scaled or a temperature above 1e6 overflow the squared TD errors
+MAX_LR, MAX_SCALE = 1.0, 1e6
+
+
+def rate():
+    return number(gt=0, le=MAX_LR)
+
+
+def unit():
+    return number(ge=0, le=1)
+
+
+@dataclasses.dataclass(kw_only=True)
+class NetConfig(Schema):
+    """A network: ``depth`` hidden layers of ``num_cells`` units."""
+
+    depth: int = number(ge=1)
+    num_cells: int = number(ge=1)
+    activation: str = choice(*ACTIVATIONS)
+    init: str = choice("xavier", "default")
+
+
+@dataclasses.dataclass(kw_only=True)
+class ActorConfig(NetConfig):
+    where = "method.actor"
+
+    actor: str = choice("dnn", "commnet", "leader_commnet")
+
+
+@dataclasses.dataclass(kw_only=True)
+class CriticConfig(NetConfig):
+    where = "method.critic"
+
+    trunk: str = choice("shared", "per_agent")
+
+
+@dataclasses.dataclass(kw_only=True)
+class MethodConfig(Schema):
+    """What every method has; ``random`` has nothing else."""
+
+    where = "method"
+
+    name: str
+    algorithm: str
+
+
+@dataclasses.dataclass(kw_only=True)
+class SpreadConfig(MethodConfig):
+    radius_m: float = number(ge=0)
+    first_angle_deg: float
+    level: int = number(ge=0)  # an index into env.altitude_levels_m (checked against the env by the trainer)
+
+
+@dataclasses.dataclass(kw_only=True)
+class PlannerConfig(MethodConfig):
+    max_sweeps: int = number(ge=1)
+
+
+@dataclasses.dataclass(kw_only=True)
+class IQLConfig(MethodConfig):
+    """Independent Q-learning (Comp1); also the exploration, targets and optimiser of :class:`CTDESACConfig`."""
+
+    actor: ActorConfig
+    reward: str = choice("team", "individual")
+    reward_scale: float = number(gt=0, le=MAX_SCALE)
+    lr: float = rate()
+    max_grad_norm: float = number(gt=0)
+    gamma: float = number(ge=0, lt=1)
+    eps_init: float = unit()
+    eps_end: float = unit()
+    eps_anneal_fraction: float = unit()
+    target_update: str = choice("hard", "soft")
+    target_update_episodes: int = number(ge=1)
+    tau: float = number(gt=0, le=1)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.eps_end > self.eps_init:  # epsilon is annealed from eps_init down to eps_end
+            self.fail("eps_end", f"must be <= method.eps_init={self.eps_init}, got {self.eps_end}")
+
+
+@dataclasses.dataclass(kw_only=True)
+class CTDESACConfig(IQLConfig):
+    """The CTDE discrete-SAC actor-critic (Proposed, Comp2)."""
+
+    critic: CriticConfig
+    actor_lr: float = rate()
+    alpha_lr: float = rate()
+    alpha_init: float = number(gt=0, le=MAX_SCALE)
+    fixed_alpha: bool
+    target_entropy_weight: float = unit()
+    num_qvalue_nets: int = number(ge=1)
+    actor_loss: str = choice("sac", "kl")
+    critic_loss: str = choice("l2", "smooth_l1")
+
+
+METHODS: dict[str, type[MethodConfig]] = {
+    "ctde_sac": CTDESACConfig, "iql": IQLConfig, "random": MethodConfig, "spread": SpreadConfig, "planner": PlannerConfig,
+}
+
+
+def method_config(node) -> MethodConfig:
+    """The ``method`` node built as the class of its ``algorithm``; ``ValueError`` naming the field."""
+    algorithm = node.get("algorithm") if hasattr(node, "get") else None
+    if not isinstance(algorithm, str) or algorithm not in METHODS:
+        MethodConfig.fail("algorithm", f"must be one of {list(METHODS)}, got {algorithm!r}")
+    return build(METHODS[algorithm], node, context=f" for method.algorithm={algorithm!r} (see configs/method/)")

@@ -1,0 +1,68 @@
+"""Schema of the ``trainer`` node (``configs/trainer/*.yaml``) and of the root config's own keys
+(``seed``, ``device``, ``num_envs``)."""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import torch
+
+from uavmarl.schema.base import Schema, number
+
+AUTO = "auto"
+
+
+def check_num_threads(value) -> None:
+    """``ValueError`` naming ``trainer.num_threads`` unless ``value`` is ``"auto"`` or an int >= 1."""
+    if value == AUTO:
+        return
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        TrainerConfig.fail("num_threads", f"must be '{AUTO}' or an integer >= 1, got {value!r}")
+
+
+@dataclasses.dataclass(kw_only=True)
+class TrainerConfig(Schema):
+    """How long a run trains, how it evaluates and checkpoints (``configs/trainer/quick.yaml``)."""
+
+    where = "trainer"
+
+    name: str
+    episodes: int = number(ge=1)
+    updates_per_batch: int = number(ge=0)
+    batch_size: int = number(ge=1)
+    buffer_size: int = number(ge=1)
+    warmup_episodes: int = number(ge=0)
+    eval_every: int = number(ge=0)
+    eval_envs: int = number(ge=1)
+    final_eval_envs: int = number(ge=0)
+    final_eval_seed: int = number(ge=0)
+    checkpoint_every: int = number(ge=1)
+    num_threads: Any  # "auto" or an int >= 1
+    compile: bool
+    progress: bool
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.buffer_size < self.batch_size:
+            self.fail("buffer_size", f"must be >= trainer.batch_size={self.batch_size}, got {self.buffer_size}")
+        check_num_threads(self.num_threads)
+
+
+@dataclasses.dataclass(kw_only=True)
+class RunConfig(Schema):
+    """The root config's own keys (``resume`` aside, which names a checkpoint)."""
+
+    seed: int = number(ge=0)
+    device: str  # cpu | cuda | cuda:N
+    num_envs: int = number(ge=1)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        try:
+            dev = torch.device(self.device)
+        except (RuntimeError, TypeError):
+            self.fail("device", f"must be cpu, cuda or cuda:N, got {self.device!r} (not a torch device)")
+        if dev.type not in ("cpu", "cuda"):
+            self.fail("device", f"must be cpu, cuda or cuda:N, got {self.device!r}")
+        if dev.type == "cuda" and not torch.cuda.is_available():
+            self.fail("device", f"{self.device!r} requested but CUDA is not available")
