@@ -7,8 +7,10 @@ histogram (0 hover, 1 +x, 2 -x, 3 +y, 4 -y, 5 up, 6 down), mean altitude, mean a
 final position, the number of distinct final positions over the worlds (1: the policy ignores
 the world and flies one fixed route) and the agent's return. For the learners, the value
 network on the visited states: the spread of Q over states and over actions, how often its
-argmax agrees with the greedy action, and Q of the action taken against the discounted return
-observed from that step (in reward units, ``reward_scale`` undone).
+argmax agrees with the greedy action, Q of the action taken against the discounted return
+observed from that step (in reward units, ``reward_scale`` undone), and for the actor-critics
+the return of acting greedily on the critic itself (``a_m = argmax Q_m(s, .)``, centralised,
+in the same worlds): above the actor's, the actor is what falls short; near it, the critic.
 """
 from __future__ import annotations
 
@@ -78,6 +80,15 @@ def main() -> None:
           f"argmax Q = greedy action {(q.argmax(-1) == act).float().mean():.2f} of steps")
     for t in (0, env.cfg.episode_steps // 2, env.cfg.episode_steps - 1):
         print(f"  t={t:2d}: Q(s, a_taken) {taken[:, t].mean():8.1f}  discounted return observed {observed[:, t].mean():8.1f}")
+    if hasattr(method.loss, "qvalue_network"):
+        def critic_greedy(td):
+            return td.set(env.action_key, action_values(method, td).argmax(-1))
+        env.set_seed(args.seed)  # the same worlds
+        with torch.no_grad():
+            ro_q = env.rollout(env.cfg.episode_steps, critic_greedy, break_when_any_done=False)
+        vq = episode_values(ro_q, M)
+        print(f"  greedy on the critic (centralised): return {vq['return'].mean():.1f}, "
+              f"support rate {vq['support_rate'].mean():.3f}")
 
 
 if __name__ == "__main__":

@@ -130,6 +130,23 @@ def test_actor_loss_by_hand(objective):
         torch.testing.assert_close(biases["leader"].grad[0], want_grad[1])
 
 
+def test_joint_action_critic_target_takes_the_next_actions_from_the_actor():
+    """With ``critic.trunk: joint_action`` the critic and actor terms read the replay's joint action
+    and the TD target the current actors' action at the next state (here deterministic: 4)."""
+    _cfg, env, method = make_method("method=proposed", "method.critic.trunk=joint_action")
+    loss = method.loss
+    set_constant_output(loss.actor_network_params, torch.tensor([0.0, 0, 0, 0, 60.0, 0, 0]))  # pi(4) = 1
+    seen, call = [], loss._vmap_qnetworkN0
+    def spy(td, params):
+        seen.append(td.get(("agents", "action")).clone())
+        return call(td, params)
+    loss._vmap_qnetworkN0 = spy
+    loss(hand_batch(env, 3, REWARD, TERMINATED, ACTION))
+    assert len(seen) == 3  # target (next state), critic, actor
+    assert (seen[0] == 4).all()
+    assert torch.equal(seen[1], ACTION) and torch.equal(seen[2], ACTION)
+
+
 def test_actor_loss_rejects_unknown_objective():
     with pytest.raises(ValueError, match="method.actor_loss"):
         make_method("method=proposed", "method.actor_loss=reinforce")

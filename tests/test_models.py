@@ -314,6 +314,30 @@ def test_critic_rows_are_per_agent_and_centralised(trunk):
             assert not torch.allclose(after[:, i], before[:, i]), f"Q_{i} ignores agent {k}'s obs"
 
 
+def test_joint_action_critic_reads_the_others_actions_not_its_own():
+    """``Q_m(o_1..o_M, a_{-m}, .)``: row m changes with any other agent's action and with every
+    observation, never with agent m's own action (it scores all of them)."""
+    M = 3
+    torch.manual_seed(4)
+    net = build_critic_net(model_cfg(trunk="joint_action"), D, A, M, device="cpu").double()
+    obs = torch.randn(5, M, D, dtype=torch.float64)
+    action = torch.randint(0, A, (5, M))
+    out = net(obs, action)
+    assert out.shape == (5, M, A)
+    for k in range(M):
+        moved = action.clone()
+        moved[:, k] = (moved[:, k] + 1) % A
+        after = net(obs, moved)
+        for i in range(M):
+            if i == k:
+                torch.testing.assert_close(after[:, i], out[:, i])
+            else:
+                assert not torch.allclose(after[:, i], out[:, i]), f"Q_{i} ignores agent {k}'s action"
+        obs_k = obs.clone()
+        obs_k[:, k] += 1.0
+        assert all(not torch.allclose(net(obs_k, action)[:, i], out[:, i]) for i in range(M))
+
+
 # ---------------------------------------------------------------- Xavier init
 
 

@@ -27,7 +27,8 @@ class CTDEActorCritic(OffPolicyMethod):
             spec=env.full_action_spec_unbatched["agents", "action"], in_keys={"logits": LOGITS},
             out_keys=[env.action_key], distribution_class=torch.distributions.Categorical, return_log_prob=False,
         )
-        critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev), in_keys=[OBS], out_keys=[ACTION_VALUE])
+        critic_in = [OBS, env.action_key] if cfg.critic.trunk == "joint_action" else [OBS]  # joint: reads a_{-m} too
+        critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev), in_keys=critic_in, out_keys=[ACTION_VALUE])
         self.loss = DiscreteSACActorLoss(
             self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
             target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.get("fixed_alpha", False),

@@ -8,6 +8,11 @@ actor that saturates early on a poor action stays there (docs/learning.md).
 ``kl`` is the forward KL ``KL(softmax(min_k Q_k / alpha) || pi)``, a cross-entropy to the same
 Boltzmann target: its gradient in the logits is ``pi - softmax(Q / alpha)``, which never
 vanishes while the actor disagrees with its critic. Both have the same fixed point.
+
+A critic that reads the joint action (``critic.trunk: joint_action``) scores agent ``m``'s own
+actions given the others' actions: in the critic and actor terms those are the replay batch's;
+in the TD target, where the replay holds no next action, they are drawn from the current actors
+at the next state.
 """
 from __future__ import annotations
 
@@ -28,6 +33,16 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
             raise ValueError(f"method.actor_loss: must be one of {list(ACTOR_LOSSES)}, got {actor_loss!r}")
         super().__init__(*args, **kwargs)
         self.actor_objective = actor_loss
+
+    def _compute_target(self, tensordict: TensorDictBase) -> Tensor:
+        action_key = self.tensor_keys.action
+        if action_key not in self.qvalue_network.in_keys:
+            return super()._compute_target(tensordict)
+        with torch.no_grad(), self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
+            next_action = self.actor_network.get_dist(tensordict.get("next").clone(False)).sample()
+        tensordict = tensordict.clone(False)
+        tensordict.set(("next", *action_key) if isinstance(action_key, tuple) else ("next", action_key), next_action)
+        return super()._compute_target(tensordict)
 
     def actor_loss(self, tensordict: TensorDictBase) -> tuple[Tensor, dict[str, Tensor]]:
         if self.actor_objective == "sac":

@@ -81,9 +81,39 @@ class CentralCritic(nn.Module):
         return self.net(obs.flatten(-2)).unflatten(-1, (self.n_agents, self.n_outputs))
 
 
+class JointActionCritic(nn.Module):
+    """Every agent's action values ``Q_m(o_1..o_M, a_{-m}, .)`` given the other agents' actions
+    (the paper's ``Q(s, a)`` with the joint action, evaluated for each own action in one pass,
+    as COMA's critic does): ``obs [*B, M, D], action [*B, M] -> [*B, M, A]``.
+
+    Agent ``m``'s input is all observations and the one-hot joint action with its own entry
+    zeroed (``M·D + M·A`` inputs), so the zeroed block also tells the net which agent it is
+    scoring; one MLP is shared by the agents (with the team reward all ``Q_m`` are one ``Q(s, a)``).
+    """
+
+    def __init__(self, model, n_inputs: int, n_outputs: int, n_agents: int, *, device):
+        super().__init__()
+        self.n_outputs = n_outputs
+        self.net = MLP(in_features=n_agents * (n_inputs + n_outputs), out_features=n_outputs, depth=model.depth,
+                       num_cells=model.num_cells, activation_class=ACTIVATIONS[model.activation], device=device)
+        if model.init == "xavier":
+            xavier_init_(self.net)
+        self.register_buffer("others", (1.0 - torch.eye(n_agents, device=device)).repeat_interleave(n_outputs, -1))
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        M = obs.shape[-2]
+        one_hot = (action.unsqueeze(-1) == torch.arange(self.n_outputs, device=obs.device)).to(obs.dtype)  # [*B, M, A]
+        acts = one_hot.flatten(-2).unsqueeze(-2) * self.others  # [*B, M, M·A], agent m's own block zero
+        states = obs.flatten(-2).unsqueeze(-2).expand(*obs.shape[:-2], M, -1)  # [*B, M, M·D]
+        return self.net(torch.cat([states, acts], -1))
+
+
 def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device) -> nn.Module:
-    """Centralised critic ``Q_m(o_1..o_M, .)`` for every agent ``m``: ``trunk: shared`` is
-    :class:`CentralCritic`; ``trunk: per_agent`` is one centralised MLP per agent."""
+    """Centralised critic for every agent ``m``: ``trunk: shared`` is :class:`CentralCritic`
+    (``Q_m(o_1..o_M, .)``); ``per_agent`` is one centralised MLP per agent; ``joint_action`` is
+    :class:`JointActionCritic` (``Q_m(o_1..o_M, a_{-m}, .)``, which also reads the action)."""
     if model.trunk == "shared":
         return CentralCritic(model, n_inputs, n_outputs, n_agents, device=device)
+    if model.trunk == "joint_action":
+        return JointActionCritic(model, n_inputs, n_outputs, n_agents, device=device)
     return build_mlp(model, n_inputs, n_outputs, n_agents, centralised=True, device=device)
