@@ -35,7 +35,7 @@ def number(*, ge=None, gt=None, le=None, lt=None, **kwargs):
     return dataclasses.field(metadata={"bounds": bounds}, **kwargs)
 
 
-def finite(x) -> bool:
+def _finite(x) -> bool:
     try:
         return math.isfinite(x)
     except OverflowError:  # an int beyond the float range
@@ -43,7 +43,7 @@ def finite(x) -> bool:
 
 
 def _is_number(x) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and finite(x)
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and _finite(x)
 
 
 def _type_error(value, typ) -> str | None:
@@ -74,12 +74,9 @@ class Schema:
     where: ClassVar[str] = ""  # the node's dotted path in the composed config, as errors name it
 
     @classmethod
-    def key(cls, field: str) -> str:
-        return f"{cls.where}.{field}" if cls.where else field
-
-    @classmethod
     def fail(cls, field: str, msg: str) -> typing.NoReturn:
-        raise ValueError(f"{cls.key(field)}: {msg}")
+        """Raise the ``ValueError`` of ``field`` (a dotted path within this node)."""
+        raise ValueError(f"{cls.where}.{field}: {msg}" if cls.where else f"{field}: {msg}")
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -116,7 +113,7 @@ def build(schema: type[S], node: DictConfig | Mapping[str, Any], *, context: str
         node = OmegaConf.to_container(node, resolve=True)
     if not isinstance(node, Mapping):
         raise ValueError(f"{schema.where}: must be a node with the keys {names}, got {node!r}")
-    unknown = sorted(set(node) - set(names))
+    unknown = sorted(set(node) - set(names), key=str)
     if unknown:
         raise ValueError(f"{schema.where}: unknown key(s) {unknown}{context}; known keys are {sorted(names)}")
     required = [f.name for f in dataclasses.fields(schema)
