@@ -43,7 +43,7 @@ class ActorConfig(NetConfig):
 class CriticConfig(NetConfig):
     where = "method.critic"
 
-    trunk: str = choice("shared", "per_agent")
+    trunk: str = choice("shared", "per_agent", "joint_action")
 
 
 @dataclasses.dataclass(kw_only=True)
