@@ -73,9 +73,12 @@ TERMINATED = torch.tensor([[[False], [False]], [[True], [True]], [[False], [Fals
 ACTION = torch.tensor([[0, 6], [3, 1], [5, 5]])
 
 
-def test_sac_td_target_by_hand():
-    """Discrete SAC: target = r + gamma (1 - terminated) sum_a pi(a) (min_k Qt_k(a) - alpha log pi(a))."""
-    cfg, env, method = make_method("method=proposed", "method.gamma=0.9", "method.alpha_init=0.5")
+@pytest.mark.parametrize("value_target", ["actor", "boltzmann"])
+def test_sac_td_target_by_hand(value_target):
+    """Discrete SAC: target = r + gamma (1 - terminated) V(s'), with ``actor``
+    V = sum_a pi(a) (min_k Qt_k(a) - alpha log pi(a)) and ``boltzmann`` V = alpha logsumexp(min_k Qt_k / alpha)."""
+    _cfg, env, method = make_method("method=proposed", "method.gamma=0.9", "method.alpha_init=0.5",
+                                    f"method.value_target={value_target}")
     loss, M = method.loss, env.n_agents
     online = torch.tensor([[float(i) for i in range(M * A)], [float(2 * i) - 3 for i in range(M * A)]])  # [K=2, M*A]
     target = torch.tensor([[10.0 - i for i in range(M * A)], [float(i % 5) for i in range(M * A)]])
@@ -89,7 +92,11 @@ def test_sac_td_target_by_hand():
     want = 0.0
     for b in range(3):
         for m in range(M):
-            v_next = sum(min(target[0, m * A + a], target[1, m * A + a]) for a in range(A)) / A + alpha * math.log(A)
+            min_t = [min(target[0, m * A + a], target[1, m * A + a]).item() for a in range(A)]
+            if value_target == "actor":  # uniform pi: log pi = -ln 7
+                v_next = sum(min_t) / A + alpha * math.log(A)
+            else:
+                v_next = alpha * math.log(sum(math.exp(v / alpha) for v in min_t))
             y = REWARD[b, m, 0] + gamma * (1.0 - float(TERMINATED[b, m, 0])) * v_next
             want += sum((online[k, m * A + ACTION[b, m]] - y) ** 2 for k in range(2))
     want /= 3 * M
@@ -147,9 +154,11 @@ def test_joint_action_critic_target_takes_the_next_actions_from_the_actor():
     assert torch.equal(seen[1], ACTION) and torch.equal(seen[2], ACTION)
 
 
-def test_actor_loss_rejects_unknown_objective():
+def test_loss_rejects_unknown_objective():
     with pytest.raises(ValueError, match="method.actor_loss"):
         make_method("method=proposed", "method.actor_loss=reinforce")
+    with pytest.raises(ValueError, match="method.value_target"):
+        make_method("method=proposed", "method.value_target=max")
 
 
 def test_dqn_td_target_by_hand():

@@ -34,6 +34,7 @@ class CTDEActorCritic(OffPolicyMethod):
             target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.get("fixed_alpha", False),
             delay_qvalue=True,
             loss_function=cfg.critic_loss, actor_loss=cfg.get("actor_loss", "sac"),
+            value_target=cfg.get("value_target", "actor"),
         )
         self.loss.set_keys(
             action_value=ACTION_VALUE, action=env.action_key, reward=env.reward_key,

@@ -9,6 +9,13 @@ actor that saturates early on a poor action stays there (docs/learning.md).
 Boltzmann target: its gradient in the logits is ``pi - softmax(Q / alpha)``, which never
 vanishes while the actor disagrees with its critic. Both have the same fixed point.
 
+The TD target's next-state value is ``value_target``: ``actor`` is TorchRL's,
+``V(s') = E_{a'~pi}[min_k Qt_k(s', a') - alpha log pi(a'|o')]``, the value of the current actor;
+``boltzmann`` is soft Q-learning's (Haarnoja et al., 2017),
+``V(s') = alpha logsumexp_a' (min_k Qt_k(s', a') / alpha)``, the value of the critic's own
+Boltzmann policy ``softmax(Q / alpha)`` (the target of the ``kl`` actor), which tends to
+``max_a' Q`` as ``alpha -> 0``: the critic no longer waits for the actor to improve.
+
 A critic that reads the joint action (``critic.trunk: joint_action``) scores agent ``m``'s own
 actions given the others' actions: in the critic and actor terms those are the replay batch's;
 in the TD target, where the replay holds no next action, they are drawn from the current actors
@@ -22,27 +29,37 @@ from torch import Tensor
 from torchrl.objectives import DiscreteSACLoss
 
 ACTOR_LOSSES = ("sac", "kl")
+VALUE_TARGETS = ("actor", "boltzmann")
 
 
 class DiscreteSACActorLoss(DiscreteSACLoss):
-    """``DiscreteSACLoss`` whose actor term is ``actor_loss`` (``sac`` | ``kl``); critic, temperature
-    and targets are TorchRL's unchanged."""
+    """``DiscreteSACLoss`` whose actor term is ``actor_loss`` (``sac`` | ``kl``) and whose TD target's
+    next-state value is ``value_target`` (``actor`` | ``boltzmann``); the rest is TorchRL's."""
 
-    def __init__(self, *args, actor_loss: str = "sac", **kwargs):
+    def __init__(self, *args, actor_loss: str = "sac", value_target: str = "actor", **kwargs):
         if actor_loss not in ACTOR_LOSSES:
             raise ValueError(f"method.actor_loss: must be one of {list(ACTOR_LOSSES)}, got {actor_loss!r}")
+        if value_target not in VALUE_TARGETS:
+            raise ValueError(f"method.value_target: must be one of {list(VALUE_TARGETS)}, got {value_target!r}")
         super().__init__(*args, **kwargs)
-        self.actor_objective = actor_loss
+        self.actor_objective, self.value_target = actor_loss, value_target
 
     def _compute_target(self, tensordict: TensorDictBase) -> Tensor:
         action_key = self.tensor_keys.action
-        if action_key not in self.qvalue_network.in_keys:
-            return super()._compute_target(tensordict)
-        with torch.no_grad(), self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
-            next_action = self.actor_network.get_dist(tensordict.get("next").clone(False)).sample()
         tensordict = tensordict.clone(False)
-        tensordict.set(("next", *action_key) if isinstance(action_key, tuple) else ("next", action_key), next_action)
-        return super()._compute_target(tensordict)
+        if action_key in self.qvalue_network.in_keys:  # the joint-action critic: a'_{-m} from the actors
+            with torch.no_grad(), self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
+                next_action = self.actor_network.get_dist(tensordict.get("next").clone(False)).sample()
+            tensordict.set(("next", *action_key) if isinstance(action_key, tuple) else ("next", action_key), next_action)
+        if self.value_target == "actor":
+            return super()._compute_target(tensordict)
+        with torch.no_grad():
+            next_q = self._vmap_qnetworkN0(tensordict.get("next").clone(False), self.target_qvalue_network_params)
+            min_q = next_q.get(self.tensor_keys.action_value).min(0)[0]  # [*B, M, A]
+            alpha = self._alpha.detach()
+            tensordict.set(("next", self.value_estimator.tensor_keys.value),
+                           alpha * torch.logsumexp(min_q / alpha, dim=-1, keepdim=True))
+            return self.value_estimator.value_estimate(tensordict).squeeze(-1)
 
     def actor_loss(self, tensordict: TensorDictBase) -> tuple[Tensor, dict[str, Tensor]]:
         if self.actor_objective == "sac":
