@@ -24,6 +24,8 @@ from uavmarl.training.loop import evaluate
 
 REPO = Path(__file__).resolve().parents[1]
 A = 7
+# the hand-computed loss tests set the critic's outputs through its output biases: one trunk, M·7 outputs
+SHARED_CRITIC = ["method.critic.trunk=shared"]
 SMALL_ENV = ["env.n_ues=5", "env.n_agents=2", "env.n_nonagents=1", "env.episode_steps=4"]
 
 
@@ -78,7 +80,7 @@ def test_sac_td_target_by_hand(value_target):
     """Discrete SAC: target = r + gamma (1 - terminated) V(s'), with ``actor``
     V = sum_a pi(a) (min_k Qt_k(a) - alpha log pi(a)) and ``boltzmann`` V = alpha logsumexp(min_k Qt_k / alpha)."""
     _cfg, env, method = make_method("method=proposed", "method.gamma=0.9", "method.alpha_init=0.5",
-                                    f"method.value_target={value_target}")
+                                    f"method.value_target={value_target}", *SHARED_CRITIC)
     loss, M = method.loss, env.n_agents
     online = torch.tensor([[float(i) for i in range(M * A)], [float(2 * i) - 3 for i in range(M * A)]])  # [K=2, M*A]
     target = torch.tensor([[10.0 - i for i in range(M * A)], [float(i % 5) for i in range(M * A)]])
@@ -110,7 +112,7 @@ def test_actor_loss_by_hand(objective):
     """The actor term on constant networks: ``sac`` is sum_a pi(a) (alpha log pi(a) - min_k Q_k(a));
     ``kl`` is the cross-entropy -sum_a softmax(min_k Q_k / alpha)(a) log pi(a), whose gradient in
     the logits is pi - softmax(min_k Q_k / alpha)."""
-    cfg, env, method = make_method("method=proposed", f"method.actor_loss={objective}", "method.alpha_init=0.5")
+    cfg, env, method = make_method("method=proposed", f"method.actor_loss={objective}", "method.alpha_init=0.5", *SHARED_CRITIC)
     loss, M, alpha = method.loss, env.n_agents, 0.5
     logits = torch.tensor([0.0, 1.0, -1.0, 2.0, 0.5, 0.0, -2.0])
     q = torch.tensor([[float(i % 4) for i in range(M * A)], [3.0 - 0.5 * i for i in range(M * A)]])  # [K=2, M*A]

@@ -338,6 +338,26 @@ def test_joint_action_critic_reads_the_others_actions_not_its_own():
         assert all(not torch.allclose(net(obs_k, action)[:, i], out[:, i]) for i in range(M))
 
 
+def test_dueling_critic_ranks_actions_on_the_own_observation():
+    """``Q_m = V_m(o_1..o_M) + A_m(o_m, .) - mean A_m``: another agent's observation shifts all of
+    Q_m's actions by one amount (the action differences stay), the own observation changes them."""
+    M = 3
+    torch.manual_seed(5)
+    net = build_critic_net(model_cfg(trunk="dueling"), D, A, M, device="cpu").double()
+    obs = torch.randn(4, M, D, dtype=torch.float64)
+    out = net(obs)
+    assert out.shape == (4, M, A)
+    gaps = lambda q: q - q[..., :1]  # noqa: E731
+    for k in range(M):
+        before, after = changes(net, obs, k)
+        for i in range(M):
+            assert not torch.allclose(after[:, i], before[:, i]), f"Q_{i} ignores agent {k}'s obs"
+            if i == k:
+                assert not torch.allclose(gaps(after[:, i]), gaps(before[:, i]))
+            else:
+                torch.testing.assert_close(gaps(after[:, i]), gaps(before[:, i]))
+
+
 # ---------------------------------------------------------------- Xavier init
 
 

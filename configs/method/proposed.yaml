@@ -14,7 +14,7 @@ actor:
   activation: relu
   init: xavier                 # xavier | default
 critic:
-  trunk: shared                # shared (one trunk over all observations, a head per agent) | per_agent
+  trunk: dueling               # dueling (centralised V(o_1..o_M) + own-observation advantage A_m(o_m, .)) | shared (one trunk over all observations, a head per agent) | per_agent | joint_action (also reads a_{-m}); models/nets.py
   depth: 5
   num_cells: 64
   activation: relu
@@ -37,4 +37,5 @@ alpha_init: 0.05
 fixed_alpha: false             # true: alpha stays at alpha_init (no temperature learning)
 num_qvalue_nets: 2             # twin critics, min over them in the target
 actor_loss: sac                # sac (TorchRL: E_pi[alpha log pi - Q]) | kl (cross-entropy to softmax(Q / alpha)); methods/losses.py
+value_target: actor            # actor (TorchRL: E_pi[Qt - alpha log pi]) | boltzmann (alpha logsumexp(Qt / alpha)); methods/losses.py
 critic_loss: l2                # Algorithm 1 line 13: squared TD error (l2 | smooth_l1)

@@ -108,12 +108,34 @@ class JointActionCritic(nn.Module):
         return self.net(torch.cat([states, acts], -1))
 
 
+class DuelingCritic(nn.Module):
+    """``Q_m(o_1..o_M, a) = V_m(o_1..o_M) + A_m(o_m, a) - mean_a' A_m(o_m, a')``: a centralised state
+    value (a :class:`CentralCritic` with one output per agent) plus an advantage of the agent's
+    own action from its own observation (one MLP per agent): ``obs [*B, M, D] -> [*B, M, A]``.
+
+    The action ranking then reads what the agent's actor reads, and the state value, which
+    carries most of Q's variance, reads everything.
+    """
+
+    def __init__(self, model, n_inputs: int, n_outputs: int, n_agents: int, *, device):
+        super().__init__()
+        self.value = CentralCritic(model, n_inputs, 1, n_agents, device=device)
+        self.advantage = build_mlp(model, n_inputs, n_outputs, n_agents, centralised=False, device=device)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        adv = self.advantage(obs)
+        return self.value(obs) + adv - adv.mean(-1, keepdim=True)
+
+
 def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device) -> nn.Module:
     """Centralised critic for every agent ``m``: ``trunk: shared`` is :class:`CentralCritic`
     (``Q_m(o_1..o_M, .)``); ``per_agent`` is one centralised MLP per agent; ``joint_action`` is
-    :class:`JointActionCritic` (``Q_m(o_1..o_M, a_{-m}, .)``, which also reads the action)."""
+    :class:`JointActionCritic` (``Q_m(o_1..o_M, a_{-m}, .)``, which also reads the action);
+    ``dueling`` is :class:`DuelingCritic` (centralised value, own-observation advantage)."""
     if model.trunk == "shared":
         return CentralCritic(model, n_inputs, n_outputs, n_agents, device=device)
+    if model.trunk == "dueling":
+        return DuelingCritic(model, n_inputs, n_outputs, n_agents, device=device)
     if model.trunk == "joint_action":
         return JointActionCritic(model, n_inputs, n_outputs, n_agents, device=device)
     return build_mlp(model, n_inputs, n_outputs, n_agents, centralised=True, device=device)

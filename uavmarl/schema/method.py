@@ -43,7 +43,7 @@ class ActorConfig(NetConfig):
 class CriticConfig(NetConfig):
     where = "method.critic"
 
-    trunk: str = choice("shared", "per_agent", "joint_action")
+    trunk: str = choice("shared", "per_agent", "joint_action", "dueling")
 
 
 @dataclasses.dataclass(kw_only=True)
@@ -103,6 +103,7 @@ class CTDESACConfig(IQLConfig):
     target_entropy_weight: float = unit()
     num_qvalue_nets: int = number(ge=1)
     actor_loss: str = choice("sac", "kl")
+    value_target: str = choice("actor", "boltzmann")
     critic_loss: str = choice("l2", "smooth_l1")
 
 
