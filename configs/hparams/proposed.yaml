@@ -31,5 +31,7 @@ hydra:
       method.target_entropy_weight: interval(0.05, 0.5)
       method.eps_init: interval(0.0, 0.3)
       method.critic.num_cells: choice(64, 128)
+      method.critic.trunk: choice(dueling, shared)
+      method.actor_loss: choice(sac, kl)
       trainer.updates_per_batch: choice(16, 32, 64, 128)
       trainer.batch_size: choice(128, 256, 512)
