@@ -1,7 +1,8 @@
 """Proposed and Comp2: CTDE off-policy actor-critic (the paper's Algorithm 1) on TorchRL's
-``DiscreteSACLoss`` (with a choice of actor objective, methods/losses.py): per-agent actors (CommNet leader + DNN followers, or all CommNet),
-a centralised critic ``Q_m(o_1..o_M, a_m)`` per agent with a target copy, replay and
-epsilon-greedy exploration on top of the sampled action."""
+``DiscreteSACLoss`` (with a choice of actor objective and TD target, methods/losses.py):
+per-agent actors (CommNet leader + DNN followers, or all CommNet), a centralised critic
+``Q_m`` per agent (``critic.trunk``; by default dueling, ``V_m(o_1..o_M) + A_m(o_m, .)``) with
+twin target copies, replay and epsilon-greedy exploration on top of the sampled action."""
 from __future__ import annotations
 
 import torch
