@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 
-from uavmarl.evaluation import aggregates, curves, paper, report
+from uavmarl.evaluation import aggregates, claims, curves, paper, report
 from uavmarl.evaluation.results import EnergyGain, Evaluation, Stat, TableIV
 from uavmarl.evaluation.runs import Run, load_run, mean_ci95, scan_runs
 from uavmarl.training import train
@@ -298,6 +298,12 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_eval
     assert "| Random end | Spread (reference) end |\n" in final  # no untrained (step 0) column for either
     for kind in ("iqm", "profile", "improvement"):
         assert f"(figures/pomdp_{kind}.png)" in agg
+    # the paper's claims: Proposed [1300, 1301] against Comp1 [1200, 1201], t-CIs ± 6.35 apart; the
+    # support rate has no per-run values in the stub and Comp2 no runs, so those claims are left out
+    tested = text[text.index(report.SECTIONS[4]):text.index(report.SECTIONS[5])]
+    assert ("| POMDP (partial observation) | return per episode | Proposed > Comp1 | Fig. 3(a): Proposed ≈ 1,000, "
+            "Comp1 ≈ 900 | 1300.5 ± 6.4 (2) | 1200.5 ± 6.4 (2) | 1.00 | **shown** |") in tested
+    assert "Comp2" not in tested and "support rate" not in tested
 
 
 def test_rliable_aggregates_against_hand_computations(tmp_path):
@@ -329,6 +335,35 @@ def test_rliable_aggregates_against_hand_computations(tmp_path):
     assert png_size(figs[1]) == px(aggregates.PROFILE_SIZE)
     assert png_size(figs[0])[1] > png_size(aggregates.interval_figure(
         aggregates.aggregate({"x": [1.0]}, reps=10), tmp_path / "one.png", labels={}, colors={}, title="t", score="s"))[1]
+
+
+def test_claim_verdicts_against_hand_computations():
+    # [10, 11, 12]: mean 11, sd 1, t(0.975, 2) = 4.303, so the CI is 11 ± 2.484 = [8.516, 13.484]
+    more, level = paper.Claim("return", "pomdp", "x", "y", ">", ""), paper.Claim("return", "fomdp", "x", "y", "≈", "")
+    x = [10.0, 11.0, 12.0]
+    shown = claims.judge(more, x, [4.0, 5.0, 6.0])  # [2.516, 7.484], wholly below 8.516
+    assert shown.outcome == "shown" and shown.runs == (3, 3) and shown.p_higher == 1.0
+    assert shown.higher.mean == pytest.approx(11.0) and shown.higher.ci == pytest.approx(4.302653 / math.sqrt(3))
+    assert claims.judge(more, [4.0, 5.0, 6.0], x).outcome == "reversed"
+    overlap = claims.judge(more, x, [7.0, 8.0, 9.0])  # [5.516, 10.484] overlaps [8.516, 13.484]
+    assert overlap.outcome == "not separated" and overlap.p_higher == 1.0  # every pair won, yet not at 95 %
+    # P(x > y) over the 9 pairs: 3 wins against 9, a win and a tie against 11, none against 13 -> 4.5 / 9
+    assert claims.judge(more, x, [9.0, 11.0, 13.0]).p_higher == pytest.approx(0.5)
+    assert claims.judge(level, x, [7.0, 8.0, 9.0]).outcome == "level"
+    assert claims.judge(level, x, [4.0, 5.0, 6.0]).outcome == "not level"
+    assert claims.judge(more, x, [1.0]).outcome == "not tested"  # one run: no CI
+
+
+def test_claims_tested_only_where_the_sweep_has_both_methods():
+    ev = Evaluation()
+    for method, values in (("proposed", [3.0, 4.0]), ("comp1", [1.0, 2.0])):
+        ev.group("pomdp", method).runs, ev.group("pomdp", method).per_run = ["a", "b"], {"return": values}
+    ev.group("fomdp", "proposed").runs, ev.group("fomdp", "proposed").per_run = ["c"], {"return": [5.0]}
+    found = claims.verdicts(ev, paper.CLAIMS)
+    assert [(v.claim.env, v.claim.higher, v.claim.lower, v.claim.metric) for v in found] == [("pomdp", "proposed", "comp1", "return")]
+    assert {(c.env, c.higher, c.lower) for c in paper.CLAIMS if c.metric == "return"} >= {
+        ("pomdp", "proposed", "comp1"), ("pomdp", "proposed", "comp2"), ("pomdp", "comp1", "comp2")}
+    assert all(c.relation in (">", "≈") for c in paper.CLAIMS)
 
 
 # ---------------------------------------------------------------- the report on a tiny trained sweep

@@ -7,9 +7,12 @@ Fig. 6 = UEs served, Fig. 7 = each agent's QoS, Fig. 8 = overlapping rate, Fig. 
 energy, Figs. 10-11 = positions and altitudes); tables likewise (Table IV = UEs served per time
 step, Table V = computational cost). The figures themselves are not in paper.tex, only the text's
 readings of them, so those values are approximate ("about 1,000") and are kept as the text
-gives them. ``None`` means the paper gives no number.
+gives them. ``None`` means the paper gives no number. ``CLAIMS`` are the orderings its text states
+between the learning methods, tested by ``uavmarl.evaluation.claims``.
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 # Fig. 3(a) and its text, POMDP: "The proposed method has the highest reward at about 1,000 ...
 # Comp1 follows the next at around 900, and Comp2 converges to the smallest reward value at about
@@ -82,3 +85,31 @@ ENERGY_GAIN_MEAN_PCT = 25.02
 
 # Table V: computational cost in FLOPs per forward pass (the paper writes "FLOPS").
 TABLE_V_FLOPS = {"DNN": 38_457, "CommNet": 422_201, "Proposed": 537_572, "Comp1": 153_828, "Comp2": 1_688_804}
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One comparison the paper's text states between two learning methods: ``higher`` above
+    ``lower`` (``relation`` ">") or the two level (``relation`` "≈") in ``metric`` (a key of the
+    evaluation's per-run values) in ``env``; ``source`` quotes where the paper says it."""
+
+    metric: str
+    env: str
+    higher: str
+    lower: str
+    relation: str
+    source: str
+
+
+# Section V-B. Fig. 3(a) (POMDP): Proposed ≈ 1,000 > Comp1 ≈ 900 > Comp2 ≈ 800; Fig. 3(b) (FOMDP):
+# every method "converges from 900 to 950"; Fig. 5(a) (POMDP): Proposed ≈ 0.9, Comp1 and Comp2 ≈ 0.8.
+CLAIMS = (
+    Claim("return", "pomdp", "proposed", "comp1", ">", "Fig. 3(a): Proposed ≈ 1,000, Comp1 ≈ 900"),
+    Claim("return", "pomdp", "proposed", "comp2", ">", "Fig. 3(a): Proposed ≈ 1,000, Comp2 ≈ 800"),
+    Claim("return", "pomdp", "comp1", "comp2", ">", "Fig. 3(a): Comp1 ≈ 900, Comp2 ≈ 800"),
+    Claim("support_rate", "pomdp", "proposed", "comp1", ">", "Fig. 5(a): Proposed ≈ 0.9, Comp1 ≈ 0.8"),
+    Claim("support_rate", "pomdp", "proposed", "comp2", ">", "Fig. 5(a): Proposed ≈ 0.9, Comp2 ≈ 0.8"),
+    Claim("return", "fomdp", "proposed", "comp1", "≈", "Fig. 3(b): every method 900–950"),
+    Claim("return", "fomdp", "proposed", "comp2", "≈", "Fig. 3(b): every method 900–950"),
+    Claim("return", "fomdp", "comp1", "comp2", "≈", "Fig. 3(b): every method 900–950"),
+)

@@ -1,0 +1,32 @@
+"""The paper's orderings of the learning methods, each tested on the sweep's runs
+(:mod:`uavmarl.evaluation.claims`): shown, reversed, or not separated at 95 %."""
+from __future__ import annotations
+
+from uavmarl.evaluation import claims, paper
+from uavmarl.evaluation.report.context import Context
+from uavmarl.evaluation.report.format import env_title, label, pm, table
+
+TITLE = "## The paper's claims, tested"
+FORMATS = {"return": ".1f", "support_rate": ".3f"}
+METRIC_NAMES = {"return": "return per episode", "support_rate": "support rate τ"}
+
+
+def lines(ctx: Context) -> list[str]:
+    out = [TITLE, "",
+           "Each ordering the paper's text states between the learning methods, against the runs above: a run (seed) "
+           "is one value (its mean over the evaluation episodes), a method's 95 % Student-t CI is over its runs, and "
+           "a claim X > Y is **shown** when X's CI lies wholly above Y's, **reversed** when wholly below, and **not "
+           "separated** when they overlap (a claim X ≈ Y: **level** when they overlap); **not tested** with fewer than "
+           f"{claims.MIN_RUNS} runs of either. P(X > Y) is the probability of improvement over the pairs of runs.", ""]
+    found = claims.verdicts(ctx.evaluation, paper.CLAIMS)
+    rows = []
+    for v in found:
+        c, fmt = v.claim, FORMATS.get(v.claim.metric, ".3g")
+        rows.append([env_title(c.env), METRIC_NAMES.get(c.metric, c.metric), f"{label(c.higher)} {c.relation} {label(c.lower)}",
+                     c.source, f"{pm(v.higher, fmt)} ({v.runs[0]})", f"{pm(v.lower, fmt)} ({v.runs[1]})",
+                     f"{v.p_higher:.2f}", f"**{v.outcome}**"])
+    if rows:
+        out += table(["env", "metric", "claim", "paper", "X here (runs)", "Y here (runs)", "P(X > Y)", "verdict"], rows)
+    else:
+        out.append("No claim can be tested: the sweep lacks the two methods of every claim in the same env.")
+    return out + [""]
