@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from uavmarl.evaluation import claims, paper
 from uavmarl.evaluation.report.context import Context
+from uavmarl.evaluation.report.final_results import METRICS
 from uavmarl.evaluation.report.format import env_title, label, pm, table
 
 TITLE = "## The paper's claims, tested"
-FORMATS = {"return": ".1f", "support_rate": ".3f"}
-METRIC_NAMES = {"return": "return per episode", "support_rate": "support rate τ"}
 
 
 def lines(ctx: Context) -> list[str]:
@@ -21,8 +20,9 @@ def lines(ctx: Context) -> list[str]:
     found = claims.verdicts(ctx.evaluation, paper.CLAIMS)
     rows = []
     for v in found:
-        c, fmt = v.claim, FORMATS.get(v.claim.metric, ".3g")
-        rows.append([env_title(c.env), METRIC_NAMES.get(c.metric, c.metric), f"{label(c.higher)} {c.relation} {label(c.lower)}",
+        c = v.claim
+        name, fmt = METRICS.get(c.metric, (c.metric, ".3g"))
+        rows.append([env_title(c.env), name, f"{label(c.higher)} {c.relation} {label(c.lower)}",
                      c.source, f"{pm(v.higher, fmt)} ({v.runs[0]})", f"{pm(v.lower, fmt)} ({v.runs[1]})",
                      f"{v.p_higher:.2f}", f"**{v.outcome}**"])
     if rows:
