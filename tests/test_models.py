@@ -17,8 +17,10 @@ from uavmarl.models import CommNet, MultiAgentCommNet, build_actor_net, build_cr
 D, H, A = 6, 8, 7  # small observation, hidden and action sizes keep every test instant
 
 
-def model_cfg(actor="commnet", depth=3, num_cells=H, init="xavier", activation="relu", trunk="shared"):
-    return OmegaConf.create(dict(actor=actor, depth=depth, num_cells=num_cells, activation=activation, init=init, trunk=trunk))
+def model_cfg(actor="commnet", depth=3, num_cells=H, init="xavier", activation="relu", trunk="shared", advantage="actor",
+              share_params=False):
+    return OmegaConf.create(dict(actor=actor, depth=depth, num_cells=num_cells, activation=activation, init=init, trunk=trunk,
+                                 advantage=advantage, share_params=share_params))
 
 
 def relu(x):
@@ -338,22 +340,31 @@ def test_joint_action_critic_reads_the_others_actions_not_its_own():
         assert all(not torch.allclose(net(obs_k, action)[:, i], out[:, i]) for i in range(M))
 
 
-def test_dueling_critic_ranks_actions_on_the_own_observation():
-    """``Q_m = V_m(o_1..o_M) + A_m(o_m, .) - mean A_m``: another agent's observation shifts all of
-    Q_m's actions by one amount (the action differences stay), the own observation changes them."""
+@pytest.mark.parametrize("advantage,actor,central", [
+    ("own", "commnet", [False, False, False]),
+    ("all", "dnn", [True, True, True]),
+    ("actor", "leader_commnet", [False, False, True]),
+    ("actor", "commnet", [True, True, True]),
+    ("actor", "dnn", [False, False, False]),
+])
+def test_dueling_critic_advantage_reads_what_it_is_told(advantage, actor, central):
+    """``Q_m = V_m(o_1..o_M) + A_m(x_m, .) - mean A_m``: every observation moves Q_m; another agent's
+    observation changes Q_m's action differences exactly when A_m reads every observation
+    (``advantage: all``, or ``actor`` for an agent whose actor is a CommNet), the own one always."""
     M = 3
     torch.manual_seed(5)
-    net = build_critic_net(model_cfg(trunk="dueling"), D, A, M, device="cpu").double()
+    net = build_critic_net(model_cfg(trunk="dueling", advantage=advantage), D, A, M, device="cpu", actor=actor).double()
     obs = torch.randn(4, M, D, dtype=torch.float64)
     out = net(obs)
     assert out.shape == (4, M, A)
+    torch.testing.assert_close(out.mean(-1), net.value(obs).squeeze(-1))  # the advantage is centred
     gaps = lambda q: q - q[..., :1]  # noqa: E731
     for k in range(M):
         before, after = changes(net, obs, k)
         for i in range(M):
             assert not torch.allclose(after[:, i], before[:, i]), f"Q_{i} ignores agent {k}'s obs"
-            if i == k:
-                assert not torch.allclose(gaps(after[:, i]), gaps(before[:, i]))
+            if i == k or central[i]:
+                assert not torch.allclose(gaps(after[:, i]), gaps(before[:, i])), f"A_{i} ignores agent {k}'s obs"
             else:
                 torch.testing.assert_close(gaps(after[:, i]), gaps(before[:, i]))
 

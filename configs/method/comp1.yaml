@@ -7,6 +7,7 @@ name: comp1
 algorithm: iql
 actor:
   actor: dnn
+  share_params: false
   depth: 5
   num_cells: 64
   activation: relu

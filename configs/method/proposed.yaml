@@ -9,12 +9,14 @@ name: proposed
 algorithm: ctde_sac            # ctde_sac | iql | random | spread | planner
 actor:
   actor: leader_commnet        # dnn | commnet | leader_commnet
+  share_params: false          # true: one set of weights for the agents of one kind (paper Section IV; the followers here)
   depth: 5                     # hidden layers (CommNet: encoder + depth-1 communication layers); +1 output layer
   num_cells: 64
   activation: relu
   init: xavier                 # xavier | default
 critic:
-  trunk: dueling               # dueling (centralised V(o_1..o_M) + own-observation advantage A_m(o_m, .)) | shared (one trunk over all observations, a head per agent) | per_agent | joint_action (also reads a_{-m}); models/nets.py
+  trunk: dueling               # dueling (centralised V(o_1..o_M) + advantage A_m(x_m, .)) | shared (one trunk over all observations, a head per agent) | per_agent | joint_action (also reads a_{-m}); models/nets.py
+  advantage: actor             # dueling: A_m reads what agent m's actor reads (actor) | o_m only (own) | o_1..o_M (all)
   depth: 5
   num_cells: 64
   activation: relu

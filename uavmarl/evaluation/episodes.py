@@ -19,7 +19,7 @@ from uavmarl.envs.world import N_ACTIONS
 from uavmarl.methods import Method
 from uavmarl.training.metrics import episode_values
 
-_ACTION_SEED_OFFSET = 7919  # the random policy's own generator: seed + this
+RANDOM_SEED_OFFSET = 7919  # the random policy's own generator: seed + this
 
 
 class UniformRandomPolicy:
@@ -49,7 +49,7 @@ def greedy_rollout(cfg: DictConfig, method: Method | None, *, episodes: int, see
     env = UAVBSEnv(cfg.env, num_envs=episodes, device=device, seed=seed)
     policy = getattr(method, "eval_policy", None)
     if policy is None:
-        policy = UniformRandomPolicy(env.n_agents, seed=seed + _ACTION_SEED_OFFSET, device=env.device)
+        policy = UniformRandomPolicy(env.n_agents, seed=seed + RANDOM_SEED_OFFSET, device=env.device)
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         rollout = env.rollout(env.cfg.episode_steps, policy, break_when_any_done=False)
     return rollout.to("cpu")

@@ -1,7 +1,8 @@
 """Proposed and Comp2: CTDE off-policy actor-critic (the paper's Algorithm 1) on TorchRL's
 ``DiscreteSACLoss`` (with a choice of actor objective and TD target, methods/losses.py):
 per-agent actors (CommNet leader + DNN followers, or all CommNet), a centralised critic
-``Q_m`` per agent (``critic.trunk``; by default dueling, ``V_m(o_1..o_M) + A_m(o_m, .)``) with
+``Q_m`` per agent (``critic.trunk``; by default dueling, ``V_m(o_1..o_M) + A_m(x_m, .)`` with the advantage
+reading what agent ``m``'s actor reads, ``critic.advantage: actor``) with
 twin target copies, replay and epsilon-greedy exploration on top of the sampled action."""
 from __future__ import annotations
 
@@ -29,7 +30,7 @@ class CTDEActorCritic(OffPolicyMethod):
             out_keys=[env.action_key], distribution_class=torch.distributions.Categorical, return_log_prob=False,
         )
         critic_in = [OBS, env.action_key] if cfg.critic.trunk == "joint_action" else [OBS]  # joint: reads a_{-m} too
-        critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev), in_keys=critic_in, out_keys=[ACTION_VALUE])
+        critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev, actor=cfg.actor.actor), in_keys=critic_in, out_keys=[ACTION_VALUE])
         self.loss = DiscreteSACActorLoss(
             self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
             target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.get("fixed_alpha", False),

@@ -30,17 +30,21 @@ def xavier_init_(net: nn.Module) -> nn.Module:
     return net
 
 
-def build_mlp(model, n_inputs: int, n_outputs: int, n_agents: int, *, centralised: bool, device, use_td_params: bool = True) -> MultiAgentMLP:
-    """Per-agent (``share_params=False``) MLP: ``depth`` hidden layers of ``num_cells`` and a linear output."""
+def build_mlp(model, n_inputs: int, n_outputs: int, n_agents: int, *, centralised: bool, device, use_td_params: bool = True,
+              share_params: bool = False) -> MultiAgentMLP:
+    """Per-agent MLP, one set of weights per agent (or one for all with ``share_params``):
+    ``depth`` hidden layers of ``num_cells`` and a linear output."""
     net = MultiAgentMLP(n_agent_inputs=n_inputs, n_agent_outputs=n_outputs, n_agents=n_agents,
-                        centralized=centralised, share_params=False, depth=model.depth, num_cells=model.num_cells,
+                        centralized=centralised, share_params=share_params, depth=model.depth, num_cells=model.num_cells,
                         activation_class=ACTIVATIONS[model.activation], device=device, use_td_params=use_td_params)
     return xavier_init_(net) if model.init == "xavier" else net
 
 
-def build_commnet(model, n_inputs: int, n_outputs: int, n_agents: int, n_input_agents: int, *, device, use_td_params: bool = True) -> MultiAgentCommNet:
-    """``n_agents`` CommNets of ``depth - 1`` communication layers (so ``depth + 1`` dense layers in all)."""
-    net = MultiAgentCommNet(n_inputs, n_outputs, n_agents, n_input_agents=n_input_agents, share_params=False,
+def build_commnet(model, n_inputs: int, n_outputs: int, n_agents: int, n_input_agents: int, *, device, use_td_params: bool = True,
+                  share_params: bool = False) -> MultiAgentCommNet:
+    """``n_agents`` CommNets of ``depth - 1`` communication layers (so ``depth + 1`` dense layers in all),
+    one set of weights each (or one for all with ``share_params``)."""
+    net = MultiAgentCommNet(n_inputs, n_outputs, n_agents, n_input_agents=n_input_agents, share_params=share_params,
                             num_cells=model.num_cells, comm_layers=model.depth - 1,
                             activation_class=ACTIVATIONS[model.activation], device=device, use_td_params=use_td_params)
     return xavier_init_(net) if model.init == "xavier" else net
@@ -49,36 +53,39 @@ def build_commnet(model, n_inputs: int, n_outputs: int, n_agents: int, n_input_a
 def build_actor_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device, use_td_params: bool = True) -> nn.Module:
     """The actor of a method: ``dnn`` (every agent an MLP on its own observation), ``commnet``
     (every agent its own CommNet over all observations) or ``leader_commnet`` (agent M-1 a
-    CommNet, the others MLPs: the Proposed method)."""
-    kw = dict(device=device, use_td_params=use_td_params)
+    CommNet, the others MLPs: the Proposed method). ``share_params`` (the paper's "the training
+    parameters ... are shared", Section IV) gives the agents of one kind one set of weights: all
+    agents for ``dnn`` and ``commnet``, the followers for ``leader_commnet``. A shared MultiAgentMLP
+    does not copy one output to every agent here: each agent's row reads its own observation."""
+    kw = dict(device=device, use_td_params=use_td_params, share_params=model.share_params)
     if model.actor == "dnn":
         return build_mlp(model, n_inputs, n_outputs, n_agents, centralised=False, **kw)
     if model.actor == "commnet":
         return build_commnet(model, n_inputs, n_outputs, n_agents, n_agents, **kw)
     if model.actor == "leader_commnet":
         followers = build_mlp(model, n_inputs, n_outputs, n_agents - 1, centralised=False, **kw) if n_agents > 1 else None
-        return LeaderFollowerNet(build_commnet(model, n_inputs, n_outputs, 1, n_agents, **kw), followers)
+        return LeaderFollowerNet(build_commnet(model, n_inputs, n_outputs, 1, n_agents, **{**kw, "share_params": False}), followers)
     raise ValueError(f"method.model.actor must be one of ['dnn', 'commnet', 'leader_commnet'], got {model.actor!r}")
 
 
 class CentralCritic(nn.Module):
-    """Every agent's action values ``Q_m(o_1..o_M, .)`` from one trunk over all observations and
-    one linear head per agent: ``obs [*B, M, D]`` -> ``[*B, M, A]``.
+    """Action values ``Q_m(o_1..o_M, .)`` of ``n_heads`` agents (default: every agent) from one trunk
+    over all observations and one linear head per agent: ``obs [*B, M, D]`` -> ``[*B, n_heads, A]``.
 
     The heads are distinct, so agents' rows differ (a single shared output would copy one row to
     every agent); the trunk is shared, so one forward costs one MLP, not ``M``.
     """
 
-    def __init__(self, model, n_inputs: int, n_outputs: int, n_agents: int, *, device):
+    def __init__(self, model, n_inputs: int, n_outputs: int, n_agents: int, *, device, n_heads: int | None = None):
         super().__init__()
-        self.n_agents, self.n_outputs = n_agents, n_outputs
-        self.net = MLP(in_features=n_agents * n_inputs, out_features=n_agents * n_outputs, depth=model.depth,
+        self.n_heads, self.n_outputs = n_agents if n_heads is None else n_heads, n_outputs
+        self.net = MLP(in_features=n_agents * n_inputs, out_features=self.n_heads * n_outputs, depth=model.depth,
                        num_cells=model.num_cells, activation_class=ACTIVATIONS[model.activation], device=device)
         if model.init == "xavier":
             xavier_init_(self.net)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.net(obs.flatten(-2)).unflatten(-1, (self.n_agents, self.n_outputs))
+        return self.net(obs.flatten(-2)).unflatten(-1, (self.n_heads, self.n_outputs))
 
 
 class JointActionCritic(nn.Module):
@@ -108,34 +115,65 @@ class JointActionCritic(nn.Module):
         return self.net(torch.cat([states, acts], -1))
 
 
-class DuelingCritic(nn.Module):
-    """``Q_m(o_1..o_M, a) = V_m(o_1..o_M) + A_m(o_m, a) - mean_a' A_m(o_m, a')``: a centralised state
-    value (a :class:`CentralCritic` with one output per agent) plus an advantage of the agent's
-    own action from its own observation (one MLP per agent): ``obs [*B, M, D] -> [*B, M, A]``.
+def reads_all(actor: str, n_agents: int) -> list[bool]:
+    """Which agents' actors read every agent's observation: all of them for ``commnet`` (Comp2),
+    the leader (agent ``M-1``) for ``leader_commnet`` (Proposed), none for ``dnn``."""
+    if actor == "commnet":
+        return [True] * n_agents
+    if actor == "leader_commnet":
+        return [False] * (n_agents - 1) + [True]
+    return [False] * n_agents
 
-    The action ranking then reads what the agent's actor reads, and the state value, which
-    carries most of Q's variance, reads everything.
+
+class DuelingCritic(nn.Module):
+    """``Q_m(o_1..o_M, a) = V_m(o_1..o_M) + A_m(x_m, a) - mean_a' A_m(x_m, a')``: a centralised state
+    value (a :class:`CentralCritic` with one output per agent) plus an advantage of the agent's
+    own action from ``x_m``: its own observation ``o_m`` (one MLP per agent) where
+    ``central[m]`` is false, every observation ``o_1..o_M`` (one :class:`CentralCritic` trunk
+    with a head per such agent) where it is true. ``obs [*B, M, D] -> [*B, M, A]``.
+
+    The action ranking should read what the agent's actor reads (``critic.advantage: actor``,
+    :func:`reads_all`): an own-observation advantage gives an actor that reads the others
+    (the CommNet leader, Comp2) no credit for using them, since its SAC target
+    ``softmax(Q_m / alpha) = softmax(A_m / alpha)`` would not depend on them.
     """
 
-    def __init__(self, model, n_inputs: int, n_outputs: int, n_agents: int, *, device):
+    def __init__(self, model, n_inputs: int, n_outputs: int, n_agents: int, *, device, central: list[bool]):
         super().__init__()
+        if len(central) != n_agents:
+            raise ValueError(f"DuelingCritic: central has {len(central)} entries for {n_agents} agents")
         self.value = CentralCritic(model, n_inputs, 1, n_agents, device=device)
-        self.advantage = build_mlp(model, n_inputs, n_outputs, n_agents, centralised=False, device=device)
+        n_central = sum(central)
+        own = [m for m, c in enumerate(central) if not c]
+        self.advantage = build_mlp(model, n_inputs, n_outputs, len(own), centralised=False, device=device) if own else None
+        self.central = CentralCritic(model, n_inputs, n_outputs, n_agents, device=device, n_heads=n_central) if n_central else None
+        # agent m's row in cat([own rows, central rows]) (a permutation; the identity for leader_commnet)
+        order = own + [m for m, c in enumerate(central) if c]
+        self.register_buffer("rows", torch.tensor([order.index(m) for m in range(n_agents)], device=device), persistent=False)
+        self.register_buffer("own_index", torch.tensor(own, dtype=torch.long, device=device), persistent=False)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        adv = self.advantage(obs)
+        parts = []
+        if self.advantage is not None:
+            parts.append(self.advantage(obs.index_select(-2, self.own_index)))
+        if self.central is not None:
+            parts.append(self.central(obs))
+        adv = torch.cat(parts, -2).index_select(-2, self.rows)
         return self.value(obs) + adv - adv.mean(-1, keepdim=True)
 
 
-def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device) -> nn.Module:
+def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device, actor: str = "dnn") -> nn.Module:
     """Centralised critic for every agent ``m``: ``trunk: shared`` is :class:`CentralCritic`
     (``Q_m(o_1..o_M, .)``); ``per_agent`` is one centralised MLP per agent; ``joint_action`` is
     :class:`JointActionCritic` (``Q_m(o_1..o_M, a_{-m}, .)``, which also reads the action);
-    ``dueling`` is :class:`DuelingCritic` (centralised value, own-observation advantage)."""
+    ``dueling`` is :class:`DuelingCritic` (centralised value; the advantage reads the own
+    observation (``advantage: own``), every observation (``all``), or what the agent's actor
+    ``actor`` reads (``actor``, :func:`reads_all`))."""
     if model.trunk == "shared":
         return CentralCritic(model, n_inputs, n_outputs, n_agents, device=device)
     if model.trunk == "dueling":
-        return DuelingCritic(model, n_inputs, n_outputs, n_agents, device=device)
+        central = {"own": [False] * n_agents, "all": [True] * n_agents}.get(model.advantage) or reads_all(actor, n_agents)
+        return DuelingCritic(model, n_inputs, n_outputs, n_agents, device=device, central=central)
     if model.trunk == "joint_action":
         return JointActionCritic(model, n_inputs, n_outputs, n_agents, device=device)
     return build_mlp(model, n_inputs, n_outputs, n_agents, centralised=True, device=device)

@@ -37,6 +37,7 @@ class ActorConfig(NetConfig):
     where = "method.actor"
 
     actor: str = choice("dnn", "commnet", "leader_commnet")
+    share_params: bool  # one set of weights for the agents of one kind (models/nets.py: build_actor_net)
 
 
 @dataclasses.dataclass(kw_only=True)
@@ -44,6 +45,7 @@ class CriticConfig(NetConfig):
     where = "method.critic"
 
     trunk: str = choice("shared", "per_agent", "joint_action", "dueling")
+    advantage: str = choice("actor", "own", "all")  # dueling only: what A_m reads (models/nets.py: DuelingCritic)
 
 
 @dataclasses.dataclass(kw_only=True)

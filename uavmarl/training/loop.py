@@ -44,6 +44,7 @@ from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
 from uavmarl.training.logger import RunLogger
 from uavmarl.training.metrics import episode_metrics
+from uavmarl.training.provenance import write_provenance
 from uavmarl.training.threads import resolve_num_threads
 
 
@@ -206,6 +207,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
     logger = RunLogger(run_dir, cfg.get("logger"), resume_step=start * cfg.num_envs if ckpt is not None else None)
     if ckpt is None:
         (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
+    write_provenance(run_dir, resumed=ckpt is not None)  # the commit, dirty tree and versions
     bar = tqdm(total=iterations, initial=start, desc=f"{cfg.method.name}/{cfg.env.name}", unit="it",
                disable=not t.progress, dynamic_ncols=True)
     metrics: dict[str, float] = {}

@@ -1,0 +1,87 @@
+"""The results a doc quotes, kept in the repository and regenerated from it.
+
+    python scripts/results.py collect SWEEP_DIR results/NAME   # evaluate each run on the test worlds, keep its small files
+    python scripts/results.py tables results/NAME              # the headline tables, from those files alone
+
+``collect`` evaluates every run directory under ``SWEEP_DIR`` (one holding a ``config.yaml``) greedily
+on the test worlds (``uavmarl.evaluation.records``: seed 20261218, 200 worlds, never used to choose
+anything), with the leader-view probe, and writes ``results/NAME/<run>/`` with its ``config.yaml``,
+``metrics.csv``, ``provenance.yaml`` and ``test_episodes.csv`` (no checkpoint). ``tables`` prints
+the Markdown tables of ``uavmarl.evaluation.tables`` and the commits the runs were made from.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+from uavmarl.evaluation import tables
+from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, run_records
+
+KEPT = ("config.yaml", "metrics.csv", "provenance.yaml")
+
+
+def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str) -> int:
+    runs = sorted(p.parent for p in Path(sweep).rglob("config.yaml") if "results" not in p.parts[len(Path(sweep).parts):])
+    if not runs:
+        print(f"results: error: no run directory (with a config.yaml) under {sweep}", file=sys.stderr)
+        return 2
+    dest.mkdir(parents=True, exist_ok=True)
+    for i, run in enumerate(runs, 1):
+        tic = time.perf_counter()
+        table = run_records(run, episodes=episodes, seed=seed, device=device)
+        out = dest / run.relative_to(sweep).as_posix().replace("/", "_")
+        out.mkdir(exist_ok=True)
+        for name in KEPT:
+            if (run / name).exists():
+                shutil.copy2(run / name, out / name)
+        table.to_csv(out / tables.RECORDS, index=False, float_format="%.6g")
+        real = table[table["view"] == "real"]["return"].mean()
+        print(f"results: [{i}/{len(runs)}] {run}: test return {real:.1f} ({time.perf_counter() - tic:.0f} s) -> {out}",
+              file=sys.stderr, flush=True)
+    return 0
+
+
+def commits(folder: Path) -> list[str]:
+    """One line per distinct (commit, dirty) the runs under ``folder`` were made from."""
+    seen: dict[str, int] = {}
+    for f in sorted(Path(folder).glob("*/provenance.yaml")):
+        p = yaml.safe_load(f.read_text())
+        key = f"{p.get('commit')}{' (dirty tree)' if p.get('dirty') else ''}"
+        seen[key] = seen.get(key, 0) + 1
+    return [f"- `{k}`: {n} run(s)" for k, n in seen.items()] or ["- no provenance recorded"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="results.py", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("collect", help="evaluate a sweep's runs on the test worlds and keep their small files")
+    c.add_argument("sweep", type=Path)
+    c.add_argument("dest", type=Path)
+    c.add_argument("--episodes", type=int, default=TEST_EPISODES)
+    c.add_argument("--seed", type=int, default=TEST_SEED)
+    c.add_argument("--device", default="cpu")
+    t = sub.add_parser("tables", help="print the headline tables of a results folder")
+    t.add_argument("folder", type=Path)
+    args = p.parse_args(argv)
+    if args.command == "collect":
+        if args.episodes < 2:
+            p.error("--episodes must be at least 2 (the shuffled view takes the others' rows from another world)")
+        if not args.sweep.is_dir():
+            p.error(f"{args.sweep}: no such directory")
+        return collect(args.sweep, args.dest, episodes=args.episodes, seed=args.seed, device=args.device)
+    try:
+        print(tables.render(args.folder), end="")
+    except FileNotFoundError as err:
+        print(f"results: error: {err}", file=sys.stderr)
+        return 2
+    print("\nMade from:\n" + "\n".join(commits(args.folder)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

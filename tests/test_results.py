@@ -1,0 +1,199 @@
+"""The results table and its views (uavmarl.evaluation.records, .tables, scripts/results.py), the
+run provenance, and the docs' headline numbers against what ``scripts/results.py tables`` prints
+from the kept ``results/`` folders.
+
+Tiny runs: 8 episodes of a 3-agent, 1-non-agent, 5-UE world of 8 steps.
+"""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import torch
+import yaml
+from hydra import compose, initialize_config_dir
+from tensordict import TensorDict
+
+from uavmarl.envs import UAVBSEnv
+from uavmarl.evaluation import tables
+from uavmarl.evaluation.records import LeaderViewPolicy, episode_records, leader_view, run_records
+from uavmarl.training import train
+from uavmarl.training.factory import build_training
+from uavmarl.training.provenance import provenance
+
+REPO = Path(__file__).resolve().parents[1]
+M, T = 3, 8
+TINY = [
+    "num_envs=4", "trainer.episodes=8", "trainer.updates_per_batch=2", "trainer.batch_size=16",
+    "trainer.buffer_size=1000", "trainer.warmup_episodes=4", "trainer.eval_every=1", "trainer.eval_envs=2",
+    "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1", "trainer.final_eval_envs=2",
+    "env.n_ues=5", f"env.n_agents={M}", "env.n_nonagents=1", f"env.episode_steps={T}",
+]
+
+
+def compose_cfg(*overrides: str):
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
+        return compose("config", overrides=[*TINY, *overrides])
+
+
+def test_leader_view_replaces_only_the_others_rows():
+    obs = torch.arange(3 * 4 * 2, dtype=torch.float32).reshape(3, 4, 2)  # E=3 worlds, M=4, D=2
+    assert torch.equal(leader_view(obs, "real"), obs)
+    shuffled = leader_view(obs, "shuffled")
+    for e in range(3):
+        assert torch.equal(shuffled[e, 3], obs[e, 3])  # the leader's own row is real
+        assert torch.equal(shuffled[e, :3], obs[(e - 1) % 3, :3])  # the others: world e-1's, never its own
+    zeroed = leader_view(obs, "zeroed")
+    assert torch.equal(zeroed[:, :3], torch.zeros(3, 3, 2)) and torch.equal(zeroed[:, 3], obs[:, 3])
+    with pytest.raises(ValueError, match="view"):
+        LeaderViewPolicy(lambda td: td, "swapped")
+
+
+def test_leader_view_policy_gives_the_view_to_the_leader_alone():
+    """A policy whose every agent's action is (sum of all observations) mod 7: the followers act on the
+    real sum, the leader on the sum of its view; ``changed`` is where the two differ."""
+    def policy(td):
+        s = td.get(("agents", "observation")).sum((-1, -2)).long() % 7
+        td.set(("agents", "action"), s.unsqueeze(-1).expand(-1, 3).clone())
+        return td
+
+    obs = torch.tensor([[[1.0], [2.0], [3.0]], [[0.0], [0.0], [1.0]]])  # E=2, M=3, D=1; sums 6 and 1
+    for view, leader in (("real", [6, 1]), ("zeroed", [3, 1]), ("shuffled", [(0 + 0 + 3) % 7, (1 + 2 + 1) % 7])):
+        p = LeaderViewPolicy(policy, view)
+        td = p(TensorDict({("agents", "observation"): obs}, batch_size=[2]))
+        action = td.get(("agents", "action"))
+        assert action[:, :2].tolist() == [[6, 6], [1, 1]], view
+        assert action[:, 2].tolist() == leader, view
+        assert p.changed[0].tolist() == [a != r for a, r in zip(leader, [6, 1])], view
+
+
+def test_records_return_is_the_raw_reward_sum_and_a_dnn_leader_ignores_the_view():
+    """The records' return recomputed from a separate rollout's raw rewards; an actor that reads
+    only its own observation (``ctde_dnn``) acts alike on every view (the probe's control)."""
+    cfg = compose_cfg("method=ctde_dnn")
+    method = build_training(cfg).method
+    real = episode_records(cfg, method, episodes=3, seed=11)
+    env = UAVBSEnv(cfg.env, num_envs=3, seed=11)
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        rollout = env.rollout(T, method.eval_policy, break_when_any_done=False)
+    rewards = rollout.get(("next", "agents", "reward")).squeeze(-1)  # [E, T, M]
+    torch.testing.assert_close(torch.tensor(real["return"].to_numpy()), rewards.sum((1, 2)), rtol=1e-5, atol=1e-4)
+    for m in range(M):
+        torch.testing.assert_close(torch.tensor(real[f"return_agent{m}"].to_numpy()), rewards[..., m].sum(1), rtol=1e-5, atol=1e-4)
+    for view in ("shuffled", "zeroed"):
+        other = episode_records(cfg, method, episodes=3, seed=11, view=view)
+        assert (other["leader_changed"] == 0).all()
+        pd.testing.assert_series_equal(other["return"], real["return"])
+    with pytest.raises(ValueError, match="at least 2 episodes"):
+        episode_records(cfg, method, episodes=1, seed=11, view="shuffled")
+
+
+@pytest.mark.parametrize("method,moves", [("proposed", True), ("comp2", True), ("ctde_dnn", False)])
+def test_the_views_reach_the_leaders_logits_exactly_when_its_actor_reads_the_others(method, moves):
+    """A CommNet leader's logits move with its view of the others; a DNN leader's do not; the
+    followers' logits never depend on the leader's view (they are computed on the real rows)."""
+    cfg = compose_cfg(f"method={method}")
+    net = build_training(cfg).method.actor.module[0].module  # the actor network: obs -> logits
+    obs = torch.randn(5, M, UAVBSEnv(cfg.env, num_envs=1).observation_spec["agents", "observation"].shape[-1])
+    real = net(obs)[:, -1]
+    for view in ("shuffled", "zeroed"):
+        assert (not torch.allclose(net(leader_view(obs, view))[:, -1], real)) == moves, view
+
+
+@pytest.fixture(scope="module")
+def collected(tmp_path_factory):
+    """Two methods x two seeds of tiny training, collected into a results folder on 4 test worlds."""
+    root = tmp_path_factory.mktemp("sweep")
+    for m in ("proposed", "comp1"):
+        for s in (0, 1):
+            train(compose_cfg(f"method={m}", f"seed={s}"), root / f"{m}_{s}")
+    dest = root.parent / (root.name + "_results")
+    out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "collect", str(root), str(dest),
+                          "--episodes", "4", "--seed", "5"], capture_output=True, text=True, cwd=REPO)
+    assert out.returncode == 0, out.stderr
+    return root, dest
+
+
+def test_collect_keeps_the_small_files_and_no_checkpoint(collected):
+    root, dest = collected
+    for run in ("proposed_0", "proposed_1", "comp1_0", "comp1_1"):
+        names = {p.name for p in (dest / run).iterdir()}
+        assert names == {"config.yaml", "metrics.csv", "provenance.yaml", tables.RECORDS}, run
+    df = tables.load(dest)
+    assert set(df["view"]) == {"real", "shuffled", "zeroed"}
+    assert len(df) == 4 * 3 * 4  # runs x views x episodes
+    # the same records as evaluating the run directly
+    again = run_records(root / "proposed_1", episodes=4, seed=5)
+    mine = df[df["run"] == "proposed_1"].drop(columns="run").reset_index(drop=True)
+    pd.testing.assert_frame_equal(mine[again.columns], again, check_dtype=False, rtol=1e-5)
+
+
+def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
+    _, dest = collected
+    out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(dest)],
+                         capture_output=True, text=True, cwd=REPO)
+    assert out.returncode == 0, out.stderr
+    df = pd.concat(pd.read_csv(f) for f in dest.glob(f"*/{tables.RECORDS}"))
+    real = df[df["view"] == "real"]
+    for method, label in (("proposed", "Proposed"), ("comp1", "Comp1")):
+        per_seed = real[real["method"] == method].groupby("seed")["return"].mean()
+        row = next(line for line in out.stdout.splitlines() if line.startswith(f"| {label} | 2 |"))
+        assert " / ".join(f"{v:.0f}" for v in per_seed) in row
+        assert f"| {per_seed.mean():.0f} ± " in row
+    # the probe's drop: the real minus the shuffled mean, seed by seed, averaged
+    sh = df[(df["view"] == "shuffled") & (df["method"] == "proposed")].groupby("seed")["return"].mean()
+    drop = (real[real["method"] == "proposed"].groupby("seed")["return"].mean() - sh).mean()
+    comm = out.stdout[out.stdout.index("Does communication matter?"):]
+    row = next(line for line in comm.splitlines() if line.startswith("| Proposed |"))
+    assert f"| {drop:.1f} ± " in row
+    assert "Made from:" in out.stdout
+
+
+def test_tables_of_an_empty_folder_fail_clearly(tmp_path):
+    out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(tmp_path)],
+                         capture_output=True, text=True, cwd=REPO)
+    assert out.returncode == 2 and "no run folder holds a test_episodes.csv" in out.stderr
+
+
+def test_seeds_for_a_gap_against_the_t_quantiles():
+    # pooled s = 10: n = 3 gives 2 * 4.303 * 10 / 1.732 = 49.7 > 20; n = 5 gives 2 * 2.776 * 10 / 2.236 = 24.8;
+    # n = 6: 2 * 2.571 * 10 / 2.449 = 21.0; n = 7: 2 * 2.447 * 10 / 2.646 = 18.5 <= 20
+    assert tables.seeds_for_gap([0.0, 10.0, 20.0], [5.0, 15.0, 25.0]) == "7"
+    assert tables.seeds_for_gap([1.0], [2.0, 3.0]) == "—"
+
+
+def test_a_run_records_its_commit_and_versions(collected):
+    root, _ = collected
+    p = yaml.safe_load((root / "proposed_0" / "provenance.yaml").read_text())
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True).stdout.strip()
+    assert p["commit"] == (head or None)
+    assert isinstance(p["dirty"], bool) or p["commit"] is None
+    assert p["versions"]["torch"] == torch.__version__
+    import tensordict
+    import torchrl
+    assert p["versions"]["torchrl"] == torchrl.__version__ and p["versions"]["tensordict"] == tensordict.__version__
+
+
+def test_provenance_outside_git_has_no_commit(tmp_path):
+    p = provenance(tmp_path)
+    assert p["commit"] is None and p["dirty"] is None
+
+
+DOC_BLOCK = re.compile(r"<!-- results: (\S+) -->\n(.*?)<!-- /results -->", re.S)
+
+
+def test_docs_quote_what_the_results_folders_print():
+    """Every ``<!-- results: results/NAME -->`` block in docs/ is exactly ``scripts/results.py tables results/NAME``."""
+    blocks = [(doc, *m.groups()) for doc in sorted((REPO / "docs").glob("*.md")) for m in DOC_BLOCK.finditer(doc.read_text())]
+    if not blocks:
+        pytest.skip("no doc quotes a results folder")
+    for doc, folder, text in blocks:
+        out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", folder],
+                             capture_output=True, text=True, cwd=REPO)
+        assert out.returncode == 0, out.stderr
+        assert text.strip() == out.stdout.strip(), f"{doc.name}: the block of {folder} is not what it prints now"

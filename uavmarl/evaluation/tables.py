@@ -1,0 +1,171 @@
+"""The headline tables as views of the results table (:mod:`uavmarl.evaluation.records`): one
+pandas frame of every evaluation episode of every run of a sweep.
+
+Each run (seed) is one value: its mean over the test episodes. Means are over seeds with a
+95 % Student-t CI (:func:`uavmarl.evaluation.runs.mean_ci95`); the paper's orderings are judged
+by :func:`uavmarl.evaluation.claims.judge` (separated when the two CIs do not overlap), and
+``seeds for 20`` is the smallest number of seeds per method at which two CIs of the pooled
+spread over seeds ``s`` would not overlap for a 20-point gap: ``2 t_{0.975, n-1} s / sqrt(n) <= 20``.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import scipy.stats
+
+from uavmarl.evaluation import paper
+from uavmarl.evaluation.claims import judge
+from uavmarl.evaluation.paper import Claim
+from uavmarl.evaluation.runs import mean_ci95
+
+RECORDS = "test_episodes.csv"  # a run's results table in a results folder
+ORDER = ("proposed", "comp2", "comp1", "ctde_dnn", "proposed_shared", "random", "spread", "planner")
+LABELS = {"proposed": "Proposed", "comp1": "Comp1", "comp2": "Comp2", "ctde_dnn": "CTDE, all DNN (no communication)",
+          "proposed_shared": "Proposed, shared parameters", "random": "Random", "spread": "Spread formation",
+          "planner": "full-state one-step oracle"}
+GAP = 20.0  # the gap the "seeds for 20" column is for
+# the orderings of communication asked of this sweep beside the paper's (CLAIMS)
+COMM_CLAIMS = (
+    Claim("return", "pomdp", "proposed", "ctde_dnn", ">", "a CommNet leader beats no communication"),
+    Claim("return", "pomdp", "comp2", "ctde_dnn", ">", "all-CommNet beats no communication"),
+)
+
+
+def load(folder: Path) -> pd.DataFrame:
+    """Every run's :data:`RECORDS` under ``folder`` in one frame, with a ``run`` column (its folder
+    name); ``FileNotFoundError`` when there is none."""
+    files = sorted(Path(folder).glob(f"*/{RECORDS}"))
+    if not files:
+        raise FileNotFoundError(f"{folder}: no run folder holds a {RECORDS} (made by scripts/results.py collect)")
+    return pd.concat([pd.read_csv(f).assign(run=f.parent.name) for f in files], ignore_index=True)
+
+
+def per_seed(df: pd.DataFrame, view: str = "real") -> pd.DataFrame:
+    """One row per (env, method, seed): the means over its episodes in ``view``."""
+    numeric = df[df["view"] == view].drop(columns=["view", "episode", "run", "actor"])
+    return numeric.groupby(["env", "method", "seed"], sort=False).mean().reset_index()
+
+
+def _order(methods) -> list[str]:
+    return sorted(set(methods), key=lambda m: (ORDER.index(m) if m in ORDER else len(ORDER), m))
+
+
+def _pm(values, fmt: str = ".0f") -> str:
+    m, h = mean_ci95(list(values))
+    return f"{m:{fmt}}" if len(values) < 2 else f"{m:{fmt}} ± {h:{fmt}}"
+
+
+def _table(header: list[str], rows: list[list[str]]) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |" for r in rows]
+
+
+def seeds_for_gap(a: list[float], b: list[float], gap: float = GAP) -> str:
+    """The seeds per method at which a ``gap`` would separate two 95 % t-CIs of the pooled spread."""
+    if min(len(a), len(b)) < 2:
+        return "—"
+    s = math.sqrt((pd.Series(a).var() * (len(a) - 1) + pd.Series(b).var() * (len(b) - 1)) / (len(a) + len(b) - 2))
+    for n in range(2, 1001):
+        if 2 * scipy.stats.t.ppf(0.975, n - 1) * s / math.sqrt(n) <= gap:
+            return str(n)
+    return "> 1000"
+
+
+def headline(df: pd.DataFrame) -> list[str]:
+    """Team return and support rate per env and method: each seed, and the mean ± t-CI over seeds."""
+    seeds = per_seed(df)
+    out = []
+    for env, by_env in seeds.groupby("env", sort=True):
+        rows = []
+        for method in _order(by_env["method"]):
+            r = by_env[by_env["method"] == method].sort_values("seed")
+            rows.append([LABELS.get(method, method), str(len(r)), " / ".join(f"{v:.0f}" for v in r["return"]),
+                         _pm(r["return"]), _pm(r["support_rate"], ".3f"), _pm(r["overlap"], ".2f")])
+        out += [f"**{env.upper()}**", ""] + _table(["method", "seeds", "return per seed", "return", "τ", "ω"], rows) + [""]
+    return out
+
+
+def per_agent(df: pd.DataFrame) -> list[str]:
+    """Each agent's return (mean ± t-CI over seeds), the last agent being the Proposed leader,
+    beside the paper's Fig. 4 where it gives one."""
+    seeds = per_seed(df)
+    cols = sorted((c for c in seeds if c.startswith("return_agent")), key=lambda c: int(c.removeprefix("return_agent")))
+    out = []
+    for env, by_env in seeds.groupby("env", sort=True):
+        rows = []
+        for method in _order(by_env["method"]):
+            r = by_env[by_env["method"] == method]
+            cells = [_pm(r[c].dropna()) for c in cols]
+            rows.append([LABELS.get(method, method)] + cells)
+            given = paper.PER_AGENT_RETURN.get(method)
+            if env == "pomdp" and given and len(given) == len(cols) and any(given):
+                rows.append([f"{LABELS.get(method, method)}, paper"] + [g or "—" for g in given])
+        header = ["method"] + [f"b{i + 1}" + (" (leader)" if i == len(cols) - 1 else "") for i in range(len(cols))]
+        out += [f"**{env.upper()}**", ""] + _table(header, rows) + [""]
+    return out
+
+
+def communication(df: pd.DataFrame) -> list[str]:
+    """The leader-view probe: per learning method, the team's and the leader's return on the real
+    view, and the drop when the leader's view of the others is shuffled across worlds or zeroed
+    (paired on the same worlds; mean ± t-CI over seeds), with the share of the leader's steps
+    whose action the view changed."""
+    real, leader = per_seed(df, "real"), None
+    out = []
+    probes = [v for v in ("shuffled", "zeroed") if (df["view"] == v).any()]
+    if not probes:
+        return ["(no run of a learning method: no probe)", ""]
+    leader = [c for c in real if c.startswith("return_agent")]
+    leader = max(leader, key=lambda c: int(c.removeprefix("return_agent")))
+    for env, by_env in real.groupby("env", sort=True):
+        rows = []
+        for method in _order(by_env["method"]):
+            r = by_env[by_env["method"] == method].set_index("seed")
+            if not (df[(df["method"] == method) & (df["env"] == env)]["view"] != "real").any():
+                continue
+            cells = [LABELS.get(method, method), str(len(r)), _pm(r["return"]), _pm(r[leader])]
+            for v in probes:
+                p = per_seed(df[(df["method"] == method) & (df["env"] == env)], v).set_index("seed").loc[r.index]
+                cells += [_pm(r["return"] - p["return"], ".1f"), _pm(r[leader] - p[leader], ".1f"),
+                          _pm(100 * p["leader_changed"], ".1f")]
+            rows.append(cells)
+        header = ["method", "seeds", "return", "leader's return"]
+        for v in probes:
+            header += [f"team drop, {v}", f"leader drop, {v}", f"leader's actions changed, {v} (%)"]
+        out += [f"**{env.upper()}**", ""] + _table(header, rows) + [""]
+    return out
+
+
+def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAIMS) -> list[str]:
+    """Each ordering whose two methods the sweep holds: the means ± t-CI over seeds, the verdict and
+    the seeds per method that would separate a 20-point gap."""
+    seeds = per_seed(df)
+    rows = []
+    for c in table:
+        a = seeds[(seeds["env"] == c.env) & (seeds["method"] == c.higher)][c.metric].tolist()
+        b = seeds[(seeds["env"] == c.env) & (seeds["method"] == c.lower)][c.metric].tolist()
+        if not a or not b:
+            continue
+        v = judge(c, a, b)
+        fmt = ".3f" if c.metric == "support_rate" else ".0f"
+        rows.append([c.env.upper(), f"{LABELS.get(c.higher, c.higher)} {c.relation} {LABELS.get(c.lower, c.lower)} ({c.metric})",
+                     c.source, _pm(a, fmt), _pm(b, fmt), f"{v.p_higher:.2f}", f"**{v.outcome}**",
+                     seeds_for_gap(a, b) if c.metric == "return" else "—"])
+    if not rows:
+        return ["(no claimed pair of methods in this sweep)", ""]
+    return _table(["env", "claim", "source", "higher", "lower", "P(higher > lower)", "verdict", "seeds for 20"], rows) + [""]
+
+
+SECTIONS = (("Headline: team return on the test worlds", headline), ("Per-agent return", per_agent),
+            ("Does communication matter? The leader's view of the others at test time", communication),
+            ("The orderings, tested", claims))
+
+
+def render(folder: Path) -> str:
+    """Every section of :data:`SECTIONS` for the results under ``folder``, as Markdown."""
+    df = load(folder)
+    lines = []
+    for title, view in SECTIONS:
+        lines += [f"#### {title}", ""] + view(df)
+    return "\n".join(lines).rstrip() + "\n"
