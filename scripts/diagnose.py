@@ -17,12 +17,10 @@ from __future__ import annotations
 import argparse
 
 import torch
-from omegaconf import OmegaConf
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from uavmarl.envs import UAVBSEnv
-from uavmarl.methods import build_method
-from uavmarl.training.checkpoint import load_checkpoint, resolve_checkpoint
+from uavmarl.evaluation.loading import load_trained
 from uavmarl.training.metrics import episode_values
 
 
@@ -50,11 +48,8 @@ def main() -> None:
     ap.add_argument("--worlds", type=int, default=100)
     ap.add_argument("--seed", type=int, default=777)
     args = ap.parse_args()
-    ckpt = load_checkpoint(resolve_checkpoint(args.run))
-    cfg = OmegaConf.create(ckpt["config"])
+    cfg, method = load_trained(args.run)
     env = UAVBSEnv(cfg.env, num_envs=args.worlds, seed=args.seed)
-    method = build_method(cfg.method, env, total_frames=1, episodes_per_batch=args.worlds, updates_per_batch=1)
-    method.load_state_dict(ckpt["method"])
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         ro = env.rollout(env.cfg.episode_steps, method.eval_policy, break_when_any_done=False)
     v, M = episode_values(ro, env.n_agents), env.n_agents

@@ -3,7 +3,7 @@
     python scripts/results.py collect SWEEP_DIR results/NAME   # evaluate each run on the test worlds, keep its small files
     python scripts/results.py tables results/NAME              # the headline tables, from those files alone
 
-``collect`` evaluates every run directory under ``SWEEP_DIR`` (one holding a ``config.yaml``) greedily
+``collect`` evaluates every run directory under ``SWEEP_DIR`` (one holding a ``config.yaml`` and a ``metrics.csv``) greedily
 on the test worlds (``uavmarl.evaluation.records``: seed 20261218, 200 worlds, never used to choose
 anything), with the leader-view probe, and writes ``results/NAME/<run>/`` with its ``config.yaml``,
 ``metrics.csv``, ``provenance.yaml`` and ``test_episodes.csv`` (no checkpoint). ``tables`` prints
@@ -26,9 +26,9 @@ KEPT = ("config.yaml", "metrics.csv", "provenance.yaml")
 
 
 def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str) -> int:
-    runs = sorted(p.parent for p in Path(sweep).rglob("config.yaml") if "results" not in p.parts[len(Path(sweep).parts):])
+    runs = sorted(p.parent for p in Path(sweep).rglob("metrics.csv") if (p.parent / "config.yaml").is_file())
     if not runs:
-        print(f"results: error: no run directory (with a config.yaml) under {sweep}", file=sys.stderr)
+        print(f"results: error: no run directory (with a config.yaml and a metrics.csv) under {sweep}", file=sys.stderr)
         return 2
     dest.mkdir(parents=True, exist_ok=True)
     for i, run in enumerate(runs, 1):

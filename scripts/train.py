@@ -12,16 +12,28 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from uavmarl.evaluation.loading import run_dir_of
 from uavmarl.training import train
+from uavmarl.training.checkpoint import resolve_checkpoint
 
 
 @hydra.main(config_path="../configs", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> float | None:
     """One training run; returns the greedy return on the held-out worlds (``final/return``,
-    the objective a sweeper such as Optuna maximises), or None when ``trainer.final_eval_envs=0``."""
-    metrics = train(cfg, Path(HydraConfig.get().runtime.output_dir))
-    shown = {k: v for k, v in metrics.items() if k.startswith(("eval/", "final/")) and "agent" not in k}
-    print("final:", ", ".join(f"{k}={v:.3g}" for k, v in sorted(shown.items())))
+    the objective a sweeper such as Optuna maximises), or None when ``trainer.final_eval_envs=0``.
+    Ends by printing where the run was written, its headline figures and how to look at them."""
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    metrics = train(cfg, run_dir)
+    if cfg.get("resume"):  # the run continued in its own directory
+        run_dir = run_dir_of(resolve_checkpoint(str(cfg.resume)))
+    print(f"\nrun written to {run_dir}")
+    rows = [(k.split("/", 1)[1], metrics.get(f"eval/{k.split('/', 1)[1]}"), metrics.get(k))
+            for k in ("final/return", "final/support_rate", "final/overlap", "final/energy_final") if k in metrics]
+    if rows:
+        print(f"  {'':14s} {'last eval':>10s} {'held-out':>10s}")
+        for name, last, held in rows:
+            print(f"  {name:14s} {last if last is not None else float('nan'):10.3g} {held:10.3g}")
+    print(f"look at it:  tensorboard --logdir {run_dir}   |   python scripts/report.py {run_dir.parent}")
     return metrics.get("final/return")
 
 

@@ -137,7 +137,7 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(reference, tmp_pat
     resumed = script(f"resume={run_dir}", f"hydra.run.dir={elsewhere}", cwd=tmp_path)
     out, err = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, err[-3000:]
-    assert "final:" in out
+    assert f"run written to {run_dir}" in out
     assert not (elsewhere / "metrics.csv").exists()
     assert_same_run(run_dir, reference)
     # the events logged before the kill reached the disk before their checkpoint did

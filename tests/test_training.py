@@ -329,7 +329,10 @@ def test_train_script_runs_with_overrides(tmp_path):
         capture_output=True, text=True, timeout=300, env=env, cwd=tmp_path,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "final:" in proc.stdout
-    assert "eval/return=" in proc.stdout
+    assert f"run written to {out_dir}" in proc.stdout
+    held_out = float(next(v for s, n, v in read_csv(out_dir) if n == "final/return"))
+    row = next(line.split() for line in proc.stdout.splitlines() if line.strip().startswith("return "))
+    assert float(row[-1]) == pytest.approx(held_out, rel=1e-3)  # the table's held-out return is the logged one
+    assert f"tensorboard --logdir {out_dir}" in proc.stdout
     assert sorted({s for s, _, _ in read_csv(out_dir)}) == [0] + STEPS
     assert load_ckpt(out_dir)["episodes"] == EPISODES

@@ -18,6 +18,18 @@ from uavmarl.training.factory import build_training
 
 CHECKPOINT = Path("checkpoints") / "last.pt"
 _REQUIRED = ("method", "config")
+# fields added since older checkpoints were written, with the value those runs had in effect
+ADDED_FIELDS = {"method.actor.share_params": False, "method.critic.advantage": "own"}
+
+
+def _with_added_fields(cfg: DictConfig) -> DictConfig:
+    """``cfg`` with each of :data:`ADDED_FIELDS` that its node has not got set to its old value."""
+    for key, value in ADDED_FIELDS.items():
+        parent, _, leaf = key.rpartition(".")
+        node = OmegaConf.select(cfg, parent)
+        if isinstance(node, DictConfig) and leaf not in node:
+            node[leaf] = value
+    return cfg
 
 
 def checkpoint_path(path: Path | str) -> Path:
@@ -54,7 +66,7 @@ def read_checkpoint(path: Path | str) -> tuple[Path, dict[str, Any], DictConfig]
     if not isinstance(state, dict) or any(k not in state for k in _REQUIRED):
         raise ValueError(f"{file}: not a uavmarl training checkpoint (expected a dict with keys {list(_REQUIRED)})")
     try:
-        cfg = OmegaConf.create(state["config"])
+        cfg = _with_added_fields(OmegaConf.create(state["config"]))
         cfg.env.name, cfg.method.name, cfg.method.algorithm, int(cfg.seed)  # noqa: B018 - the fields we need
     except Exception as err:
         raise ValueError(f"{file}: the checkpoint's config is unreadable ({type(err).__name__}: {err})") from err

@@ -21,9 +21,10 @@ from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.runs import mean_ci95
 
 RECORDS = "test_episodes.csv"  # a run's results table in a results folder
-ORDER = ("proposed", "comp2", "comp1", "ctde_dnn", "proposed_shared", "random", "spread", "planner")
+ORDER = ("proposed", "comp2", "comp1", "ctde_dnn", "proposed_shared", "random", "spread", "formation", "planner")
 LABELS = {"proposed": "Proposed", "comp1": "Comp1", "comp2": "Comp2", "ctde_dnn": "CTDE, all DNN (no communication)",
-          "proposed_shared": "Proposed, shared parameters", "random": "Random", "spread": "Spread formation",
+          "proposed_shared": "Proposed, shared parameters", "random": "Random", "spread": "Spread ring (r 1500 m)",
+          "formation": "best fixed formation",
           "planner": "full-state one-step oracle"}
 GAP = 20.0  # the gap the "seeds for 20" column is for
 # the orderings of communication asked of this sweep beside the paper's (CLAIMS)

@@ -1,0 +1,10 @@
+# The best fixed formation found (docs/learning.md section 1): a ±900 m square at 1500 m, the
+# formation baseline of the headline tables (method=spread is the paper-style ring).
+defaults:
+  - spread
+  - _self_
+
+name: formation
+radius_m: 900.0
+first_angle_deg: 45.0
+level: 0
