@@ -6,7 +6,7 @@
 ``collect`` evaluates every run directory under ``SWEEP_DIR`` (one holding a ``config.yaml`` and a ``metrics.csv``) greedily
 on the test worlds (``uavmarl.evaluation.records``: seed 20261218, 200 worlds, never used to choose
 anything), with the leader-view probe, and writes ``results/NAME/<run>/`` with its ``config.yaml``,
-``metrics.csv``, ``provenance.yaml`` and ``test_episodes.csv`` (no checkpoint). ``tables`` prints
+``metrics.csv``, ``provenance.yaml`` and ``episodes.csv`` (no checkpoint). ``tables`` prints
 the Markdown tables of ``uavmarl.evaluation.tables`` and the commits the runs were made from.
 """
 from __future__ import annotations

@@ -24,8 +24,9 @@ from uavmarl.training.loop import evaluate
 
 REPO = Path(__file__).resolve().parents[1]
 A = 7
-# the hand-computed loss tests set the critic's outputs through its output biases: one trunk, M·7 outputs
-SHARED_CRITIC = ["method.critic.trunk=shared"]
+# the hand-computed loss tests set the critic's outputs through its output biases (set_critic_output), on the
+# shipped critic (dueling, its advantage reading what each actor reads) and on the one-trunk shared critic
+CRITICS = ["dueling", "shared"]
 SMALL_ENV = ["env.n_ues=5", "env.n_agents=2", "env.n_nonagents=1", "env.episode_steps=4"]
 
 
@@ -54,6 +55,36 @@ def set_constant_output(params, bias: torch.Tensor) -> None:
         p.data.copy_(bias.expand_as(p))
 
 
+def set_critic_output(params, q: torch.Tensor, trunk: str, n_agents: int) -> None:
+    """Make the critic output ``q [K, M·7]`` (``K`` twin copies) whatever its input, with every weight zero.
+
+    ``shared``: the output biases are ``q``. ``dueling`` (``Q_m = V_m + A_m - mean A_m``): the value
+    head's bias is ``mean_a q_m``, and the advantage heads' (the followers' own-observation MLP, the
+    leader's centralised trunk) are ``q_m - mean_a q_m + c_m`` with an offset ``c_m`` that the
+    centring must remove."""
+    if trunk == "shared":
+        return set_constant_output(params, q)
+    K, M = q.shape[0], n_agents
+    q = q.view(K, M, A)
+    value, adv = q.mean(-1), q - q.mean(-1, keepdim=True) + torch.arange(1.0, M + 1).view(1, M, 1)
+    found = set()
+    for key, p in params.items(True, True):
+        if not p.is_floating_point():  # the critic's row-index buffers
+            continue
+        p.data.zero_()
+        part = key[1]  # ("module", part, ...)
+        if key[-1].endswith("bias") and part == "value" and p.shape[-1] == M:  # V's output layer: [K, M]
+            p.data.copy_(value)
+        elif key[-1].endswith("bias") and part == "advantage" and p.shape[-1] == A:  # own-observation A: agents 0..M-2
+            p.data.copy_(adv[:, :-1])
+        elif key[-1].endswith("bias") and part == "central" and p.shape[-1] == A:  # the leader's A over all rows
+            p.data.copy_(adv[:, -1])
+        else:
+            continue
+        found.add(part)
+    assert found == {"value", "advantage", "central"}, found
+
+
 def hand_batch(env, B: int, reward, terminated, action):
     """A replay batch ``[B]`` with the per-agent keys the collector's postproc writes."""
     M, D = env.n_agents, env.observation_spec["agents", "observation"].shape[-1]
@@ -75,18 +106,19 @@ TERMINATED = torch.tensor([[[False], [False]], [[True], [True]], [[False], [Fals
 ACTION = torch.tensor([[0, 6], [3, 1], [5, 5]])
 
 
+@pytest.mark.parametrize("trunk", CRITICS)
 @pytest.mark.parametrize("value_target", ["actor", "boltzmann"])
-def test_sac_td_target_by_hand(value_target):
+def test_sac_td_target_by_hand(value_target, trunk):
     """Discrete SAC: target = r + gamma (1 - terminated) V(s'), with ``actor``
     V = sum_a pi(a) (min_k Qt_k(a) - alpha log pi(a)) and ``boltzmann`` V = alpha logsumexp(min_k Qt_k / alpha)."""
     _cfg, env, method = make_method("method=proposed", "method.gamma=0.9", "method.alpha_init=0.5",
-                                    f"method.value_target={value_target}", *SHARED_CRITIC)
+                                    f"method.value_target={value_target}", f"method.critic.trunk={trunk}")
     loss, M = method.loss, env.n_agents
     online = torch.tensor([[float(i) for i in range(M * A)], [float(2 * i) - 3 for i in range(M * A)]])  # [K=2, M*A]
     target = torch.tensor([[10.0 - i for i in range(M * A)], [float(i % 5) for i in range(M * A)]])
     set_constant_output(loss.actor_network_params, torch.zeros(A))  # uniform policy: log pi = -ln 7
-    set_constant_output(loss.qvalue_network_params, online)
-    set_constant_output(loss.target_qvalue_network_params, target)
+    set_critic_output(loss.qvalue_network_params, online, trunk, M)
+    set_critic_output(loss.target_qvalue_network_params, target, trunk, M)
     batch = hand_batch(env, 3, REWARD, TERMINATED, ACTION)
     out = loss(batch)
 
@@ -107,17 +139,18 @@ def test_sac_td_target_by_hand(value_target):
     assert out["entropy"].item() == pytest.approx(math.log(A), rel=1e-5)
 
 
+@pytest.mark.parametrize("trunk", CRITICS)
 @pytest.mark.parametrize("objective", ["sac", "kl"])
-def test_actor_loss_by_hand(objective):
+def test_actor_loss_by_hand(objective, trunk):
     """The actor term on constant networks: ``sac`` is sum_a pi(a) (alpha log pi(a) - min_k Q_k(a));
     ``kl`` is the cross-entropy -sum_a softmax(min_k Q_k / alpha)(a) log pi(a), whose gradient in
     the logits is pi - softmax(min_k Q_k / alpha)."""
-    cfg, env, method = make_method("method=proposed", f"method.actor_loss={objective}", "method.alpha_init=0.5", *SHARED_CRITIC)
+    cfg, env, method = make_method("method=proposed", f"method.actor_loss={objective}", "method.alpha_init=0.5", f"method.critic.trunk={trunk}")
     loss, M, alpha = method.loss, env.n_agents, 0.5
     logits = torch.tensor([0.0, 1.0, -1.0, 2.0, 0.5, 0.0, -2.0])
     q = torch.tensor([[float(i % 4) for i in range(M * A)], [3.0 - 0.5 * i for i in range(M * A)]])  # [K=2, M*A]
     set_constant_output(loss.actor_network_params, logits)
-    set_constant_output(loss.qvalue_network_params, q)
+    set_critic_output(loss.qvalue_network_params, q, trunk, M)
     out = loss(hand_batch(env, 3, REWARD, TERMINATED, ACTION))
     log_pi = [logits[a].item() - math.log(sum(math.exp(x) for x in logits.tolist())) for a in range(A)]
     want = 0.0

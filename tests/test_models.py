@@ -418,3 +418,21 @@ def test_default_init_is_not_xavier():
     for label, net in nets_under_test("default").items():
         biases = [p for name, p in all_linear_weights(net) if name.endswith("bias")]
         assert any(b.abs().sum() > 0 for b in biases), label
+
+
+@pytest.mark.parametrize("actor,shared_rows", [("dnn", [0, 1, 2]), ("commnet", [0, 1, 2]), ("leader_commnet", [0, 1])])
+def test_share_params_gives_one_set_of_weights_to_the_agents_of_one_kind(actor, shared_rows):
+    """``share_params``: agents of one kind (all of them for dnn and commnet, the followers for
+    leader_commnet) compute the same function, so agents with equal inputs give equal outputs, and
+    the net holds one agent's weights; without it they differ."""
+    M = 3
+    torch.manual_seed(6)
+    obs = torch.randn(4, 1, D).expand(4, M, D)  # every agent sees the same row
+    for share in (True, False):
+        net = build_actor_net(model_cfg(actor, share_params=share), D, A, M, device="cpu")
+        out = net(obs)
+        first, *rest = shared_rows
+        for r in rest:
+            assert torch.allclose(out[:, r], out[:, first]) == share, (share, r)
+    n = lambda share: sum(p.numel() for p in build_actor_net(model_cfg(actor, share_params=share), D, A, M, device="cpu").parameters())  # noqa: E731
+    assert n(True) < n(False)

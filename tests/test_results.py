@@ -157,7 +157,7 @@ def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
 def test_tables_of_an_empty_folder_fail_clearly(tmp_path):
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(tmp_path)],
                          capture_output=True, text=True, cwd=REPO)
-    assert out.returncode == 2 and "no run folder holds a test_episodes.csv" in out.stderr
+    assert out.returncode == 2 and "no run folder holds an episodes.csv" in out.stderr
 
 
 def test_seeds_for_a_gap_against_the_t_quantiles():

@@ -113,4 +113,4 @@ def run_records(run_dir: Path, *, episodes: int = TEST_EPISODES, seed: int = TES
     table = pd.concat([episode_records(cfg, method, episodes=episodes, seed=seed, view=v, device=device) for v in views],
                       ignore_index=True)
     actor = cfg.method.actor.actor if "actor" in cfg.method else cfg.method.algorithm
-    return table.assign(env=cfg.env.name, method=cfg.method.name, seed=int(cfg.seed), actor=actor)
+    return table.assign(env=cfg.env.name, method=cfg.method.name, seed=int(cfg.seed), actor=actor, worlds_seed=seed)

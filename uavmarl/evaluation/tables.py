@@ -18,9 +18,10 @@ import scipy.stats
 from uavmarl.evaluation import paper
 from uavmarl.evaluation.claims import judge
 from uavmarl.evaluation.paper import Claim
+from uavmarl.evaluation.records import TEST_SEED
 from uavmarl.evaluation.runs import mean_ci95
 
-RECORDS = "test_episodes.csv"  # a run's results table in a results folder
+RECORDS = "episodes.csv"  # a run's results table in a results folder
 ORDER = ("proposed", "comp2", "comp1", "ctde_dnn", "proposed_shared", "random", "spread", "formation", "planner")
 LABELS = {"proposed": "Proposed", "comp1": "Comp1", "comp2": "Comp2", "ctde_dnn": "CTDE, all DNN (no communication)",
           "proposed_shared": "Proposed, shared parameters", "random": "Random", "spread": "Spread ring (r 1500 m)",
@@ -39,13 +40,13 @@ def load(folder: Path) -> pd.DataFrame:
     name); ``FileNotFoundError`` when there is none."""
     files = sorted(Path(folder).glob(f"*/{RECORDS}"))
     if not files:
-        raise FileNotFoundError(f"{folder}: no run folder holds a {RECORDS} (made by scripts/results.py collect)")
+        raise FileNotFoundError(f"{folder}: no run folder holds an {RECORDS} (made by scripts/results.py collect)")
     return pd.concat([pd.read_csv(f).assign(run=f.parent.name) for f in files], ignore_index=True)
 
 
 def per_seed(df: pd.DataFrame, view: str = "real") -> pd.DataFrame:
     """One row per (env, method, seed): the means over its episodes in ``view``."""
-    numeric = df[df["view"] == view].drop(columns=["view", "episode", "run", "actor"])
+    numeric = df[df["view"] == view].drop(columns=["view", "episode", "run", "actor", "worlds_seed"])
     return numeric.groupby(["env", "method", "seed"], sort=False).mean().reset_index()
 
 
@@ -164,9 +165,13 @@ SECTIONS = (("Headline: team return on the test worlds", headline), ("Per-agent 
 
 
 def render(folder: Path) -> str:
-    """Every section of :data:`SECTIONS` for the results under ``folder``, as Markdown."""
+    """Every section of :data:`SECTIONS` for the results under ``folder``, as Markdown, after a line
+    naming the worlds the runs were evaluated on."""
     df = load(folder)
-    lines = []
+    worlds = ", ".join(f"{n} episodes of seed {s}" for s, n in df[df["view"] == "real"].groupby(["worlds_seed", "run"])
+                       .size().groupby("worlds_seed").max().items())
+    lines = [f"Greedy evaluation per run: {worlds}" + (" (the test worlds)" if set(df["worlds_seed"]) == {TEST_SEED} else "")
+             + f"; {df['run'].nunique()} runs.", ""]
     for title, view in SECTIONS:
         lines += [f"#### {title}", ""] + view(df)
     return "\n".join(lines).rstrip() + "\n"
