@@ -41,7 +41,7 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str) -
                 shutil.copy2(run / name, out / name)
         table.to_csv(out / tables.RECORDS, index=False, float_format="%.6g")
         real = table[table["view"] == "real"]["return"].mean()
-        print(f"results: [{i}/{len(runs)}] {run}: test return {real:.1f} ({time.perf_counter() - tic:.0f} s) -> {out}",
+        print(f"results: [{i}/{len(runs)}] {run}: return {real:.1f} on {episodes} worlds of seed {seed} ({time.perf_counter() - tic:.0f} s) -> {out}",
               file=sys.stderr, flush=True)
     return 0
 

@@ -133,6 +133,17 @@ def test_collect_keeps_the_small_files_and_no_checkpoint(collected):
     pd.testing.assert_frame_equal(mine[again.columns], again, check_dtype=False, rtol=1e-5)
 
 
+def test_records_on_the_validation_worlds_are_the_trainers_final_evaluation(collected):
+    """Scored on the trainer's own held-out worlds (``final_eval_seed``, ``final_eval_envs``), the
+    results table's return is the ``final/return`` the trainer logged: one greedy evaluation, two paths."""
+    root, _ = collected
+    cfg = compose_cfg("method=proposed", "seed=0")
+    table = run_records(root / "proposed_0", episodes=cfg.trainer.final_eval_envs, seed=cfg.trainer.final_eval_seed)
+    logged = pd.read_csv(root / "proposed_0" / "metrics.csv")
+    final = logged[logged["name"] == "final/return"]["value"].iloc[-1]
+    assert table[table["view"] == "real"]["return"].mean() == pytest.approx(final, rel=1e-5)
+
+
 def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
     _, dest = collected
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(dest)],

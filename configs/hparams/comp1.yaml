@@ -13,6 +13,7 @@ hydra:
   sweeper:
     direction: maximize
     study_name: ${method.name}
+    storage: null                # keep the study: hydra.sweeper.storage=sqlite:///results/tuning/optuna.db (one file, a study per method)
     n_trials: 24
     n_jobs: 1
     sampler:

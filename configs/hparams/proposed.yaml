@@ -15,6 +15,7 @@ hydra:
   sweeper:
     direction: maximize
     study_name: ${method.name}
+    storage: null                # keep the study: hydra.sweeper.storage=sqlite:///results/tuning/optuna.db (one file, a study per method)
     n_trials: 24
     n_jobs: 1
     sampler:
@@ -32,6 +33,7 @@ hydra:
       method.eps_init: interval(0.0, 0.3)
       method.critic.num_cells: choice(64, 128)
       method.critic.trunk: choice(dueling, shared)
+      method.critic.advantage: choice(actor, own)
       method.actor_loss: choice(sac, kl)
       trainer.updates_per_batch: choice(16, 32, 64, 128)
       trainer.batch_size: choice(128, 256, 512)

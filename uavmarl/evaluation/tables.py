@@ -159,9 +159,25 @@ def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAI
     return _table(["env", "claim", "source", "higher", "lower", "P(higher > lower)", "verdict", "seeds for 20"], rows) + [""]
 
 
+def runs(df: pd.DataFrame) -> list[str]:
+    """One row per run: its folder, method, seed, team and leader return, and the shuffled view's
+    effect on them (means over its episodes)."""
+    leader = max((c for c in df if c.startswith("return_agent")), key=lambda c: int(c.removeprefix("return_agent")))
+    rows = []
+    for run, r in df.groupby("run", sort=True):
+        real = r[r["view"] == "real"]
+        sh = r[r["view"] == "shuffled"]
+        probe = ([f"{real['return'].mean() - sh['return'].mean():.1f}", f"{100 * sh['leader_changed'].mean():.1f}"]
+                 if len(sh) else ["—", "—"])
+        rows.append([f"`{run}`", str(real["method"].iloc[0]), str(real["seed"].iloc[0]), f"{real['return'].mean():.1f}",
+                     f"{real['support_rate'].mean():.3f}", f"{real[leader].mean():.1f}"] + probe)
+    return _table(["run", "method", "seed", "return", "τ", "leader's return", "team drop, shuffled",
+                   "leader's actions changed, shuffled (%)"], rows) + [""]
+
+
 SECTIONS = (("Headline: team return on the test worlds", headline), ("Per-agent return", per_agent),
             ("Does communication matter? The leader's view of the others at test time", communication),
-            ("The orderings, tested", claims))
+            ("The orderings, tested", claims), ("Every run", runs))
 
 
 def render(folder: Path) -> str:
@@ -170,8 +186,9 @@ def render(folder: Path) -> str:
     df = load(folder)
     worlds = ", ".join(f"{n} episodes of seed {s}" for s, n in df[df["view"] == "real"].groupby(["worlds_seed", "run"])
                        .size().groupby("worlds_seed").max().items())
-    lines = [f"Greedy evaluation per run: {worlds}" + (" (the test worlds)" if set(df["worlds_seed"]) == {TEST_SEED} else "")
+    test = set(df["worlds_seed"]) == {TEST_SEED}
+    lines = [f"Greedy evaluation per run: {worlds}" + (" (the test worlds)" if test else " (not the test worlds)")
              + f"; {df['run'].nunique()} runs.", ""]
     for title, view in SECTIONS:
-        lines += [f"#### {title}", ""] + view(df)
+        lines += [f"#### {title if test else title.replace(' on the test worlds', '')}", ""] + view(df)
     return "\n".join(lines).rstrip() + "\n"
