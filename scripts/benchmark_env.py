@@ -135,7 +135,8 @@ def section(args: argparse.Namespace, results: list[dict], load: tuple[float, fl
     spread = max(r["spread"] for r in results)
     dev = results[0]["device"]
     machine = (f"{results[0]['device_name']} ({dev}), " if dev.startswith("cuda") else "") + \
-        f"{cpu_name()}, {os.cpu_count()} cores; torch {torch.__version__}, torchrl {torchrl.__version__}, tensordict {tensordict.__version__}; Python {platform.python_version()}"
+        f"{cpu_name()}, {os.cpu_count()} cores; torch {torch.__version__}, torchrl {torchrl.__version__}, " \
+        f"tensordict {tensordict.__version__}; Python {platform.python_version()}"
     return "\n".join([
         START, "## Environment throughput", "",
         f"Command: `{cmd.strip()}`  ",

@@ -105,7 +105,8 @@ def sample_configs(n: int, cfg, gen: torch.Generator) -> tuple[torch.Tensor, tor
     moves = torch.randint(-4, 5, (h, M, 2), generator=gen).double()
     agent_xy = (torch.tensor(cfg.agent_start_xy_m, dtype=torch.float64) + moves * step).clamp(0, L)
     world_c = torch.cat([agent_xy, na.expand(h, K, 2)], 1)
-    world_r = torch.cat([levels[torch.randint(len(levels), (h, M), generator=gen)], torch.full((h, K), cfg.nonagent_altitude_m, dtype=torch.float64)], 1) * tan
+    world_r = torch.cat([levels[torch.randint(len(levels), (h, M), generator=gen)],
+                         torch.full((h, K), cfg.nonagent_altitude_m, dtype=torch.float64)], 1) * tan
     rand_c = torch.rand(n - h, J, 2, generator=gen, dtype=torch.float64) * L
     r_lo, r_hi = cfg.altitude_levels_m[0] * tan, cfg.max_altitude_m * tan  # the radii the world can produce
     rand_r = r_lo + torch.rand(n - h, J, generator=gen, dtype=torch.float64) * (r_hi - r_lo)

@@ -99,7 +99,7 @@ def ref_links(ue_pos, uav_pos, active, service, energy, rate_model="shannon", pa
             rates.append(0.0), qoss.append(0.0)
             continue
         interf = 0.0
-        for j, (x, y, z) in enumerate(uav_pos):
+        for j, (_x, _y, z) in enumerate(uav_pos):
             if j == best or not active[j]:
                 continue
             psi = math.degrees(math.atan2(horiz_all[j], z - uz))

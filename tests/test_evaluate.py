@@ -54,12 +54,11 @@ def runs(tmp_path_factory):
     for name in ("proposed", "random"):
         built = {}
 
-        def spy(*args, **kwargs):
+        def spy(*args, real=loop.build_method, built=built, **kwargs):
             method = real(*args, **kwargs)
             built["method"], built["init"] = method, copy.deepcopy(method.state_dict())
             return method
 
-        real = loop.build_method
         with pytest.MonkeyPatch.context() as mp:
             mp.setattr(loop, "build_method", spy)
             train(compose_cfg(f"method={name}"), root / name)

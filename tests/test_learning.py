@@ -293,7 +293,7 @@ def test_compiled_loss_equals_eager_on_the_same_batch():
     eager_out, compiled_out = method.loss_fn(batch.clone()), compiled.loss_fn(batch.clone())
     for key in eager_out.keys():
         torch.testing.assert_close(compiled_out[key], eager_out[key], rtol=1e-4, atol=1e-5)
-    for loss, out in ((method.loss, eager_out), (compiled.loss, compiled_out)):
+    for out in (eager_out, compiled_out):
         sum(v for k, v in out.items() if k.startswith("loss")).backward()
     grads = lambda loss: [p.grad for p in loss.parameters() if p.grad is not None]  # noqa: E731
     assert len(grads(method.loss)) == len(grads(compiled.loss)) > 0

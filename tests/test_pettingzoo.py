@@ -88,7 +88,7 @@ def test_matches_uavbs_env_step_by_step():
     ref.set_seed(11)
     td = ref.reset()
     rng = np.random.default_rng(1)
-    for t in range(SPEC["T"]):
+    for _ in range(SPEC["T"]):
         for m, a in enumerate(pz.possible_agents):
             np.testing.assert_array_equal(obs[a], td["agents", "observation"][0, m].numpy())
         np.testing.assert_array_equal(infos["uav_0"]["uav_pos"], td["info", "uav_pos"][0].numpy())
