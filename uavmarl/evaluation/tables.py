@@ -22,16 +22,18 @@ from uavmarl.evaluation.records import TEST_SEED
 from uavmarl.evaluation.runs import mean_ci95
 
 RECORDS = "episodes.csv"  # a run's results table in a results folder
-ORDER = ("proposed", "comp2", "comp1", "ctde_dnn", "proposed_shared", "random", "spread", "formation", "planner")
-LABELS = {"proposed": "Proposed", "comp1": "Comp1", "comp2": "Comp2", "ctde_dnn": "CTDE, all DNN (no communication)",
-          "proposed_shared": "Proposed, shared parameters", "random": "Random", "spread": "Spread ring (r 1500 m)",
-          "formation": "best fixed formation",
-          "planner": "full-state one-step oracle"}
+ORDER = ("proposed", "proposed_own", "comp2", "comp1", "ctde_dnn", "proposed_shared", "comp1_individual", "random", "spread",
+         "formation", "planner")
+LABELS = {"proposed": "Proposed", "proposed_own": "Proposed, own-observation advantage", "comp1": "Comp1", "comp2": "Comp2",
+          "ctde_dnn": "CTDE, all DNN (no communication)", "proposed_shared": "Proposed, shared parameters",
+          "comp1_individual": "Comp1, individual rewards", "random": "Random", "spread": "Spread ring (r 1500 m)",
+          "formation": "best fixed formation", "planner": "full-state one-step oracle"}
 GAP = 20.0  # the gap the "seeds for 20" column is for
 # the orderings of communication asked of this sweep beside the paper's (CLAIMS)
 COMM_CLAIMS = (
     Claim("return", "pomdp", "proposed", "ctde_dnn", ">", "a CommNet leader beats no communication"),
     Claim("return", "pomdp", "comp2", "ctde_dnn", ">", "all-CommNet beats no communication"),
+    Claim("return", "pomdp", "proposed", "proposed_own", ">", "a critic that credits what the leader hears helps"),
 )
 
 
