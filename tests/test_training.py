@@ -336,3 +336,18 @@ def test_train_script_runs_with_overrides(tmp_path):
     assert f"tensorboard --logdir {out_dir}" in proc.stdout
     assert sorted({s for s, _, _ in read_csv(out_dir)}) == [0] + STEPS
     assert load_ckpt(out_dir)["episodes"] == EPISODES
+
+
+def test_checkpoint_without_buffer_is_small_and_its_resume_says_it_is_not_exact(tmp_path, capsys):
+    """``trainer.checkpoint_buffer=false``: no buffer directory beside ``last.pt``, which names none;
+    a resume from it refills the buffer and says that the run is not the uninterrupted one."""
+    run = tmp_path / "run"
+    train(compose_cfg("method=proposed", "trainer.checkpoint_buffer=false", "trainer.final_eval_envs=0",
+                      "trainer.episodes=8"), run)
+    ckpt = load_ckpt(run)
+    assert ckpt["buffer"] is None
+    assert not [p for p in (run / "checkpoints").iterdir() if p.name.startswith("buffer")]
+    train(compose_cfg("method=proposed", "trainer.checkpoint_buffer=false", "trainer.final_eval_envs=0",
+                      "trainer.episodes=12", f"resume={run}"), tmp_path / "elsewhere", overrides=["trainer.episodes=12"])
+    assert "it restarts empty, so the resumed run is not the uninterrupted one" in capsys.readouterr().out
+    assert load_ckpt(run)["episodes"] == 12

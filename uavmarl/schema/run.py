@@ -37,6 +37,7 @@ class TrainerConfig(Schema):
     final_eval_envs: int = number(ge=0)
     final_eval_seed: int = number(ge=0)
     checkpoint_every: int = number(ge=1)
+    checkpoint_buffer: bool  # false: checkpoints without the replay buffer (a resume is then not exact)
     num_threads: Any  # "auto" or an int >= 1
     compile: bool
     progress: bool

@@ -193,7 +193,8 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
     if ckpt is not None and ckpt.get("buffer"):
         load_buffer(buffer, checkpoints, ckpt["buffer"])
     elif ckpt is not None and method.learns:
-        print(f"resume: {path} holds no replay buffer (written by an older version); it restarts empty")
+        print(f"resume: {path} holds no replay buffer (trainer.checkpoint_buffer=false, or an older version): "
+              "it restarts empty, so the resumed run is not the uninterrupted one")
 
     # reset_at_each_iter: each batch starts from freshly reset worlds, so a resumed run's first
     # batch is the uninterrupted run's (the module docstring); the generators are restored after
@@ -252,7 +253,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
                     logger.backend.experiment.flush()  # before a checkpoint says they were logged
                 # the buffer directory first, then last.pt naming it: a kill between the two
                 # leaves the previous last.pt and its own buffer directory
-                name = dump_buffer(buffer, checkpoints, it) if len(buffer) else None
+                name = dump_buffer(buffer, checkpoints, it) if len(buffer) and t.checkpoint_buffer else None
                 state = dict(iteration=it, episodes=episodes, method=method.state_dict(), buffer=name,
                              **_generators(env, eval_env), config=OmegaConf.to_yaml(cfg))
                 save_checkpoint(state, checkpoints / "last.pt")
