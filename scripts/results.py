@@ -47,13 +47,18 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str) -
 
 
 def commits(folder: Path) -> list[str]:
-    """One line per distinct (commit, dirty) the runs under ``folder`` were made from."""
+    """One line per distinct (commit, dirty) the runs under ``folder`` were made from, and the runs
+    that recorded none."""
     seen: dict[str, int] = {}
-    for f in sorted(Path(folder).glob("*/provenance.yaml")):
-        p = yaml.safe_load(f.read_text())
-        key = f"{p.get('commit')}{' (dirty tree)' if p.get('dirty') else ''}"
+    for run in sorted(p.parent for p in Path(folder).glob(f"*/{tables.RECORDS}")):
+        f = run / "provenance.yaml"
+        if f.exists():
+            p = yaml.safe_load(f.read_text())
+            key = f"`{p.get('commit')}`{' (dirty tree)' if p.get('dirty') else ''}"
+        else:
+            key = "no provenance.yaml (a run made before provenance was recorded)"
         seen[key] = seen.get(key, 0) + 1
-    return [f"- `{k}`: {n} run(s)" for k, n in seen.items()] or ["- no provenance recorded"]
+    return [f"- {k}: {n} run(s)" for k, n in seen.items()]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,6 +72,8 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--device", default="cpu")
     t = sub.add_parser("tables", help="print the headline tables of a results folder")
     t.add_argument("folder", type=Path)
+    t.add_argument("--only", nargs="+", default=(), choices=[view.__name__ for _, view in tables.SECTIONS],
+                   help="print these sections alone")
     args = p.parse_args(argv)
     if args.command == "collect":
         if args.episodes < 2:
@@ -75,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"{args.sweep}: no such directory")
         return collect(args.sweep, args.dest, episodes=args.episodes, seed=args.seed, device=args.device)
     try:
-        print(tables.render(args.folder), end="")
+        print(tables.render(args.folder, tuple(args.only)), end="")
     except FileNotFoundError as err:
         print(f"results: error: {err}", file=sys.stderr)
         return 2

@@ -195,16 +195,17 @@ def test_provenance_outside_git_has_no_commit(tmp_path):
     assert p["commit"] is None and p["dirty"] is None
 
 
-DOC_BLOCK = re.compile(r"<!-- results: (\S+) -->\n(.*?)<!-- /results -->", re.S)
+DOC_BLOCK = re.compile(r"<!-- results: ([^>]+?) -->\n(.*?)<!-- /results -->", re.S)
 
 
 def test_docs_quote_what_the_results_folders_print():
-    """Every ``<!-- results: results/NAME -->`` block in docs/ is exactly ``scripts/results.py tables results/NAME``."""
+    """Every ``<!-- results: results/NAME [--only ...] -->`` block in docs/ is exactly what
+    ``scripts/results.py tables results/NAME [--only ...]`` prints."""
     blocks = [(doc, *m.groups()) for doc in sorted((REPO / "docs").glob("*.md")) for m in DOC_BLOCK.finditer(doc.read_text())]
     if not blocks:
         pytest.skip("no doc quotes a results folder")
-    for doc, folder, text in blocks:
-        out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", folder],
+    for doc, args, text in blocks:
+        out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", *args.split()],
                              capture_output=True, text=True, cwd=REPO)
         assert out.returncode == 0, out.stderr
-        assert text.strip() == out.stdout.strip(), f"{doc.name}: the block of {folder} is not what it prints now"
+        assert text.strip() == out.stdout.strip(), f"{doc.name}: the block of {args} is not what it prints now"

@@ -42,9 +42,12 @@ N_BINS = 10
 
 ENVS = ("pomdp", "fomdp")
 ENV_LABELS = {"pomdp": "POMDP (partial observation)", "fomdp": "FOMDP (full observation)"}
-METHODS = ("proposed", "comp1", "comp2", "random", "spread", "planner")
-METHOD_LABELS = {"proposed": "Proposed", "comp1": "Comp1", "comp2": "Comp2", "random": "Random",
-                 "spread": "Spread (reference)", "planner": "Planner (reference)"}
+METHODS = ("proposed", "proposed_own", "proposed_shared", "comp1", "comp1_individual", "comp2", "ctde_dnn", "random", "spread",
+           "formation", "planner")
+METHOD_LABELS = {"proposed": "Proposed", "proposed_own": "Proposed, own-observation advantage", "comp1": "Comp1", "comp2": "Comp2",
+                 "ctde_dnn": "CTDE, all DNN (no communication)", "proposed_shared": "Proposed, shared parameters",
+                 "comp1_individual": "Comp1, individual rewards", "random": "Random", "spread": "Spread (reference)",
+                 "formation": "best fixed formation (reference)", "planner": "full-state one-step oracle (reference)"}
 COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "random": "tab:gray",
           "spread": "black", "planner": "tab:purple"}
 QUANTITIES = {

@@ -17,17 +17,13 @@ import scipy.stats
 
 from uavmarl.evaluation import paper
 from uavmarl.evaluation.claims import judge
+from uavmarl.evaluation.curves import METHOD_LABELS, METHODS
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.records import TEST_SEED
 from uavmarl.evaluation.runs import mean_ci95
 
 RECORDS = "episodes.csv"  # a run's results table in a results folder
-ORDER = ("proposed", "proposed_own", "comp2", "comp1", "ctde_dnn", "proposed_shared", "comp1_individual", "random", "spread",
-         "formation", "planner")
-LABELS = {"proposed": "Proposed", "proposed_own": "Proposed, own-observation advantage", "comp1": "Comp1", "comp2": "Comp2",
-          "ctde_dnn": "CTDE, all DNN (no communication)", "proposed_shared": "Proposed, shared parameters",
-          "comp1_individual": "Comp1, individual rewards", "random": "Random", "spread": "Spread ring (r 1500 m)",
-          "formation": "best fixed formation", "planner": "full-state one-step oracle"}
+ORDER, LABELS = METHODS, METHOD_LABELS  # the report's order and names
 GAP = 20.0  # the gap the "seeds for 20" column is for
 # the orderings of communication asked of this sweep beside the paper's (CLAIMS)
 COMM_CLAIMS = (
@@ -47,9 +43,9 @@ def load(folder: Path) -> pd.DataFrame:
 
 
 def per_seed(df: pd.DataFrame, view: str = "real") -> pd.DataFrame:
-    """One row per (env, method, seed): the means over its episodes in ``view``."""
-    numeric = df[df["view"] == view].drop(columns=["view", "episode", "run", "actor", "worlds_seed"])
-    return numeric.groupby(["env", "method", "seed"], sort=False).mean().reset_index()
+    """One row per run (env, method, seed, run): the means over its episodes in ``view``."""
+    numeric = df[df["view"] == view].drop(columns=["view", "episode", "actor", "worlds_seed"])
+    return numeric.groupby(["env", "method", "seed", "run"], sort=False).mean().reset_index()
 
 
 def _order(methods) -> list[str]:
@@ -125,12 +121,12 @@ def communication(df: pd.DataFrame) -> list[str]:
     for env, by_env in real.groupby("env", sort=True):
         rows = []
         for method in _order(by_env["method"]):
-            r = by_env[by_env["method"] == method].set_index("seed")
+            r = by_env[by_env["method"] == method].set_index("run")
             if not (df[(df["method"] == method) & (df["env"] == env)]["view"] != "real").any():
                 continue
             cells = [LABELS.get(method, method), str(len(r)), _pm(r["return"]), _pm(r[leader])]
             for v in probes:
-                p = per_seed(df[(df["method"] == method) & (df["env"] == env)], v).set_index("seed").loc[r.index]
+                p = per_seed(df[(df["method"] == method) & (df["env"] == env)], v).set_index("run").loc[r.index]
                 cells += [_pm(r["return"] - p["return"], ".1f"), _pm(r[leader] - p[leader], ".1f"),
                           _pm(100 * p["leader_changed"], ".1f")]
             rows.append(cells)
@@ -182,9 +178,10 @@ SECTIONS = (("Headline: team return on the test worlds", headline), ("Per-agent 
             ("The orderings, tested", claims), ("Every run", runs))
 
 
-def render(folder: Path) -> str:
-    """Every section of :data:`SECTIONS` for the results under ``folder``, as Markdown, after a line
-    naming the worlds the runs were evaluated on."""
+def render(folder: Path, only: tuple[str, ...] = ()) -> str:
+    """The sections of :data:`SECTIONS` (those whose view function is named in ``only``, or every one)
+    for the results under ``folder``, as Markdown, after a line naming the worlds the runs were
+    evaluated on."""
     df = load(folder)
     worlds = ", ".join(f"{n} episodes of seed {s}" for s, n in df[df["view"] == "real"].groupby(["worlds_seed", "run"])
                        .size().groupby("worlds_seed").max().items())
@@ -192,5 +189,7 @@ def render(folder: Path) -> str:
     lines = [f"Greedy evaluation per run: {worlds}" + (" (the test worlds)" if test else " (not the test worlds)")
              + f"; {df['run'].nunique()} runs.", ""]
     for title, view in SECTIONS:
+        if only and view.__name__ not in only:
+            continue
         lines += [f"#### {title if test else title.replace(' on the test worlds', '')}", ""] + view(df)
     return "\n".join(lines).rstrip() + "\n"
