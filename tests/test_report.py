@@ -480,3 +480,17 @@ def test_load_run_records_unreadable_rows(tmp_path):
     r = load_run(d)
     assert len(r.problems) == 1 and "4 unreadable row(s)" in r.problems[0] and str(d / "metrics.csv") in r.problems[0]
     assert r.metrics["train/return"][16] == pytest.approx((16 + 0 + 6) / 10) and r.episodes == 40 and r.trained == 40
+
+
+def test_communication_section_probes_the_leader_and_comp1_is_its_control(tiny_report):
+    """The report's "Does communication matter?": Comp1's leader reads only its own row, so every
+    drop is exactly 0 and no action changes; Proposed's row is there with its own numbers."""
+    rc, text, _ = tiny_report
+    section = text[text.index("## Does communication matter?"):]
+    section = section[:section.index("\n## ")]
+    comp1 = next(line for line in section.splitlines() if line.startswith("| Comp1 |"))
+    cells = [c.strip() for c in comp1.strip("|").split("|")]
+    assert int(cells[1]) >= 2  # seeds (the truncated copy's checkpoint loads too)
+    assert "bad_corrupt_ckpt: not probed" in section  # the corrupt checkpoint is named
+    assert all(c in ("0.0 ± 0.0", "0.0", "-0.0 ± 0.0") for c in cells[4:]), cells
+    assert any(line.startswith("| Proposed |") for line in section.splitlines())

@@ -15,15 +15,15 @@ import sys
 from pathlib import Path
 
 from uavmarl.evaluation import aggregates, curves
-from uavmarl.evaluation.report import (energy, episode, final_results, flops_table, learning_curves, over_seeds,
-                                       paper_claims, per_agent, runs_found, table_iv)
+from uavmarl.evaluation.report import (communication, energy, episode, final_results, flops_table, learning_curves,
+                                       over_seeds, paper_claims, per_agent, runs_found, table_iv)
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import Paths
 from uavmarl.evaluation.results import Evaluation
 from uavmarl.evaluation.runs import scan_runs
 
-SECTION_MODULES = (runs_found, learning_curves, final_results, over_seeds, paper_claims, table_iv, energy, per_agent,
-                   episode, flops_table)
+SECTION_MODULES = (runs_found, learning_curves, final_results, over_seeds, paper_claims, communication, table_iv, energy,
+                   per_agent, episode, flops_table)
 SECTIONS = tuple(m.TITLE for m in SECTION_MODULES)
 
 
