@@ -37,7 +37,7 @@ from uavmarl.training.metrics import episode_values
 TEST_SEED = 20261218  # the test worlds: reported, never tuned on
 TEST_EPISODES = 200
 VIEWS = ("real", "shuffled", "zeroed")
-OBS, ACTION = ("agents", "observation"), ("agents", "action")
+OBS, ACTION, LOGITS = ("agents", "observation"), ("agents", "action"), ("agents", "logits")
 COLUMNS = ("return", "support_rate", "qos_total", "overlap", "energy_final", "served_by_agents")
 
 
@@ -52,15 +52,20 @@ def leader_view(obs: torch.Tensor, view: str) -> torch.Tensor:
 
 class LeaderViewPolicy:
     """``policy`` for the followers, ``policy`` on :func:`leader_view` for the leader (agent ``M - 1``);
-    records per step whether the leader's action differs from its action on the real view."""
+    records per step whether the leader's action differs from its action on the real view, and
+    each agent's policy entropy on the real view (nats; for a policy that outputs ``logits``)."""
 
     def __init__(self, policy, view: str):
         if view not in VIEWS:
             raise ValueError(f"view: must be one of {list(VIEWS)}, got {view!r}")
-        self.policy, self.view, self.changed = policy, view, []
+        self.policy, self.view, self.changed, self.entropy = policy, view, [], []
 
     def __call__(self, td: TensorDictBase) -> TensorDictBase:
-        action = self.policy(td.clone(False)).get(ACTION)
+        out = self.policy(td.clone(False))
+        action = out.get(ACTION)
+        if LOGITS in out.keys(True):
+            logp = torch.log_softmax(out.get(LOGITS), -1)
+            self.entropy.append(-(logp.exp() * logp).sum(-1))  # [E, M]
         if self.view != "real":
             seen = td.clone(False)
             seen.set(OBS, leader_view(td.get(OBS), self.view))
@@ -76,7 +81,8 @@ class LeaderViewPolicy:
 def episode_records(cfg, method: Method, *, episodes: int, seed: int, view: str = "real", device: str = "cpu") -> pd.DataFrame:
     """One greedy episode of ``method`` in each of ``episodes`` worlds ``UAVBSEnv(cfg.env, seed=seed)``
     with the leader's ``view``: one row per episode with ``episode``, ``view``, :data:`COLUMNS`,
-    ``return_agent{m}`` and ``leader_changed``. A method without a greedy policy (random) is
+    ``return_agent{m}``, ``entropy_agent{m}`` (the policy's mean entropy over the steps, nats; NaN
+    without logits: Comp1, the references) and ``leader_changed``. A method without a greedy policy (random) is
     A method without a policy (random) takes uniform random actions, seeded as in
     :func:`uavmarl.evaluation.episodes.greedy_rollout`, and has only the ``real`` view."""
     if method.eval_policy is None and view != "real":
@@ -93,6 +99,9 @@ def episode_records(cfg, method: Method, *, episodes: int, seed: int, view: str 
     rows.update({k: values[k].cpu().numpy() for k in COLUMNS})
     for m, col in enumerate(values["return_agent"].T):
         rows[f"return_agent{m}"] = col.cpu().numpy()
+    entropy = torch.stack(policy.entropy, 1).mean(1) if policy.entropy else torch.full((episodes, env.n_agents), float("nan"))
+    for m, col in enumerate(entropy.T):
+        rows[f"entropy_agent{m}"] = col.cpu().numpy()
     rows["leader_changed"] = torch.stack(policy.changed, 1).float().mean(1).cpu().numpy()
     return pd.DataFrame(rows)
 

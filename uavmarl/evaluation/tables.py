@@ -159,7 +159,8 @@ def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAI
 
 def runs(df: pd.DataFrame) -> list[str]:
     """One row per run: its folder, method, seed, team and leader return, the agent that earns the
-    most (the one that holds the map's centre), and the shuffled view's effect (means over its episodes)."""
+    most (the one that holds the map's centre), the policy entropy of the leader and of the
+    followers, and the shuffled view's effect (means over its episodes)."""
     agents = sorted((c for c in df if c.startswith("return_agent")), key=lambda c: int(c.removeprefix("return_agent")))
     leader = agents[-1]
     rows = []
@@ -169,9 +170,13 @@ def runs(df: pd.DataFrame) -> list[str]:
         probe = ([f"{real['return'].mean() - sh['return'].mean():.1f}", f"{100 * sh['leader_changed'].mean():.1f}"]
                  if len(sh) else ["—", "—"])
         top = int(real[agents].mean().to_numpy().argmax())
+        ent = [c for c in r if c.startswith("entropy_agent")]
+        ent = (f"{real[ent[-1]].mean():.2f} / {real[ent[:-1]].mean().mean():.2f}"
+               if ent and real[ent].notna().all().all() else "—")
         rows.append([f"`{run}`", str(real["method"].iloc[0]), str(real["seed"].iloc[0]), f"{real['return'].mean():.1f}",
-                     f"{real['support_rate'].mean():.3f}", f"{real[leader].mean():.1f}", f"b{top + 1}"] + probe)
-    return _table(["run", "method", "seed", "return", "τ", "leader's return", "top earner", "team drop, shuffled",
+                     f"{real['support_rate'].mean():.3f}", f"{real[leader].mean():.1f}", f"b{top + 1}", ent] + probe)
+    return _table(["run", "method", "seed", "return", "τ", "leader's return", "top earner",
+                   "entropy, leader / followers (nats)", "team drop, shuffled",
                    "leader's actions changed, shuffled (%)"], rows) + [""]
 
 
