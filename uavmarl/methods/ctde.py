@@ -33,10 +33,10 @@ class CTDEActorCritic(OffPolicyMethod):
         critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev, actor=cfg.actor.actor), in_keys=critic_in, out_keys=[ACTION_VALUE])
         self.loss = DiscreteSACActorLoss(
             self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
-            target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.get("fixed_alpha", False),
+            target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.fixed_alpha,
             delay_qvalue=True,
-            loss_function=cfg.critic_loss, actor_loss=cfg.get("actor_loss", "sac"),
-            value_target=cfg.get("value_target", "actor"),
+            loss_function=cfg.critic_loss, actor_loss=cfg.actor_loss,
+            value_target=cfg.value_target,
         )
         self.loss.set_keys(
             action_value=ACTION_VALUE, action=env.action_key, reward=env.reward_key,
