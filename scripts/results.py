@@ -3,11 +3,13 @@
     python scripts/results.py collect SWEEP_DIR results/NAME   # evaluate each run on the test worlds, keep its small files
     python scripts/results.py tables results/NAME              # the headline tables, from those files alone
 
-``collect`` evaluates every run directory under ``SWEEP_DIR`` (one holding a ``config.yaml`` and a ``metrics.csv``) greedily
-on the test worlds (``uavmarl.evaluation.records``: seed 20261218, 200 worlds, never used to choose
-anything), with the leader-view probe, and writes ``results/NAME/<run>/`` with its ``config.yaml``,
-``metrics.csv``, ``provenance.yaml`` and ``episodes.csv`` (no checkpoint). ``tables`` prints
-the Markdown tables of ``uavmarl.evaluation.tables`` and the commits the runs were made from.
+``collect`` evaluates every run directory under ``SWEEP_DIR`` (one holding a ``config.yaml`` and a
+``metrics.csv``) greedily on the test worlds (``uavmarl.evaluation.records``: seed 20261218, 200
+worlds, never used to choose anything), with the leader-view probe, and writes
+``results/NAME/<run>/`` with its ``config.yaml``, ``metrics.csv``, ``provenance.yaml`` and
+``episodes.csv`` (no checkpoint); a run that has not trained to its end is named and left out.
+``tables`` prints the Markdown tables of ``uavmarl.evaluation.tables`` and the commits the runs
+were made from.
 """
 from __future__ import annotations
 
@@ -17,7 +19,9 @@ import sys
 import time
 from pathlib import Path
 
+import pandas as pd
 import yaml
+from omegaconf import OmegaConf
 
 from uavmarl.evaluation import tables
 from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, run_records
@@ -25,24 +29,38 @@ from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, run_records
 KEPT = ("config.yaml", "metrics.csv", "provenance.yaml")
 
 
-def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str) -> int:
+def finished(run: Path) -> bool:
+    """Whether a run trained to its end: its ``metrics.csv`` has the last step, ``trainer.episodes``
+    rounded up to whole batches of ``num_envs`` (a run still going, or killed, is not reported)."""
+    cfg = OmegaConf.load(run / "config.yaml")
+    total = -(-int(cfg.trainer.episodes) // int(cfg.num_envs)) * int(cfg.num_envs)
+    steps = pd.read_csv(run / "metrics.csv", usecols=["step"])["step"]
+    return bool(len(steps)) and int(steps.max()) >= total
+
+
+def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, new_only: bool = False) -> int:
     runs = sorted(p.parent for p in Path(sweep).rglob("metrics.csv") if (p.parent / "config.yaml").is_file())
     if not runs:
         print(f"results: error: no run directory (with a config.yaml and a metrics.csv) under {sweep}", file=sys.stderr)
         return 2
     dest.mkdir(parents=True, exist_ok=True)
     for i, run in enumerate(runs, 1):
+        out = dest / run.relative_to(sweep).as_posix().replace("/", "_")
+        if not finished(run):
+            print(f"results: [{i}/{len(runs)}] {run}: not finished, left out", file=sys.stderr, flush=True)
+            continue
+        if new_only and (out / tables.RECORDS).exists():
+            continue
         tic = time.perf_counter()
         table = run_records(run, episodes=episodes, seed=seed, device=device)
-        out = dest / run.relative_to(sweep).as_posix().replace("/", "_")
         out.mkdir(exist_ok=True)
         for name in KEPT:
             if (run / name).exists():
                 shutil.copy2(run / name, out / name)
         table.to_csv(out / tables.RECORDS, index=False, float_format="%.6g")
         real = table[table["view"] == "real"]["return"].mean()
-        print(f"results: [{i}/{len(runs)}] {run}: return {real:.1f} on {episodes} worlds of seed {seed} ({time.perf_counter() - tic:.0f} s) -> {out}",
-              file=sys.stderr, flush=True)
+        print(f"results: [{i}/{len(runs)}] {run}: return {real:.1f} on {episodes} worlds of seed {seed} "
+              f"({time.perf_counter() - tic:.0f} s) -> {out}", file=sys.stderr, flush=True)
     return 0
 
 
@@ -70,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--episodes", type=int, default=TEST_EPISODES)
     c.add_argument("--seed", type=int, default=TEST_SEED)
     c.add_argument("--device", default="cpu")
+    c.add_argument("--new-only", action="store_true", help="leave the runs already collected into DEST as they are")
     t = sub.add_parser("tables", help="print the headline tables of a results folder")
     t.add_argument("folder", type=Path)
     t.add_argument("--only", nargs="+", default=(), choices=[view.__name__ for _, view in tables.SECTIONS],
@@ -80,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
             p.error("--episodes must be at least 2 (the shuffled view takes the others' rows from another world)")
         if not args.sweep.is_dir():
             p.error(f"{args.sweep}: no such directory")
-        return collect(args.sweep, args.dest, episodes=args.episodes, seed=args.seed, device=args.device)
+        return collect(args.sweep, args.dest, episodes=args.episodes, seed=args.seed, device=args.device, new_only=args.new_only)
     try:
         print(tables.render(args.folder, tuple(args.only)), end="")
     except FileNotFoundError as err:
