@@ -7,6 +7,7 @@ Tiny runs: 8 episodes of a 3-agent, 1-non-agent, 5-UE world of 8 steps.
 from __future__ import annotations
 
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -209,3 +210,16 @@ def test_docs_quote_what_the_results_folders_print():
                              capture_output=True, text=True, cwd=REPO)
         assert out.returncode == 0, out.stderr
         assert text.strip() == out.stdout.strip(), f"{doc.name}: the block of {args} is not what it prints now"
+
+
+def test_collect_leaves_out_a_run_that_did_not_finish(collected, tmp_path):
+    root, _ = collected
+    sweep = tmp_path / "sweep"
+    shutil.copytree(root / "comp1_0", sweep / "cut")
+    lines = (sweep / "cut" / "metrics.csv").read_text().splitlines()
+    (sweep / "cut" / "metrics.csv").write_text("\n".join(x for x in lines if not x.startswith("8,")) + "\n")  # no last step
+    out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "collect", str(sweep), str(tmp_path / "res"),
+                          "--episodes", "2"], capture_output=True, text=True, cwd=REPO)
+    assert out.returncode == 0, out.stderr
+    assert "cut: not finished, left out" in out.stderr
+    assert not (tmp_path / "res" / "cut").exists()
