@@ -42,12 +42,15 @@ N_BINS = 10
 
 ENVS = ("pomdp", "fomdp")
 ENV_LABELS = {"pomdp": "POMDP (partial observation)", "fomdp": "FOMDP (full observation)"}
-METHODS = ("proposed", "proposed_own", "proposed_shared", "comp1", "comp1_individual", "comp2", "ctde_dnn", "random", "spread",
-           "formation", "planner")
-METHOD_LABELS = {"proposed": "Proposed", "proposed_own": "Proposed, own-observation advantage", "comp1": "Comp1", "comp2": "Comp2",
-                 "ctde_dnn": "CTDE, all DNN (no communication)", "proposed_shared": "Proposed, shared parameters",
-                 "comp1_individual": "Comp1, individual rewards", "random": "Random", "spread": "Spread (reference)",
-                 "formation": "best fixed formation (reference)", "planner": "full-state one-step oracle (reference)"}
+METHODS = ("proposed", "proposed_own", "proposed_shared", "comp1", "comp1_individual", "comp2", "comp2_own", "ctde_dnn", "random",
+           "spread", "formation", "planner")
+METHOD_LABELS = {"proposed": "Proposed", "proposed_own": "Proposed-own", "proposed_shared": "Proposed-shared", "comp1": "Comp1",
+                 "comp1_individual": "Comp1-individual", "comp2": "Comp2", "comp2_own": "Comp2-own", "ctde_dnn": "CTDE-DNN",
+                 "random": "Random", "spread": "Spread (reference)", "formation": "best fixed formation (reference)",
+                 "planner": "full-state one-step oracle (reference)"}
+# the variants: -own, every critic advantage on the agent's own observation (critic.advantage: own); -shared, one set of
+# weights per kind of agent (actor.share_params); -individual, each agent learns its own reward; CTDE-DNN, Proposed
+# without communication (every actor a DNN)
 COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "random": "tab:gray",
           "spread": "black", "planner": "tab:purple"}
 QUANTITIES = {

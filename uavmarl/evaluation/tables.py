@@ -25,12 +25,17 @@ from uavmarl.evaluation.runs import mean_ci95
 RECORDS = "episodes.csv"  # a run's results table in a results folder
 ORDER, LABELS = METHODS, METHOD_LABELS  # the report's order and names
 GAP = 20.0  # the gap the "seeds for 20" column is for
-# the orderings of communication asked of this sweep beside the paper's (CLAIMS)
+# the orderings of communication asked of this sweep, and the paper's orderings of the return again with
+# the critic whose every advantage reads the own observation (``critic.advantage: own``: ``*_own``)
 COMM_CLAIMS = (
-    Claim("return", "pomdp", "proposed", "ctde_dnn", ">", "a CommNet leader beats no communication"),
-    Claim("return", "pomdp", "comp2", "ctde_dnn", ">", "all-CommNet beats no communication"),
+    Claim("return", "pomdp", "proposed_own", "ctde_dnn", ">", "a CommNet leader beats no communication (own-observation critic)"),
+    Claim("return", "pomdp", "proposed", "ctde_dnn", ">", "a CommNet leader, credited for what it hears, beats no communication"),
+    Claim("return", "pomdp", "comp2_own", "ctde_dnn", ">", "all-CommNet beats no communication (own-observation critic)"),
+    Claim("return", "pomdp", "comp2", "ctde_dnn", ">", "all-CommNet, credited for what it hears, beats no communication"),
     Claim("return", "pomdp", "proposed", "proposed_own", ">", "a critic that credits what the leader hears helps"),
-)
+    Claim("return", "pomdp", "comp2", "comp2_own", ">", "a critic that credits what the CommNets hear helps"),
+) + tuple(Claim(c.metric, c.env, *(m + "_own" if m in ("proposed", "comp2") else m for m in (c.higher, c.lower)), c.relation, c.source)
+          for c in paper.CLAIMS if c.metric == "return" and c.env == "pomdp")
 
 
 def load(folder: Path) -> pd.DataFrame:
