@@ -26,7 +26,7 @@ REPO = Path(__file__).resolve().parents[1]
 A = 7
 # the hand-computed loss tests set the critic's outputs through its output biases (set_critic_output), on the
 # shipped critic (dueling, its advantage reading what each actor reads) and on the one-trunk shared critic
-CRITICS = ["dueling", "shared"]
+CRITICS = ["dueling-own", "dueling-actor", "shared"]  # trunk-advantage
 SMALL_ENV = ["env.n_ues=5", "env.n_agents=2", "env.n_nonagents=1", "env.episode_steps=4"]
 
 
@@ -55,14 +55,20 @@ def set_constant_output(params, bias: torch.Tensor) -> None:
         p.data.copy_(bias.expand_as(p))
 
 
+def critic_overrides(trunk: str) -> list[str]:
+    """``"dueling-actor"`` -> the overrides of that critic (trunk, and for dueling its advantage)."""
+    name, _, advantage = trunk.partition("-")
+    return [f"method.critic.trunk={name}"] + ([f"method.critic.advantage={advantage}"] if advantage else [])
+
+
 def set_critic_output(params, q: torch.Tensor, trunk: str, n_agents: int) -> None:
     """Make the critic output ``q [K, M·7]`` (``K`` twin copies) whatever its input, with every weight zero.
 
-    ``shared``: the output biases are ``q``. ``dueling`` (``Q_m = V_m + A_m - mean A_m``): the value
-    head's bias is ``mean_a q_m``, and the advantage heads' (the followers' own-observation MLP, the
-    leader's centralised trunk) are ``q_m - mean_a q_m + c_m`` with an offset ``c_m`` that the
-    centring must remove."""
-    if trunk == "shared":
+    ``shared``: the output biases are ``q``. ``dueling-own`` / ``dueling-actor`` (``Q_m = V_m + A_m -
+    mean A_m``): the value head's bias is ``mean_a q_m``, and the advantage heads' (the own-observation
+    MLPs of every agent, or of the followers with the leader's centralised trunk) are
+    ``q_m - mean_a q_m + c_m`` with an offset ``c_m`` that the centring must remove."""
+    if trunk.startswith("shared"):
         return set_constant_output(params, q)
     K, M = q.shape[0], n_agents
     q = q.view(K, M, A)
@@ -75,14 +81,14 @@ def set_critic_output(params, q: torch.Tensor, trunk: str, n_agents: int) -> Non
         part = key[1]  # ("module", part, ...)
         if key[-1].endswith("bias") and part == "value" and p.shape[-1] == M:  # V's output layer: [K, M]
             p.data.copy_(value)
-        elif key[-1].endswith("bias") and part == "advantage" and p.shape[-1] == A:  # own-observation A: agents 0..M-2
-            p.data.copy_(adv[:, :-1])
+        elif key[-1].endswith("bias") and part == "advantage" and p.shape[-1] == A:  # own-observation A: the first agents
+            p.data.copy_(adv[:, :p.shape[-2]])
         elif key[-1].endswith("bias") and part == "central" and p.shape[-1] == A:  # the leader's A over all rows
             p.data.copy_(adv[:, -1])
         else:
             continue
         found.add(part)
-    assert found == {"value", "advantage", "central"}, found
+    assert found == ({"value", "advantage", "central"} if trunk == "dueling-actor" else {"value", "advantage"}), found
 
 
 def hand_batch(env, B: int, reward, terminated, action):
@@ -112,7 +118,7 @@ def test_sac_td_target_by_hand(value_target, trunk):
     """Discrete SAC: target = r + gamma (1 - terminated) V(s'), with ``actor``
     V = sum_a pi(a) (min_k Qt_k(a) - alpha log pi(a)) and ``boltzmann`` V = alpha logsumexp(min_k Qt_k / alpha)."""
     _cfg, env, method = make_method("method=proposed", "method.gamma=0.9", "method.alpha_init=0.5",
-                                    f"method.value_target={value_target}", f"method.critic.trunk={trunk}")
+                                    f"method.value_target={value_target}", *critic_overrides(trunk))
     loss, M = method.loss, env.n_agents
     online = torch.tensor([[float(i) for i in range(M * A)], [float(2 * i) - 3 for i in range(M * A)]])  # [K=2, M*A]
     target = torch.tensor([[10.0 - i for i in range(M * A)], [float(i % 5) for i in range(M * A)]])
@@ -145,7 +151,7 @@ def test_actor_loss_by_hand(objective, trunk):
     """The actor term on constant networks: ``sac`` is sum_a pi(a) (alpha log pi(a) - min_k Q_k(a));
     ``kl`` is the cross-entropy -sum_a softmax(min_k Q_k / alpha)(a) log pi(a), whose gradient in
     the logits is pi - softmax(min_k Q_k / alpha)."""
-    cfg, env, method = make_method("method=proposed", f"method.actor_loss={objective}", "method.alpha_init=0.5", f"method.critic.trunk={trunk}")
+    cfg, env, method = make_method("method=proposed", f"method.actor_loss={objective}", "method.alpha_init=0.5", *critic_overrides(trunk))
     loss, M, alpha = method.loss, env.n_agents, 0.5
     logits = torch.tensor([0.0, 1.0, -1.0, 2.0, 0.5, 0.0, -2.0])
     q = torch.tensor([[float(i % 4) for i in range(M * A)], [3.0 - 0.5 * i for i in range(M * A)]])  # [K=2, M*A]

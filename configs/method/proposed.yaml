@@ -16,7 +16,7 @@ actor:
   init: xavier                 # xavier | default
 critic:
   trunk: dueling               # dueling (centralised V(o_1..o_M) + advantage A_m(x_m, .)) | shared (one trunk over all observations, a head per agent) | per_agent | joint_action (also reads a_{-m}); models/nets.py
-  advantage: actor             # dueling: A_m reads what agent m's actor reads (actor) | o_m only (own) | o_1..o_M (all)
+  advantage: own               # dueling: A_m reads o_m only (own) | what agent m's actor reads (actor: o_1..o_M for a CommNet) | o_1..o_M (all); docs/learning.md section 7
   depth: 5
   num_cells: 64
   activation: relu
