@@ -75,8 +75,6 @@ def set_critic_output(params, q: torch.Tensor, trunk: str, n_agents: int) -> Non
     value, adv = q.mean(-1), q - q.mean(-1, keepdim=True) + torch.arange(1.0, M + 1).view(1, M, 1)
     found = set()
     for key, p in params.items(True, True):
-        if not p.is_floating_point():  # the critic's row-index buffers
-            continue
         p.data.zero_()
         part = key[1]  # ("module", part, ...)
         if key[-1].endswith("bias") and part == "value" and p.shape[-1] == M:  # V's output layer: [K, M]

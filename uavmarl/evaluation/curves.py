@@ -52,7 +52,8 @@ METHOD_LABELS = {"proposed": "Proposed", "proposed_own": "Proposed-own", "propos
 # weights per kind of agent (actor.share_params); -individual, each agent learns its own reward; CTDE-DNN, Proposed
 # without communication (every actor a DNN)
 COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "random": "tab:gray",
-          "spread": "black", "planner": "tab:purple"}
+          "spread": "black", "planner": "tab:purple", "proposed_own": "tab:orange", "proposed_shared": "tab:pink",
+          "comp1_individual": "tab:cyan", "comp2_own": "tab:olive", "ctde_dnn": "tab:brown", "formation": "dimgray"}
 QUANTITIES = {
     "return": "episode return (reward summed over agents and steps)",
     "support_rate": "support rate τ (fraction of UEs served)",

@@ -140,25 +140,22 @@ class DuelingCritic(nn.Module):
 
     def __init__(self, model, n_inputs: int, n_outputs: int, n_agents: int, *, device, central: list[bool]):
         super().__init__()
-        if len(central) != n_agents:
-            raise ValueError(f"DuelingCritic: central has {len(central)} entries for {n_agents} agents")
+        n_own = central.count(False)
+        if len(central) != n_agents or any(central[:n_own]) or not all(central[n_own:]):
+            raise ValueError(f"DuelingCritic: central must mark the last agents of {n_agents} (as reads_all does), got {central}")
         self.value = CentralCritic(model, n_inputs, 1, n_agents, device=device)
-        n_central = sum(central)
-        own = [m for m, c in enumerate(central) if not c]
-        self.advantage = build_mlp(model, n_inputs, n_outputs, len(own), centralised=False, device=device) if own else None
-        self.central = CentralCritic(model, n_inputs, n_outputs, n_agents, device=device, n_heads=n_central) if n_central else None
-        # agent m's row in cat([own rows, central rows]) (a permutation; the identity for leader_commnet)
-        order = own + [m for m, c in enumerate(central) if c]
-        self.register_buffer("rows", torch.tensor([order.index(m) for m in range(n_agents)], device=device), persistent=False)
-        self.register_buffer("own_index", torch.tensor(own, dtype=torch.long, device=device), persistent=False)
+        self.n_own = n_own  # agents 0..n_own-1: own-row advantage; the rest: centralised (the Proposed leader is the last)
+        self.advantage = build_mlp(model, n_inputs, n_outputs, n_own, centralised=False, device=device) if n_own else None
+        self.central = (CentralCritic(model, n_inputs, n_outputs, n_agents, device=device, n_heads=n_agents - n_own)
+                        if n_own < n_agents else None)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         parts = []
         if self.advantage is not None:
-            parts.append(self.advantage(obs.index_select(-2, self.own_index)))
+            parts.append(self.advantage(obs[..., :self.n_own, :]))
         if self.central is not None:
             parts.append(self.central(obs))
-        adv = torch.cat(parts, -2).index_select(-2, self.rows)
+        adv = torch.cat(parts, -2)
         return self.value(obs) + adv - adv.mean(-1, keepdim=True)
 
 

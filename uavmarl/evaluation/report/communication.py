@@ -24,7 +24,8 @@ def lines(ctx: Context) -> list[str]:
     for path in runs:
         try:
             frames.append(run_records(path, episodes=max(ctx.episodes, 2), seed=ctx.seed).assign(run=str(path)))
-        except (FileNotFoundError, ValueError) as err:  # no or a broken checkpoint: named, the rest probed
+        except Exception as err:  # no, a broken or a foreign checkpoint: named, the rest probed
+            err = f"{type(err).__name__}: {err}"
             out.append(f"- {path}: not probed ({err})")
     if not frames:
         return out + ["No learning run with a readable checkpoint: nothing was probed.", ""]

@@ -1,0 +1,21 @@
+commit: f8ca2cc4a3cbec7c00e0f2e2a510c99463a5ea33
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v2836-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- trainer.num_threads=1
+- trainer.progress=false
+- method.critic.advantage=own
+- method=comp2
+- method.name=comp2_own
+- seed=1
+- hydra.run.dir=/work/main/outputs/headline_quick_pomdp/comp2_own_seed1
+time: '2026-12-18T12:02:00+00:00'
