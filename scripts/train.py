@@ -6,6 +6,8 @@
 """
 from __future__ import annotations
 
+import sys
+import warnings
 from pathlib import Path
 
 import hydra
@@ -15,6 +17,14 @@ from omegaconf import DictConfig
 from uavmarl.evaluation.loading import run_dir_of
 from uavmarl.training import train
 from uavmarl.training.checkpoint import resolve_checkpoint
+
+
+def _notice(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one plain line (no source line): ``notice: <message>``."""
+    print(f"notice: {message}", file=sys.stderr if file is None else file)
+
+
+warnings.showwarning = _notice
 
 
 @hydra.main(config_path="../configs", config_name="config", version_base=None)
