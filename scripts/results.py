@@ -19,47 +19,40 @@ import sys
 import time
 from pathlib import Path
 
-import pandas as pd
 import yaml
-from omegaconf import OmegaConf
 
 from uavmarl.evaluation import tables
 from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, run_records
+from uavmarl.evaluation.runs import scan_runs
 
 KEPT = ("config.yaml", "metrics.csv", "provenance.yaml")
 
 
-def finished(run: Path) -> bool:
-    """Whether a run trained to its end: its ``metrics.csv`` has the last step, ``trainer.episodes``
-    rounded up to whole batches of ``num_envs`` (a run still going, or killed, is not reported)."""
-    cfg = OmegaConf.load(run / "config.yaml")
-    total = -(-int(cfg.trainer.episodes) // int(cfg.num_envs)) * int(cfg.num_envs)
-    steps = pd.read_csv(run / "metrics.csv", usecols=["step"])["step"]
-    return bool(len(steps)) and int(steps.max()) >= total
-
-
 def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, new_only: bool = False) -> int:
-    runs = sorted(p.parent for p in Path(sweep).rglob("metrics.csv") if (p.parent / "config.yaml").is_file())
+    found, unreadable = scan_runs(sweep, exclude=dest)
+    for path, reason in unreadable:
+        print(f"results: {path}: left out ({reason})", file=sys.stderr, flush=True)
+    runs = [r for r in found if r.metrics]
     if not runs:
         print(f"results: error: no run directory (with a config.yaml and a metrics.csv) under {sweep}", file=sys.stderr)
         return 2
     dest.mkdir(parents=True, exist_ok=True)
     for i, run in enumerate(runs, 1):
-        out = dest / run.relative_to(sweep).as_posix().replace("/", "_")
-        if not finished(run):
-            print(f"results: [{i}/{len(runs)}] {run}: not finished, left out", file=sys.stderr, flush=True)
+        out = dest / run.path.relative_to(sweep).as_posix().replace("/", "_")
+        if run.partial:
+            print(f"results: [{i}/{len(runs)}] {run.path}: not finished, left out", file=sys.stderr, flush=True)
             continue
         if new_only and (out / tables.RECORDS).exists():
             continue
         tic = time.perf_counter()
-        table = run_records(run, episodes=episodes, seed=seed, device=device)
+        table = run_records(run.path, episodes=episodes, seed=seed, device=device)
         out.mkdir(exist_ok=True)
         for name in KEPT:
-            if (run / name).exists():
-                shutil.copy2(run / name, out / name)
+            if (run.path / name).exists():
+                shutil.copy2(run.path / name, out / name)
         table.to_csv(out / tables.RECORDS, index=False, float_format="%.6g")
         real = table[table["view"] == "real"]["return"].mean()
-        print(f"results: [{i}/{len(runs)}] {run}: return {real:.1f} on {episodes} worlds of seed {seed} "
+        print(f"results: [{i}/{len(runs)}] {run.path}: return {real:.1f} on {episodes} worlds of seed {seed} "
               f"({time.perf_counter() - tic:.0f} s) -> {out}", file=sys.stderr, flush=True)
     return 0
 

@@ -14,9 +14,8 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from uavmarl.evaluation.loading import run_dir_of
 from uavmarl.training import train
-from uavmarl.training.checkpoint import resolve_checkpoint
+from uavmarl.training.checkpoint import resolve_checkpoint, run_dir_of
 
 
 def _notice(message, category, filename, lineno, file=None, line=None) -> None:
@@ -37,12 +36,11 @@ def main(cfg: DictConfig) -> float | None:
     if cfg.get("resume"):  # the run continued in its own directory
         run_dir = run_dir_of(resolve_checkpoint(str(cfg.resume)))
     print(f"\nrun written to {run_dir}")
-    rows = [(k.split("/", 1)[1], metrics.get(f"eval/{k.split('/', 1)[1]}"), metrics.get(k))
-            for k in ("final/return", "final/support_rate", "final/overlap", "final/energy_final") if k in metrics]
-    if rows:
+    names = [n for n in ("return", "support_rate", "overlap", "energy_final") if f"final/{n}" in metrics]
+    if names:
         print(f"  {'':14s} {'last eval':>10s} {'held-out':>10s}")
-        for name, last, held in rows:
-            print(f"  {name:14s} {last if last is not None else float('nan'):10.3g} {held:10.3g}")
+        for n in names:
+            print(f"  {n:14s} {metrics.get(f'eval/{n}', float('nan')):10.3g} {metrics[f'final/{n}']:10.3g}")
     print(f"look at it:  tensorboard --logdir {run_dir}   |   python scripts/report.py {run_dir.parent}")
     return metrics.get("final/return")
 

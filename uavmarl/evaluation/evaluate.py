@@ -28,7 +28,8 @@ from omegaconf import DictConfig, OmegaConf
 from uavmarl.envs.config import load_env_config
 from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation.episodes import energy_curves, episode_record, episode_values, greedy_rollout, served_counts
-from uavmarl.evaluation.loading import load_trained, load_trained_checkpoint, run_dir_of, untrained_like
+from uavmarl.evaluation.loading import load_trained, load_trained_checkpoint, untrained_like
+from uavmarl.training.checkpoint import run_dir_of
 from uavmarl.evaluation.results import EnergyGain, Evaluation, GroupResult, Stat, TableIV
 
 log = logging.getLogger(__name__)

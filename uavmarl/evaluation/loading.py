@@ -48,11 +48,6 @@ def checkpoint_path(path: Path | str) -> Path:
     return path
 
 
-def run_dir_of(checkpoint: Path) -> Path:
-    """The run directory a checkpoint file belongs to (``.../run/checkpoints/last.pt`` -> ``.../run``)."""
-    return checkpoint.parent.parent if checkpoint.parent.name == "checkpoints" else checkpoint.parent
-
-
 def read_checkpoint(path: Path | str) -> tuple[Path, dict[str, Any], DictConfig]:
     """``(file, checkpoint dict, config)``; ``ValueError`` naming the file when it is truncated,
     corrupt, not a torch file, or not a uavmarl training checkpoint."""

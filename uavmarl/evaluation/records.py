@@ -26,11 +26,13 @@ from pathlib import Path
 
 import pandas as pd
 import torch
+from omegaconf import OmegaConf
 from tensordict import TensorDictBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy
+from uavmarl.evaluation.loading import CHECKPOINT, load_trained_checkpoint, untrained_like
 from uavmarl.methods import Method
 from uavmarl.training.metrics import episode_values
 
@@ -82,8 +84,8 @@ def episode_records(cfg, method: Method, *, episodes: int, seed: int, view: str 
     """One greedy episode of ``method`` in each of ``episodes`` worlds ``UAVBSEnv(cfg.env, seed=seed)``
     with the leader's ``view``: one row per episode with ``episode``, ``view``, :data:`COLUMNS`,
     ``return_agent{m}``, ``entropy_agent{m}`` (the policy's mean entropy over the steps, nats; NaN
-    without logits: Comp1, the references) and ``leader_changed``. A method without a greedy policy (random) is
-    A method without a policy (random) takes uniform random actions, seeded as in
+    without logits: Comp1, the references) and ``leader_changed``. A method without a policy
+    (random) takes uniform random actions, seeded as in
     :func:`uavmarl.evaluation.episodes.greedy_rollout`, and has only the ``real`` view."""
     if method.eval_policy is None and view != "real":
         raise ValueError(f"view={view!r}: {cfg.method.name} has no policy to give a view to")
@@ -109,13 +111,10 @@ def episode_records(cfg, method: Method, *, episodes: int, seed: int, view: str 
 def run_records(run_dir: Path, *, episodes: int = TEST_EPISODES, seed: int = TEST_SEED, device: str = "cpu") -> pd.DataFrame:
     """The records of a run's last checkpoint: every view for a learning method, ``real`` alone
     for a reference policy; with the run's ``env``, ``method``, ``seed`` and ``actor`` columns."""
-    from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like  # the checkpoint, or none
-
     run_dir = Path(run_dir)
-    if (run_dir / "checkpoints" / "last.pt").exists():
+    if (run_dir / CHECKPOINT).exists():
         cfg, method, _ = load_trained_checkpoint(run_dir, device=device)
     else:  # a reference policy that never wrote a checkpoint
-        from omegaconf import OmegaConf
         cfg = OmegaConf.load(run_dir / "config.yaml")
         method = untrained_like(cfg, device=device)
     views = VIEWS if method.learns else ("real",)

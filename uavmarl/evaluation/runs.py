@@ -50,6 +50,11 @@ class Run:
         steps = [s for n, series in self.metrics.items() if n.startswith("train/") for s in series]
         return max(steps, default=0)
 
+    @property
+    def partial(self) -> bool:
+        """Whether the run stopped before its ``trainer.episodes`` (killed, or still going)."""
+        return bool(self.metrics) and self.episodes > 0 and self.trained < self.episodes
+
     def last(self, name: str) -> float:
         series = self.metrics.get(name, {})
         return series[max(series)] if series else math.nan

@@ -53,6 +53,11 @@ def per_seed(df: pd.DataFrame, view: str = "real") -> pd.DataFrame:
     return numeric.groupby(["env", "method", "seed", "run"], sort=False).mean().reset_index()
 
 
+def _agent_columns(df: pd.DataFrame, prefix: str = "return_agent") -> list[str]:
+    """``prefix{m}`` columns of ``df`` in agent order; the last is the leader's (agent ``M - 1``)."""
+    return sorted((c for c in df if c.startswith(prefix)), key=lambda c: int(c.removeprefix(prefix)))
+
+
 def _order(methods) -> list[str]:
     return sorted(set(methods), key=lambda m: (ORDER.index(m) if m in ORDER else len(ORDER), m))
 
@@ -95,7 +100,7 @@ def per_agent(df: pd.DataFrame) -> list[str]:
     """Each agent's return (mean ± t-CI over seeds), the last agent being the Proposed leader,
     beside the paper's Fig. 4 where it gives one."""
     seeds = per_seed(df)
-    cols = sorted((c for c in seeds if c.startswith("return_agent")), key=lambda c: int(c.removeprefix("return_agent")))
+    cols = _agent_columns(seeds)
     out = []
     for env, by_env in seeds.groupby("env", sort=True):
         rows = []
@@ -116,13 +121,10 @@ def communication(df: pd.DataFrame) -> list[str]:
     view, and the drop when the leader's view of the others is shuffled across worlds or zeroed
     (paired on the same worlds; mean ± t-CI over seeds), with the share of the leader's steps
     whose action the view changed."""
-    real, leader = per_seed(df, "real"), None
-    out = []
     probes = [v for v in ("shuffled", "zeroed") if (df["view"] == v).any()]
     if not probes:
         return ["(no run of a learning method: no probe)", ""]
-    leader = [c for c in real if c.startswith("return_agent")]
-    leader = max(leader, key=lambda c: int(c.removeprefix("return_agent")))
+    real, leader, out = per_seed(df, "real"), _agent_columns(df)[-1], []
     for env, by_env in real.groupby("env", sort=True):
         rows = []
         for method in _order(by_env["method"]):
@@ -166,7 +168,7 @@ def runs(df: pd.DataFrame) -> list[str]:
     """One row per run: its folder, method, seed, team and leader return, the agent that earns the
     most (the one that holds the map's centre), the policy entropy of the leader and of the
     followers, and the shuffled view's effect (means over its episodes)."""
-    agents = sorted((c for c in df if c.startswith("return_agent")), key=lambda c: int(c.removeprefix("return_agent")))
+    agents, entropy = _agent_columns(df), _agent_columns(df, "entropy_agent")
     leader = agents[-1]
     rows = []
     for run, r in df.groupby("run", sort=True):
@@ -175,9 +177,8 @@ def runs(df: pd.DataFrame) -> list[str]:
         probe = ([f"{real['return'].mean() - sh['return'].mean():.1f}", f"{100 * sh['leader_changed'].mean():.1f}"]
                  if len(sh) else ["—", "—"])
         top = int(real[agents].mean().to_numpy().argmax())
-        ent = [c for c in r if c.startswith("entropy_agent")]
-        ent = (f"{real[ent[-1]].mean():.2f} / {real[ent[:-1]].mean().mean():.2f}"
-               if ent and real[ent].notna().all().all() else "—")
+        ent = (f"{real[entropy[-1]].mean():.2f} / {real[entropy[:-1]].mean().mean():.2f}"
+               if entropy and real[entropy].notna().all().all() else "—")
         rows.append([f"`{run}`", str(real["method"].iloc[0]), str(real["seed"].iloc[0]), f"{real['return'].mean():.1f}",
                      f"{real['support_rate'].mean():.3f}", f"{real[leader].mean():.1f}", f"b{top + 1}", ent] + probe)
     return _table(["run", "method", "seed", "return", "τ", "leader's return", "top earner",

@@ -2,7 +2,7 @@
 ``DiscreteSACLoss`` (with a choice of actor objective and TD target, methods/losses.py):
 per-agent actors (CommNet leader + DNN followers, or all CommNet), a centralised critic
 ``Q_m`` per agent (``critic.trunk``; by default dueling, ``V_m(o_1..o_M) + A_m(x_m, .)`` with the advantage
-reading what agent ``m``'s actor reads, ``critic.advantage: actor``) with
+reading the own observation, ``critic.advantage: own``, or what agent ``m``'s actor reads, ``actor``) with
 twin target copies, replay and epsilon-greedy exploration on top of the sampled action."""
 from __future__ import annotations
 

@@ -169,7 +169,7 @@ def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, dev
     if model.trunk == "shared":
         return CentralCritic(model, n_inputs, n_outputs, n_agents, device=device)
     if model.trunk == "dueling":
-        central = {"own": [False] * n_agents, "all": [True] * n_agents}.get(model.advantage) or reads_all(actor, n_agents)
+        central = [model.advantage == "all"] * n_agents if model.advantage in ("own", "all") else reads_all(actor, n_agents)
         return DuelingCritic(model, n_inputs, n_outputs, n_agents, device=device, central=central)
     if model.trunk == "joint_action":
         return JointActionCritic(model, n_inputs, n_outputs, n_agents, device=device)

@@ -116,6 +116,11 @@ def resolve_checkpoint(resume: str) -> Path:
     return path
 
 
+def run_dir_of(checkpoint: Path) -> Path:
+    """The run directory a checkpoint file belongs to (``.../run/checkpoints/last.pt`` -> ``.../run``)."""
+    return checkpoint.parent.parent if checkpoint.parent.name == "checkpoints" else checkpoint.parent
+
+
 def load_checkpoint(path: Path) -> dict:
     try:
         return torch.load(path, map_location="cpu", weights_only=True)

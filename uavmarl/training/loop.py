@@ -39,7 +39,7 @@ from torchrl.record.loggers import TensorboardLogger
 from uavmarl.envs import UAVBSEnv
 from uavmarl.methods import Method, build_method, expand_done_to_agents
 from uavmarl.training.checkpoint import (dump_buffer, load_buffer, load_checkpoint, prune_buffers, resolve_checkpoint,
-                                         save_checkpoint, seed_from_state)
+                                         run_dir_of, save_checkpoint, seed_from_state)
 from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
 from uavmarl.training.logger import RunLogger
@@ -166,7 +166,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
         ckpt = load_checkpoint(path)
         saved = OmegaConf.create(ckpt["config"])  # continue the original run to its own total
         cfg = _resume_config(saved, cfg, _given_overrides(run_dir, overrides), path)
-        run_dir = path.parent.parent if path.parent.name == "checkpoints" else path.parent
+        run_dir = run_dir_of(path)
     try:  # an unwritable or full output directory fails here, before any work
         run_dir.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryFile(dir=run_dir) as probe:

@@ -31,7 +31,7 @@ def inspect_runs(runs: list[Run]) -> tuple[list[Run], dict[Path, list[str]]]:
     evaluable = []
     for r in runs:
         problems[r.path] += r.problems
-        if r.metrics and r.episodes and r.trained < r.episodes:
+        if r.partial:
             problems[r.path].append(f"{r.path / 'metrics.csv'}: partial run, trained {r.trained} of {r.episodes} episodes")
         reason = check_checkpoint(r.path)
         if reason:
