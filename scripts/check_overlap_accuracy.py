@@ -19,7 +19,7 @@ import math
 import torch
 
 from uavmarl.envs.config import load_env_config
-from uavmarl.physics import coverage_areas, overlap_ratio
+from uavmarl.physics import circle_xy_m, coverage_areas, overlap_ratio, tan_half_beam
 
 
 def _chords(circles: list[tuple[float, float, float]], x: float) -> list[tuple[float, float]]:
@@ -96,11 +96,10 @@ def sample_configs(n: int, cfg, gen: torch.Generator) -> tuple[torch.Tensor, tor
     """``n`` disk sets ``(centers [n,J,2], radii [n,J], active [n,J])``: half world-like, half
     random centres with radii in the world's range."""
     M, K, L = cfg.n_agents, cfg.n_nonagents, cfg.map_size_m
-    J, tan = M + K, math.tan(math.radians(cfg.beamwidth_deg) / 2.0)
+    J, tan = M + K, tan_half_beam(cfg.beamwidth_deg)
     step = cfg.uav_speed_mps * cfg.dt_s
     levels = torch.tensor(cfg.altitude_levels_m, dtype=torch.float64)
-    ang = torch.deg2rad(cfg.nonagent_first_angle_deg + 360.0 / max(K, 1) * torch.arange(K, dtype=torch.float64))
-    na = torch.stack([L / 2 + cfg.nonagent_radius_m * torch.cos(ang), L / 2 + cfg.nonagent_radius_m * torch.sin(ang)], -1).clamp(0, L)
+    na = circle_xy_m(K, radius_m=cfg.nonagent_radius_m, first_angle_deg=cfg.nonagent_first_angle_deg, map_size_m=L).clamp(0, L)
     h = n // 2
     moves = torch.randint(-4, 5, (h, M, 2), generator=gen).double()
     agent_xy = (torch.tensor(cfg.agent_start_xy_m, dtype=torch.float64) + moves * step).clamp(0, L)

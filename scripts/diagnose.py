@@ -21,7 +21,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation.loading import load_trained
-from uavmarl.training.metrics import episode_values
+from uavmarl.envs.metrics import episode_values
 
 
 def action_values(method, td):

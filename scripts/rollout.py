@@ -9,7 +9,7 @@ import torch
 from omegaconf import DictConfig
 
 from uavmarl.envs import UAVBSEnv
-from uavmarl.training.metrics import episode_metrics
+from uavmarl.envs.metrics import episode_metrics
 
 
 @hydra.main(config_path="../configs", config_name="config", version_base=None)

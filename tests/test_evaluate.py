@@ -28,7 +28,7 @@ from uavmarl.evaluation.evaluate import (METRICS, energy_gain_pct, evaluate_runs
                                          untrained_like)
 from uavmarl.evaluation.results import EnergyGain
 from uavmarl.training import train
-from uavmarl.training.metrics import episode_metrics
+from uavmarl.envs.metrics import episode_metrics
 
 REPO = Path(__file__).resolve().parents[1]
 M, K, T = 3, 1, 8

@@ -188,9 +188,47 @@ def test_joint_action_critic_target_takes_the_next_actions_from_the_actor():
         return call(td, params)
     loss._vmap_qnetworkN0 = spy
     loss(hand_batch(env, 3, REWARD, TERMINATED, ACTION))
-    assert len(seen) == 3  # target (next state), critic, actor
+    assert len(seen) == 2  # target (next state), then the one critic pass on s (critic and actor terms)
     assert (seen[0] == 4).all()
-    assert torch.equal(seen[1], ACTION) and torch.equal(seen[2], ACTION)
+    assert torch.equal(seen[1], ACTION)
+
+
+@pytest.mark.parametrize("trunk", CRITICS + ["joint_action"])
+def test_one_critic_pass_gives_torchrls_losses_and_gradients(trunk):
+    """The loss's forward (the critic run once on s) against TorchRL's ``DiscreteSACLoss.forward``
+    (critic and actor terms each running it) on the same trained-looking random networks: the same
+    four numbers and the same gradient in every parameter; and it runs the critic twice, not three
+    times (the target's pass on s' and one on s)."""
+    from torchrl.objectives import DiscreteSACLoss
+    overrides = [f"method.critic.trunk={trunk}"] if trunk == "joint_action" else critic_overrides(trunk)
+    torch.manual_seed(0)
+    _cfg, env, method = make_method("method=proposed", "method.alpha_init=0.3", *overrides)
+    loss = method.loss
+    for p in loss.parameters():
+        p.data.normal_(0.0, 0.3)
+    batch = hand_batch(env, 5, REWARD.repeat(2, 1, 1)[:5], TERMINATED.repeat(2, 1, 1)[:5], ACTION.repeat(2, 1)[:5])
+
+    def run(forward):
+        loss.zero_grad()
+        calls = []
+        real = loss._vmap_qnetworkN0
+        loss._vmap_qnetworkN0 = lambda td, params: calls.append(1) or real(td, params)
+        torch.manual_seed(1)  # the joint-action target draws next actions
+        try:
+            out = forward(loss, batch.clone())
+        finally:
+            loss._vmap_qnetworkN0 = real
+        (out["loss_actor"] + out["loss_qvalue"] + out["loss_alpha"]).backward()
+        return out, {k: p.grad.clone() for k, p in loss.named_parameters() if p.grad is not None}, len(calls)
+
+    ours, ours_grad, ours_calls = run(type(loss).forward)
+    theirs, theirs_grad, theirs_calls = run(DiscreteSACLoss.forward)
+    assert (ours_calls, theirs_calls) == (2, 3)
+    for key in ("loss_actor", "loss_qvalue", "loss_alpha", "alpha", "entropy"):
+        torch.testing.assert_close(ours[key], theirs[key], rtol=1e-6, atol=1e-7, msg=key)
+    assert ours_grad.keys() == theirs_grad.keys() and len(ours_grad) > 4
+    for k in ours_grad:
+        torch.testing.assert_close(ours_grad[k], theirs_grad[k], rtol=1e-5, atol=1e-7, msg=k)
 
 
 def test_loss_rejects_unknown_objective():

@@ -6,6 +6,7 @@ import math
 import pytest
 import torch
 
+from db_forms import antenna_gain_dbi, pathloss_db, sinr_and_interference
 from uavmarl import physics
 from uavmarl.physics.qos import VIDEO
 
@@ -84,7 +85,7 @@ def test_noise_power():
 
 def test_pathloss_values_and_floor():
     d = torch.tensor([0.0, 0.3, 1.0, 10.0, 1000.0, 1500.0], dtype=torch.float64)
-    pl = physics.pathloss_db(d, **PL_KW)
+    pl = pathloss_db(d, **PL_KW)
     at1 = 32.5 + 20 * math.log10(60.0)
     assert pl[0].item() == pytest.approx(at1) and pl[1].item() == pytest.approx(at1) and pl[2].item() == pytest.approx(at1)
     assert pl[3].item() == pytest.approx(at1 + 20)
@@ -93,9 +94,9 @@ def test_pathloss_values_and_floor():
 
 
 def _rate_straight_below(alt):
-    loss = physics.pathloss_db(torch.tensor([alt]), **PL_KW)
+    loss = pathloss_db(torch.tensor([alt]), **PL_KW)
     rx = 19.0 + 24.0 + 3.0 - loss  # [N=1]
-    sinr, interf = physics.sinr_and_interference(
+    sinr, interf = sinr_and_interference(
         rx, torch.zeros(1, 1), torch.tensor([0]), torch.tensor([True]), physics.noise_dbm(**NOISE))
     assert interf.item() == 0.0  # the serving UAV never interferes with itself
     return physics.shannon_rate_mbps(sinr, bandwidth_hz=2.16e9).item()
@@ -111,25 +112,25 @@ def test_rate_straight_below_2500m():
 
 @pytest.mark.parametrize("delta,expected", [(0.0, 19.0), (0.5, 16.0), (1.0, 7.0), (2.0, 7.0 - 15 * math.log10(2.0))])
 def test_antenna_gain_log10(delta, expected):
-    g = physics.antenna_gain_dbi(torch.tensor([delta * 10.0], dtype=torch.float64), **GAIN_KW)
+    g = antenna_gain_dbi(torch.tensor([delta * 10.0], dtype=torch.float64), **GAIN_KW)
     assert g.item() == pytest.approx(expected, abs=1e-9)
 
 
 @pytest.mark.parametrize("delta,expected", [(0.0, 19.0), (0.5, 16.0), (1.0, 7.0), (2.0, 7.0 - 15 * math.log(2.0)), (4.0, 7.0 - 15 * math.log(4.0))])
 def test_antenna_gain_ln(delta, expected):
-    g = physics.antenna_gain_dbi(torch.tensor([delta * 10.0], dtype=torch.float64), **GAIN_KW, log="ln")
+    g = antenna_gain_dbi(torch.tensor([delta * 10.0], dtype=torch.float64), **GAIN_KW, log="ln")
     assert g.item() == pytest.approx(expected, abs=1e-9)
 
 
 def test_antenna_gain_bad_log():
     with pytest.raises(ValueError, match="pattern_log"):
-        physics.antenna_gain_dbi(torch.zeros(1), **GAIN_KW, log="log2")
+        physics.antenna_gain_linear(torch.zeros(1), **GAIN_KW, log="log2")
 
 
 def test_antenna_gain_against_loop():
     psi = torch.rand(5, 7, 4, generator=_gen(1), dtype=torch.float64) * 180.0
     for log, f in (("log10", math.log10), ("ln", math.log)):
-        g = physics.antenna_gain_dbi(psi, **GAIN_KW, log=log)
+        g = antenna_gain_dbi(psi, **GAIN_KW, log=log)
         assert g.shape == psi.shape
         for idx in torch.cartesian_prod(*[torch.arange(s) for s in psi.shape]):
             i = tuple(idx.tolist())
@@ -149,7 +150,7 @@ def test_pathloss_and_boresight_against_loop():
     d = torch.rand(5, 7, 4, generator=g, dtype=torch.float64) * 5000.0
     h = torch.rand(5, 7, 4, generator=g, dtype=torch.float64) * 5000.0
     below = torch.rand(5, 7, 4, generator=g, dtype=torch.float64) * 3000.0 - 500.0
-    pl = physics.pathloss_db(d, **PL_KW)
+    pl = pathloss_db(d, **PL_KW)
     psi = physics.off_boresight_deg(h, below)
     for i in range(5):
         for n in range(7):
@@ -166,7 +167,7 @@ def test_sinr_against_loop():
     serving = torch.randint(-1, J, (E, N), generator=g)
     active = torch.rand(E, J, generator=g) < 0.7
     noise = physics.noise_dbm(**NOISE)
-    sinr, imw = physics.sinr_and_interference(rx, interf_dbm, serving, active, noise)
+    sinr, imw = sinr_and_interference(rx, interf_dbm, serving, active, noise)
     assert sinr.shape == (E, N) and imw.shape == (E, N)
     for e in range(E):
         for n in range(N):
@@ -180,8 +181,8 @@ def test_sinr_against_loop():
 def test_interference_lowers_rate():
     noise = physics.noise_dbm(**NOISE)
     rx = torch.tensor([-85.0])
-    alone, _ = physics.sinr_and_interference(rx, torch.tensor([[0.0, -70.0]]), torch.tensor([0]), torch.tensor([True, False]), noise)
-    jammed, imw = physics.sinr_and_interference(rx, torch.tensor([[0.0, -70.0]]), torch.tensor([0]), torch.tensor([True, True]), noise)
+    alone, _ = sinr_and_interference(rx, torch.tensor([[0.0, -70.0]]), torch.tensor([0]), torch.tensor([True, False]), noise)
+    jammed, imw = sinr_and_interference(rx, torch.tensor([[0.0, -70.0]]), torch.tensor([0]), torch.tensor([True, True]), noise)
     assert imw.item() == pytest.approx(1e-7, rel=1e-5)
     assert jammed.item() < alone.item()
 

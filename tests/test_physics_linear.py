@@ -6,6 +6,7 @@ import math
 import pytest
 import torch
 
+from db_forms import antenna_gain_dbi, pathloss_db
 from uavmarl import physics
 from uavmarl.physics.channel import antenna_gain_linear, pathgain_linear, sinr_mw
 from uavmarl.physics.coverage import associate_mw
@@ -14,14 +15,14 @@ from uavmarl.physics.coverage import associate_mw
 @pytest.mark.parametrize("log", ["log10", "ln"])
 def test_antenna_gain_linear_is_ten_to_the_db_pattern(log):
     psi = torch.linspace(0.0, 180.0, 2001, dtype=torch.float64)
-    db = physics.antenna_gain_dbi(psi, max_gain_dbi=19.0, beamwidth_3db_deg=10.0, log=log)
+    db = antenna_gain_dbi(psi, max_gain_dbi=19.0, beamwidth_3db_deg=10.0, log=log)
     lin = antenna_gain_linear(psi, max_gain_dbi=19.0, beamwidth_3db_deg=10.0, log=log)
     torch.testing.assert_close(lin, 10.0 ** (db / 10.0), rtol=1e-12, atol=0.0)
 
 
 def test_pathgain_linear_is_ten_to_minus_the_pathloss():
     d = torch.tensor([0.0, 0.5, 1.0, 2.0, 1500.0, 2500.0, 8000.0], dtype=torch.float64)
-    loss = physics.pathloss_db(d, carrier_ghz=60.0, pathloss_const_db=32.5)
+    loss = pathloss_db(d, carrier_ghz=60.0, pathloss_const_db=32.5)
     gain = pathgain_linear(d.square(), carrier_ghz=60.0, pathloss_const_db=32.5)
     torch.testing.assert_close(gain, 10.0 ** (-loss / 10.0), rtol=1e-12, atol=0.0)
 

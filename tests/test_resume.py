@@ -8,7 +8,6 @@ checkpoint after every iteration.
 from __future__ import annotations
 
 import csv
-import json
 import os
 import shutil
 import signal
@@ -25,7 +24,7 @@ from tensordict import TensorDict
 
 import uavmarl.training.loop as loop
 from uavmarl.training import train
-from uavmarl.training.checkpoint import BUFFER_PREFIX
+from uavmarl.training.buffer_codec import unpack
 
 REPO = Path(__file__).resolve().parents[1]
 NUM_ENVS, EPISODES, ITERATIONS = 4, 24, 6
@@ -71,8 +70,8 @@ def tb_scalars(run_dir: Path) -> dict[str, list[tuple[int, float]]]:
 def buffer_contents(run_dir: Path) -> TensorDict:
     """The transitions of the replay buffer the run's last checkpoint names."""
     path = run_dir / "checkpoints" / checkpoint(run_dir)["buffer"]
-    n = json.loads((path / "storage" / "storage_metadata.json").read_text())["len"]
-    return TensorDict.load_memmap(path / "storage")[:n].clone()
+    storage = torch.load(path, map_location="cpu", weights_only=True)["_storage"]
+    return unpack(storage["_storage"])[:storage["_len"]]
 
 
 def assert_same_run(got: Path, ref: Path) -> None:
@@ -159,10 +158,11 @@ def crash_in(monkeypatch, name: str, iteration: int, inner):
 
 
 def dump_half(real, buffer, directory, iteration):
-    """A buffer write cut short: a partial temporary directory."""
-    tmp = directory / f"{BUFFER_PREFIX}{iteration:06d}.tmp"
-    buffer.dumps(tmp)
-    shutil.rmtree(tmp / "writer")
+    """A buffer write cut short: half of the file, under its temporary name."""
+    path = directory / real(buffer, directory, iteration)
+    data = path.read_bytes()
+    path.unlink()
+    path.with_suffix(".pt.tmp").write_bytes(data[:len(data) // 2])
 
 
 def temporary_only(real, state, path):

@@ -16,6 +16,8 @@ from omegaconf.errors import ValidationError
 from uavmarl.envs.config import load_env_config
 from uavmarl.methods import ALGORITHMS
 from uavmarl.methods.losses import ACTOR_LOSSES
+from uavmarl.models.nets import ACTIVATIONS as NET_ACTIVATIONS
+from uavmarl.schema.method import NetConfig
 from uavmarl.schema import (CONFIG_DIR, METHODS, CTDESACConfig, EnvConfig, IQLConfig, MethodConfig, TrainerConfig,
                             build, method_config)
 from uavmarl.training.config import validate_train_config
@@ -71,6 +73,8 @@ def test_schema_and_implementations_agree():
     assert set(METHODS) == set(ALGORITHMS)
     actor_loss = next(f for f in CTDESACConfig.__dataclass_fields__.values() if f.name == "actor_loss")
     assert set(actor_loss.metadata["choices"]) == set(ACTOR_LOSSES)
+    activation = next(f for f in NetConfig.__dataclass_fields__.values() if f.name == "activation")
+    assert set(activation.metadata["choices"]) == set(NET_ACTIVATIONS)
 
 
 @pytest.mark.parametrize("override,named,allowed", [

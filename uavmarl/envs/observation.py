@@ -9,10 +9,11 @@ nearest`` (default) the UE entries are sorted per agent by horizontal distance, 
 """
 from __future__ import annotations
 
-from types import SimpleNamespace
 
 import torch
 from torch import Tensor
+
+from uavmarl.schema import EnvConfig
 
 
 def other_uav_index(n_agents: int, n_uavs: int, device: torch.device) -> Tensor:
@@ -23,14 +24,14 @@ def other_uav_index(n_agents: int, n_uavs: int, device: torch.device) -> Tensor:
     return idx[keep].view(n_agents, n_uavs - 1)
 
 
-def obs_dim(cfg: SimpleNamespace) -> int:
+def obs_dim(cfg: EnvConfig) -> int:
     """Length ``D`` of one agent's observation vector."""
     pos = 3 if cfg.obs_features == "offset" else 1
     return 3 + 1 + (cfg.n_agents + cfg.n_nonagents - 1) * (pos + 2) + cfg.n_ues * (pos + 3) + int(cfg.obs_time)
 
 
 def observe(
-    cfg: SimpleNamespace,
+    cfg: EnvConfig,
     uav_pos: Tensor,
     ue_pos: Tensor,
     energy: Tensor,
@@ -75,7 +76,7 @@ def observe(
     return out
 
 
-def _entities(cfg: SimpleNamespace, block: Tensor, pos: Tensor, me: Tensor, flags: list[Tensor], scale: Tensor) -> None:
+def _entities(cfg: EnvConfig, block: Tensor, pos: Tensor, me: Tensor, flags: list[Tensor], scale: Tensor) -> None:
     """Write the features of ``X`` entities seen by each agent into ``block [E, M, X, P + 1 + F]``:
     position (``P`` = 3 offsets / scale, or 1 distance / L), visible, then the ``F`` bool
     ``flags`` (broadcastable to ``[E, M, X]``). ``pos [E, 3, M or 1, X]`` entity positions and

@@ -62,7 +62,7 @@ class UAVBSParallelEnv(ParallelEnv):
         cfg: env config, as for :class:`UAVBSEnv` (a dict with any subset of the keys of
             ``configs/env/pomdp.yaml``, the ``env`` node of a composed config, or ``None``).
         render_mode: ``None`` or ``"rgb_array"`` (:meth:`render` returns the map as
-            ``uint8 [480, 480, 3]``, drawn by ``uavmarl.evaluation.plots_episode.draw_map``).
+            ``uint8 [480, 480, 3]``, drawn by ``uavmarl.envs.render.draw_map``).
         device: where the world's tensors live; everything returned is NumPy on the CPU.
         seed: seed of the world's generator when :meth:`reset` is called without one.
 
@@ -164,7 +164,7 @@ class UAVBSParallelEnv(ParallelEnv):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        from uavmarl.evaluation.plots_episode import FRAME_SIZE, GIF_DPI, draw_map
+        from uavmarl.envs.render import FRAME_SIZE, GIF_DPI, draw_map
 
         if self._figure is None:
             fig = Figure(figsize=FRAME_SIZE, dpi=GIF_DPI)

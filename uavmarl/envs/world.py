@@ -8,12 +8,12 @@ rate, overlap and rewards. Shapes: ``E`` envs, ``M`` agents, ``K`` non-agents,
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import torch
 from torch import Tensor
 
 from uavmarl import physics
+from uavmarl.schema import EnvConfig
 
 # action -> (dx, dy, d_level): 0 hover, 1 +x, 2 -x, 3 +y, 4 -y, 5 +z (one level up), 6 -z
 ACTION_DELTAS = ((0, 0, 0), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
@@ -29,7 +29,7 @@ class World:
     ``step [E]`` int64. :meth:`links` derives the rest from it.
     """
 
-    def __init__(self, cfg: SimpleNamespace, num_envs: int, device: torch.device, generator: torch.Generator):
+    def __init__(self, cfg: EnvConfig, num_envs: int, device: torch.device, generator: torch.Generator):
         self.cfg, self.E, self.device, self.gen = cfg, num_envs, device, generator
         self.M, self.K, self.N = cfg.n_agents, cfg.n_nonagents, cfg.n_ues
         self.J = self.M + self.K
@@ -44,31 +44,16 @@ class World:
         self.noise_mw = 10.0 ** (self.noise_dbm / 10.0)
         self.rx_eirp_mw = 10.0 ** ((cfg.tx_gain_dbi + cfg.tx_power_dbm + cfg.rx_gain_dbi) / 10.0)
         self.tx_mw = 10.0 ** (cfg.tx_power_dbm / 10.0)
-        self.tan_half_beam = math.tan(math.radians(cfg.beamwidth_deg) / 2.0)
-        power = dict(
-            profile_drag_coef=cfg.profile_drag_coef, air_density=cfg.air_density, rotor_solidity=cfg.rotor_solidity,
-            rotor_disc_area_m2=cfg.rotor_disc_area_m2, blade_angular_velocity=cfg.blade_angular_velocity,
-            rotor_radius_m=cfg.rotor_radius_m, induced_power_factor=cfg.induced_power_factor,
-            weight_n=cfg.uav_mass_kg * cfg.gravity_mps2, tip_speed_mps=cfg.tip_speed_mps,
-            hover_induced_velocity_mps=cfg.hover_induced_velocity_mps, fuselage_drag_ratio=cfg.fuselage_drag_ratio,
-            blade_profile=cfg.blade_profile,
-        )
-        self.hover_w = physics.rotary_wing_power(0.0, **power)
-        self.move_w = physics.rotary_wing_power(cfg.uav_speed_mps, **power)
+        self.tan_half_beam = physics.tan_half_beam(cfg.beamwidth_deg)
+        self.hover_w, self.move_w = cfg.power_w(0.0), cfg.power_w(cfg.uav_speed_mps)
         self.battery_j = cfg.battery_mah / 1000.0 * 3600.0 * cfg.battery_v
         self.mcs_sens = torch.tensor(cfg.mcs_sensitivity_dbm, **f32)
         self.mcs_rate = torch.tensor(cfg.mcs_rate_mbps, **f32)
         self.service_probs = torch.tensor(cfg.ue_service_probs, **f32)
-        # float64 trigonometry (on the CPU), so that e.g. 90 deg lands exactly on (3000, 6000): a
-        # float32 cos(90 deg) is off by 2e-4 m, enough to split exact ties with an agent there
-        angles = torch.deg2rad(cfg.nonagent_first_angle_deg + 360.0 / max(self.K, 1) * torch.arange(self.K, dtype=torch.float64))
-        c = cfg.map_size_m / 2.0
-        self.nonagent_pos = torch.stack(
-            [c + cfg.nonagent_radius_m * torch.cos(angles), c + cfg.nonagent_radius_m * torch.sin(angles),
-             torch.full_like(angles, cfg.nonagent_altitude_m)], dim=-1).to(**f32)  # [K, 3]
+        xy = physics.circle_xy_m(self.K, radius_m=cfg.nonagent_radius_m, first_angle_deg=cfg.nonagent_first_angle_deg,
+                                 map_size_m=cfg.map_size_m)  # inside the map: the schema checks it
+        self.nonagent_pos = torch.cat([xy, torch.full_like(xy[:, :1], cfg.nonagent_altitude_m)], dim=-1).to(**f32)  # [K, 3]
         xy = self.nonagent_pos[:, :2]
-        if ((xy < -1e-3) | (xy > cfg.map_size_m + 1e-3)).any():
-            raise ValueError(f"env.nonagent_radius_m: non-agents at radius {cfg.nonagent_radius_m} m leave the {cfg.map_size_m} m map")
         self.nonagent_pos[:, :2] = xy.clamp(0.0, cfg.map_size_m)
         self.agent_start = torch.tensor([*cfg.agent_start_xy_m, cfg.altitude_levels_m[cfg.agent_start_level]], **f32)
         self.ue_pos = torch.zeros(self.E, self.N, 3, **f32)

@@ -17,7 +17,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from uavmarl.envs import UAVBSEnv
 from uavmarl.envs.world import N_ACTIONS
 from uavmarl.methods import Method
-from uavmarl.training.metrics import episode_values
+from uavmarl.envs.metrics import episode_values
 
 RANDOM_SEED_OFFSET = 7919  # the random policy's own generator: seed + this
 

@@ -83,7 +83,7 @@ def evaluate_runs(run_dirs: list[Path], *, episodes: int = 100, seed: int = 1234
     group's ``skipped`` (group read from its ``config.yaml``, else ``unknown/unknown``) and the
     others are still evaluated. Definitions (fields in :mod:`uavmarl.evaluation.results`):
 
-    - ``metrics`` as :func:`uavmarl.training.metrics.episode_values` (the training log's ``eval/``
+    - ``metrics`` as :func:`uavmarl.envs.metrics.episode_values` (the training log's ``eval/``
       metrics, per episode: ``return`` summed over agents and steps, means over the steps
       t = 1..T, ``energy_final`` at t = T, ``discharged`` agents at t = T); CI over episodes.
     - ``table_iv``: UEs served by agents (``serving_uav < M``) / by non-agents at the states

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Sequence
 
 import numpy as np
@@ -18,19 +17,17 @@ from matplotlib.animation import PillowWriter
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle
+
+from uavmarl.envs.render import FRAME_SIZE, GIF_DPI, UE_BY_NONAGENT, agent_colour, draw_map, map_legend_handles
+from uavmarl.schema import EnvConfig
 
 DPI = 100
 ENERGY_SIZE = (7.0, 4.5)  # inches: 700 x 450 px
 ALTITUDE_SIZE = (7.0, 4.0)  # 700 x 400 px
 PER_AGENT_SIZE = (10.0, 4.0)  # 1000 x 400 px
 SERVED_SIZE = (7.0, 4.5)  # 700 x 450 px
-FRAME_SIZE, GIF_DPI = (6.0, 6.0), 80  # GIF frames: 480 x 480 px
 MAP_PANEL_IN, MAP_LEGEND_IN, MAP_COLS, MAP_MIN_WIDTH_IN = 3.3, 0.8, 5, 9.9
 
-AGENT_COLOURS = ("tab:blue", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
-UE_BY_AGENT, UE_BY_NONAGENT, UE_UNSERVED = "tab:green", "tab:orange", "lightgray"
-NONAGENT_COLOUR = "black"
 
 
 def _figure(size: tuple[float, float], dpi: int = DPI, layout: str | None = "constrained") -> Figure:
@@ -44,10 +41,6 @@ def save_png(fig: Figure, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=fig.dpi, format="png")  # no bbox_inches="tight": the pixel size stays figsize * dpi
     return path
-
-
-def agent_colour(m: int) -> str:
-    return AGENT_COLOURS[m % len(AGENT_COLOURS)]
 
 
 def agent_label(m: int, leader: int | None = None) -> str:
@@ -183,59 +176,7 @@ def plot_served(per_agent: np.ndarray, nonagents: np.ndarray, path: Path, *, tit
 # ----------------------------------------------------------------------------- maps
 
 
-def draw_map(ax, rec: dict, t: int, env: SimpleNamespace, n_agents: int, *, leader: int | None = None, small: bool = True) -> None:
-    """The world at state ``t`` of one episode on ``ax``: UEs coloured by who serves them,
-    agents (coloured triangles, their path so far) and non-agents (black squares) with their
-    ground coverage disks ``H tan(θ_W / 2)`` at UE altitude 0; failed non-agents and
-    discharged agents as crosses (they cover nothing)."""
-    M, size = n_agents, env.map_size_m
-    tan = math.tan(math.radians(env.beamwidth_deg / 2))
-    ue, uav, active, serving = rec["ue_pos"][t], rec["uav_pos"][t], rec["uav_active"][t], rec["serving_uav"][t]
-    ms = 4 if small else 7
-    for colour, mask in ((UE_UNSERVED, serving < 0), (UE_BY_NONAGENT, serving >= M), (UE_BY_AGENT, (serving >= 0) & (serving < M))):
-        ax.plot(ue[mask, 0], ue[mask, 1], "o", ms=ms, color=colour, mec="dimgray", mew=0.5, ls="")
-    for j in range(uav.shape[0]):
-        x, y, z = uav[j]
-        is_agent = j < M
-        colour = agent_colour(j) if is_agent else NONAGENT_COLOUR
-        if active[j]:
-            ax.add_patch(Circle((x, y), z * tan, fc=colour, ec=colour, alpha=0.10, lw=0))
-            ax.add_patch(Circle((x, y), z * tan, fill=False, ec=colour, lw=1.0, ls="-" if is_agent else "--", alpha=0.8))
-        if is_agent:
-            path = rec["uav_pos"][: t + 1, j]
-            ax.plot(path[:, 0], path[:, 1], "-", color=colour, lw=1, alpha=0.6)
-            ax.plot(x, y, "^" if active[j] else "x", ms=ms + 4, color=colour if active[j] else "black", mec="black",
-                    mew=0.6 if active[j] else 2.0)
-            near_top, near_right = y > 0.92 * size, x > 0.92 * size  # keep the label inside the map
-            ax.annotate(f"b{j + 1}", (x, y), xytext=(-12 if near_right else 4, -11 if near_top else 4),
-                        textcoords="offset points", fontsize=7 if small else 9, color=colour)
-        else:
-            ax.plot(x, y, "s" if active[j] else "X", ms=ms + 3, color=NONAGENT_COLOUR if active[j] else "dimgray",
-                    mfc=NONAGENT_COLOUR if active[j] else "white", mew=1.0)
-    ax.set_xlim(0, size)
-    ax.set_ylim(0, size)
-    ax.set_aspect("equal")
-    ticks = np.linspace(0, size, 4)
-    ax.set_xticks(ticks)
-    ax.set_yticks(ticks)
-    ax.tick_params(labelsize=7 if small else 9)
-    by_agents = int(((serving >= 0) & (serving < M)).sum())
-    ax.set_title(f"t = {t}: {by_agents} UEs by agents, {int((serving >= M).sum())} by non-agents", fontsize=8 if small else 10)
-
-
-def map_legend_handles() -> list[Line2D]:
-    return [
-        Line2D([], [], ls="", marker="o", color=UE_BY_AGENT, mec="dimgray", label="UE served by an agent"),
-        Line2D([], [], ls="", marker="o", color=UE_BY_NONAGENT, mec="dimgray", label="UE served by a non-agent"),
-        Line2D([], [], ls="", marker="o", color=UE_UNSERVED, mec="dimgray", label="UE not served"),
-        Line2D([], [], ls="-", marker="^", color=agent_colour(0), mec="black", label="agent UAV-BS, path and coverage"),
-        Line2D([], [], ls="--", marker="s", color=NONAGENT_COLOUR, label="non-agent UAV-BS and coverage"),
-        Line2D([], [], ls="", marker="X", color="dimgray", mfc="white", label="failed non-agent"),
-        Line2D([], [], ls="", marker="x", mew=2, color="black", label="discharged agent"),
-    ]
-
-
-def plot_map_grid(rec: dict, env: SimpleNamespace, n_agents: int, path: Path, *, title: str, leader: int | None = None) -> Path:
+def plot_map_grid(rec: dict, env: EnvConfig, n_agents: int, path: Path, *, title: str, leader: int | None = None) -> Path:
     """The map at ``t = 0, 5, ...`` up to ``T`` (paper: agent movement figure), one panel each."""
     T = rec["uav_pos"].shape[0] - 1
     times = map_grid_times(T)
@@ -255,7 +196,7 @@ def plot_map_grid(rec: dict, env: SimpleNamespace, n_agents: int, path: Path, *,
     return save_png(fig, path)
 
 
-def animate_episode(rec: dict, env: SimpleNamespace, n_agents: int, path: Path, *, title: str, fps: float = 3.0,
+def animate_episode(rec: dict, env: EnvConfig, n_agents: int, path: Path, *, title: str, fps: float = 3.0,
                     leader: int | None = None) -> np.ndarray:
     """One episode as an animated GIF (``matplotlib.animation.PillowWriter``), one frame per
     state ``t = 0..T``; returns the frames as ``uint8 [T+1, H, W, 3]`` (H = W = 480 px)."""

@@ -34,7 +34,7 @@ from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy
 from uavmarl.evaluation.loading import CHECKPOINT, load_trained_checkpoint, untrained_like
 from uavmarl.methods import Method
-from uavmarl.training.metrics import episode_values
+from uavmarl.envs.metrics import episode_values
 
 TEST_SEED = 20261218  # the test worlds: reported, never tuned on
 TEST_EPISODES = 200

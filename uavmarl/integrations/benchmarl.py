@@ -13,7 +13,7 @@ discrete-action algorithms run on it (MAPPO, IPPO, MASAC, ISAC, QMIX, VDN, IQL).
 ``trainer.episodes``; BenchMARL's settings under ``method.benchmarl`` and
 ``trainer.experiment``) and ``metrics.csv`` (long format ``step,name,value``, step = training
 episodes so far = frames / ``episode_steps``), with the project's episode metrics
-(``uavmarl.training.metrics.episode_values``: ``return`` summed over agents and steps,
+(``uavmarl.envs.metrics.episode_values``: ``return`` summed over agents and steps,
 ``support_rate``, ``qos_total``, ``overlap``, ...) under ``eval/`` (each BenchMARL evaluation:
 greedy, ``evaluation_episodes`` worlds) and ``train/`` (the episodes of each collected batch).
 BenchMARL's own ``episode_reward_mean`` is the mean over agents, ``1/M`` of ``eval/return``.
@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import importlib.util
 import math
 import time
 from pathlib import Path
@@ -37,8 +36,9 @@ from torchrl.envs import EnvBase, ExcludeTransform, Transform
 from benchmarl.environments.common import Task, TaskClass
 from benchmarl.experiment import Callback
 
-import uavmarl
 from uavmarl.envs import UAVBSEnv, load_env_config
+from uavmarl.envs.metrics import episode_means as project_means
+from uavmarl.envs.metrics import episode_values
 from uavmarl.schema import CONFIG_DIR
 
 TASK_CONFIG_DIR = CONFIG_DIR / "benchmarl" / "uavbs"
@@ -166,20 +166,6 @@ class UAVBSTask(Task):
 # ----------------------------------------------------------------------------- metrics
 
 
-def _load_episode_values():
-    """``uavmarl.training.metrics.episode_values``, read from its file: importing it as
-    ``uavmarl.training.metrics`` would run ``uavmarl.training``'s ``__init__``, which loads the
-    torchrl 0.14 trainer (and TensorBoard), neither of which this venv has."""
-    path = Path(uavmarl.__file__).resolve().parent / "training" / "metrics.py"
-    spec = importlib.util.spec_from_file_location("_uavmarl_training_metrics", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.episode_values
-
-
-episode_values = _load_episode_values()
-
-
 def episode_means(episodes: TensorDictBase, n_agents: int) -> dict[str, float]:
     """Means over the rows of ``episodes [B, T]`` (each row one whole episode) of the project's
     episode metrics (``return_agent{m}`` per agent); with some info entries left out of the
@@ -187,12 +173,7 @@ def episode_means(episodes: TensorDictBase, n_agents: int) -> dict[str, float]:
     info = episodes.get(("next", "info"), None)
     keys = set(info.keys()) if info is not None else set()
     if set(METRIC_INFO_KEYS) <= keys:
-        values = episode_values(episodes, n_agents)
-        per_agent = values.pop("return_agent").float().mean(0)
-        values.pop("qos_agent")
-        out = {k: float(v.float().mean()) for k, v in values.items()}
-        out.update({f"return_agent{m}": float(v) for m, v in enumerate(per_agent)})
-        return out
+        return project_means(episode_values(episodes, n_agents))
     reward = episodes.get(("next", GROUP, "reward")).squeeze(-1)  # [B, T, M]
     out = {"return": float(reward.sum((1, 2)).mean())}
     out.update({f"return_agent{m}": float(v) for m, v in enumerate(reward.sum(1).mean(0))})

@@ -24,17 +24,19 @@ at the next state.
 from __future__ import annotations
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from torch import Tensor
 from torchrl.objectives import DiscreteSACLoss
+from torchrl.objectives.utils import distance_loss
 
 ACTOR_LOSSES = ("sac", "kl")
 VALUE_TARGETS = ("actor", "boltzmann")
 
 
 class DiscreteSACActorLoss(DiscreteSACLoss):
-    """``DiscreteSACLoss`` whose actor term is ``actor_loss`` (``sac`` | ``kl``) and whose TD target's
-    next-state value is ``value_target`` (``actor`` | ``boltzmann``); the rest is TorchRL's."""
+    """``DiscreteSACLoss`` whose actor term is ``actor_loss`` (``sac`` | ``kl``), whose TD target's
+    next-state value is ``value_target`` (``actor`` | ``boltzmann``) and whose critic runs once per
+    update on ``s`` (:meth:`forward`); the rest is TorchRL's."""
 
     def __init__(self, *args, actor_loss: str = "sac", value_target: str = "actor", **kwargs):
         if actor_loss not in ACTOR_LOSSES:
@@ -61,16 +63,34 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
                            alpha * torch.logsumexp(min_q / alpha, dim=-1, keepdim=True))
             return self.value_estimator.value_estimate(tensordict).squeeze(-1)
 
-    def actor_loss(self, tensordict: TensorDictBase) -> tuple[Tensor, dict[str, Tensor]]:
-        if self.actor_objective == "sac":
-            return super().actor_loss(tensordict)
+    def forward(self, tensordict: TensorDictBase) -> TensorDict:
+        """TorchRL's three terms with the critic run once on ``s``: its output, detached, is the
+        actor term's ``min_k Q_k(s, .)`` (TorchRL's ``actor_loss`` runs the critic again, with
+        detached parameters, for the same values). The TD target and the temperature term are
+        TorchRL's; ``reduction`` is the default mean."""
+        weights = self._maybe_get_priority_weight(tensordict)
+        reduce = lambda x: self._reduce_loss(x, tensordict=tensordict, weights=weights)  # noqa: E731
+        target = self._compute_target(tensordict)  # [*B, M]
+        q = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
+                                  self.qvalue_network_params).get(self.tensor_keys.action_value)  # [K, *B, M, A]
+        action = tensordict.get(self.tensor_keys.action)
+        chosen = q.gather(-1, action.expand(q.shape[0], *action.shape).unsqueeze(-1)).squeeze(-1)  # [K, *B, M]
+        loss_qvalue = reduce(distance_loss(chosen, target.expand_as(chosen), loss_function=self.loss_function).sum(0))
+        tensordict.set(self.tensor_keys.priority, (chosen - target).abs().detach().max(0)[0])
+
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
             dist = self.actor_network.get_dist(tensordict.clone(False))
-        log_prob = dist.logits  # normalised log pi, [*B, M, A]
-        td_q = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
-                                     self._cached_detached_qvalue_params)
-        min_q = td_q.get(self.tensor_keys.action_value).min(0)[0]  # [*B, M, A], no gradient
-        target = torch.softmax(min_q / self._alpha.detach(), dim=-1)
-        loss = -(target * log_prob).sum(-1)  # cross-entropy H(target, pi) = KL + const
-        loss = self._reduce_loss(loss, tensordict=tensordict, weights=self._maybe_get_priority_weight(tensordict))
-        return loss, {"log_prob": (log_prob.exp() * log_prob).sum(-1).detach()}
+        log_pi, pi = dist.logits, dist.probs  # normalised log pi, [*B, M, A]
+        min_q = q.detach().min(0)[0]
+        if self.actor_objective == "sac":  # E_pi[alpha log pi - min Q]
+            loss_actor = (pi * (self._alpha * log_pi - min_q)).sum(-1)
+        else:  # cross-entropy H(softmax(min Q / alpha), pi) = KL + const
+            loss_actor = -(torch.softmax(min_q / self._alpha.detach(), dim=-1) * log_pi).sum(-1)
+        neg_entropy = (pi * log_pi).sum(-1).detach()
+        out = TensorDict({"loss_actor": reduce(loss_actor), "loss_qvalue": loss_qvalue,
+                          "loss_alpha": reduce(self._alpha_loss(neg_entropy)), "alpha": self._alpha,
+                          "entropy": -neg_entropy.mean()}, batch_size=[])
+        self._clear_weakrefs(tensordict, out, "actor_network_params", "qvalue_network_params",
+                             "target_actor_network_params", "target_qvalue_network_params",
+                             "target_value_network_params", "value_network_params")
+        return out

@@ -5,36 +5,32 @@ no randomness and no Python loop over envs, UAVs or UEs.
 """
 from uavmarl.physics.energy import rotary_wing_power
 from uavmarl.physics.channel import (
-    antenna_gain_dbi,
     antenna_gain_linear,
     mcs_rate_mbps,
     noise_dbm,
     off_boresight_deg,
     pathgain_linear,
-    pathloss_db,
     shannon_rate_mbps,
-    sinr_and_interference,
     sinr_mw,
 )
-from uavmarl.physics.coverage import associate, associate_mw, coverage_radius_m
+from uavmarl.physics.coverage import associate, associate_mw, circle_xy_m, coverage_radius_m, tan_half_beam
 from uavmarl.physics.qos import qos
 from uavmarl.physics.overlap import coverage_areas, overlap_ratio
 
 __all__ = [
     "rotary_wing_power",
-    "antenna_gain_dbi",
     "antenna_gain_linear",
     "mcs_rate_mbps",
     "noise_dbm",
     "off_boresight_deg",
     "pathgain_linear",
-    "pathloss_db",
     "shannon_rate_mbps",
-    "sinr_and_interference",
     "sinr_mw",
     "associate",
     "associate_mw",
     "coverage_radius_m",
+    "circle_xy_m",
+    "tan_half_beam",
     "qos",
     "coverage_areas",
     "overlap_ratio",

@@ -11,14 +11,6 @@ import torch
 from torch import Tensor
 
 
-def pathloss_db(distance_m: Tensor, *, carrier_ghz: float, pathloss_const_db: float) -> Tensor:
-    """IEEE 802.11ad LOS path loss ``32.5 + 20 log10(f_GHz) + 20 log10(d)`` in dB.
-
-    ``distance_m``: any shape, 3-D distance in metres, floored at 1 m. Returns the same shape.
-    """
-    return pathloss_const_db + 20.0 * math.log10(carrier_ghz) + 20.0 * torch.log10(distance_m.clamp_min(1.0))
-
-
 def noise_dbm(*, bandwidth_hz: float, thermal_noise_dbm_hz: float, noise_figure_db: float) -> float:
     """Receiver noise power ``-174 + 10 log10(W) + NF`` in dBm (about -65.7 dBm at 2.16 GHz)."""
     return thermal_noise_dbm_hz + 10.0 * math.log10(bandwidth_hz) + noise_figure_db
@@ -33,23 +25,10 @@ def off_boresight_deg(horizontal_m: Tensor, below_m: Tensor) -> Tensor:
     return torch.rad2deg(torch.atan2(horizontal_m, below_m))
 
 
-def antenna_gain_dbi(psi_deg: Tensor, *, max_gain_dbi: float, beamwidth_3db_deg: float, log: str = "log10") -> Tensor:
-    """ITU-R F.1336 pattern: ``G_max - 12 D^2`` for ``D < 1``, else ``G_max - 12 - 15 log(D)``.
-
-    ``D = psi / phi_3``; ``log`` is ``"log10"`` (ITU) or ``"ln"`` (the paper, SPEC [D-6]).
-    ``psi_deg``: any shape, degrees. Returns dBi, same shape.
-    """
-    if log not in ("log10", "ln"):
-        raise ValueError(f"pattern_log must be 'log10' or 'ln', got {log!r}")
-    d = psi_deg / beamwidth_3db_deg
-    logf = torch.log10 if log == "log10" else torch.log
-    main = max_gain_dbi - 12.0 * d.square()
-    side = max_gain_dbi - 12.0 - 15.0 * logf(d.clamp_min(1.0))
-    return torch.where(d < 1.0, main, side)
-
-
 def antenna_gain_linear(psi_deg: Tensor, *, max_gain_dbi: float, beamwidth_3db_deg: float, log: str = "log10") -> Tensor:
-    """The pattern of :func:`antenna_gain_dbi` as a power ratio ``10^(G/10)``, without a branch.
+    """The ITU-R F.1336 pattern ``G = G_max - 12 D^2`` for ``D < 1``, else ``G_max - 12 - 15 log(D)``
+    (``D = psi / phi_3``; ``log`` is ``"log10"`` (ITU) or ``"ln"``, the paper, SPEC [D-6]) as a power
+    ratio ``10^(G/10)``, without a branch.
 
     ``10^(G/10) = 10^(G_max/10) * max(D, 1)^(-1.5 c) * 10^(-1.2 min(D^2, 1))`` with ``c = 1``
     for ``log10`` and ``c = ln 10`` for ``ln``: for ``D < 1`` the first factor is 1 and the
@@ -66,7 +45,8 @@ def antenna_gain_linear(psi_deg: Tensor, *, max_gain_dbi: float, beamwidth_3db_d
 
 
 def pathgain_linear(distance_sq_m2: Tensor, *, carrier_ghz: float, pathloss_const_db: float) -> Tensor:
-    """Path gain ``10^(-L(d)/10)`` of :func:`pathloss_db` from the *squared* 3-D distance.
+    """Path gain ``10^(-L(d)/10)`` of the IEEE 802.11ad LOS path loss
+    ``L = C + 20 log10(f_GHz) + 20 log10(d)`` (dB, ``C`` = 32.5) from the *squared* 3-D distance.
 
     ``10^(-L/10) = 10^(-(C + 20 log10 f_GHz)/10) / max(d^2, 1)``: no sqrt, log or pow.
     ``distance_sq_m2``: any shape, m^2 (the 1 m floor of ``d`` is a 1 m^2 floor of ``d^2``).
@@ -74,26 +54,6 @@ def pathgain_linear(distance_sq_m2: Tensor, *, carrier_ghz: float, pathloss_cons
     """
     at_1m = 10.0 ** (-(pathloss_const_db + 20.0 * math.log10(carrier_ghz)) / 10.0)
     return distance_sq_m2.clamp_min(1.0).reciprocal_().mul_(at_1m)
-
-
-def sinr_and_interference(
-    rx_serving_dbm: Tensor,
-    interference_dbm: Tensor,
-    serving: Tensor,
-    active: Tensor,
-    noise_power_dbm: float,
-) -> tuple[Tensor, Tensor]:
-    """SINR (linear) at each UE and the total interference (mW) it sees from non-serving UAVs.
-
-    ``rx_serving_dbm [..., N]``: received power from the serving UAV; ``interference_dbm
-    [..., N, J]``: power UAV ``j`` would put at UE ``n`` through its side lobes;
-    ``serving [..., N]`` int64 serving UAV index (-1 unserved); ``active [..., J]`` bool.
-    Every active UAV other than the server interferes. Returns ``(sinr [..., N],
-    interference_mw [..., N])``; unserved UEs get SINR 0. The dBm form of :func:`sinr_mw`.
-    """
-    to_mw = math.log(10.0) / 10.0  # 10^(x/10) = exp(x ln10 / 10)
-    return sinr_mw(torch.exp(rx_serving_dbm * to_mw), torch.exp(interference_dbm * to_mw), serving, active,
-                   10.0 ** (noise_power_dbm / 10.0))
 
 
 def sinr_mw(

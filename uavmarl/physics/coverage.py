@@ -10,6 +10,22 @@ import torch
 from torch import Tensor
 
 
+def tan_half_beam(beamwidth_deg: float) -> float:
+    """``tan(theta_W / 2)``: a UAV ``h`` metres above the UEs covers the ground disk of radius
+    ``h tan(theta_W / 2)`` (SPEC [D-5]); the one home of that factor."""
+    return math.tan(math.radians(beamwidth_deg) / 2.0)
+
+
+def circle_xy_m(n: int, *, radius_m: float, first_angle_deg: float, map_size_m: float) -> Tensor:
+    """``[n, 2]`` float64 positions in metres: ``n`` points evenly spaced on the circle of
+    ``radius_m`` around the map centre, the first at ``first_angle_deg`` (the non-agents' posts).
+    float64 trigonometry, so that e.g. 90 deg lands exactly on (3000, 6000): a float32
+    cos(90 deg) is off by 2e-4 m, enough to split exact ties with an agent there."""
+    angles = torch.deg2rad(first_angle_deg + 360.0 / max(n, 1) * torch.arange(n, dtype=torch.float64))
+    centre = map_size_m / 2.0
+    return torch.stack([centre + radius_m * torch.cos(angles), centre + radius_m * torch.sin(angles)], dim=-1)
+
+
 def coverage_radius_m(uav_alt_m: Tensor, ue_alt_m: Tensor, *, beamwidth_deg: float) -> Tensor:
     """Ground-projected coverage radius ``max(0, H_uav - H_ue) tan(theta_W / 2)`` in metres.
 
@@ -17,7 +33,7 @@ def coverage_radius_m(uav_alt_m: Tensor, ue_alt_m: Tensor, *, beamwidth_deg: flo
     UAV-major in memory (a transposed ``[..., J, N]``), like the world's other pair tensors.
     """
     height = (uav_alt_m.unsqueeze(-1) - ue_alt_m.unsqueeze(-2)).clamp_min_(0.0)
-    return height.mul_(math.tan(math.radians(beamwidth_deg) / 2.0)).mT
+    return height.mul_(tan_half_beam(beamwidth_deg)).mT
 
 
 def associate(horizontal_m: Tensor, radius_m: Tensor, rx_dbm: Tensor, active: Tensor) -> Tensor:

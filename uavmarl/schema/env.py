@@ -15,6 +15,8 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
+from uavmarl.physics.coverage import circle_xy_m
+from uavmarl.physics.energy import rotary_wing_power
 from uavmarl.schema.base import CONFIG_DIR, Schema, choice, number
 
 # every number of the config: beyond these float32 positions, powers and their squares overflow or vanish
@@ -146,13 +148,12 @@ class EnvConfig(Schema):
         size, xy = self.map_size_m, self.agent_start_xy_m
         if len(xy) != 2 or any(not 0.0 <= v <= size for v in xy):
             self.fail("agent_start_xy_m", f"must be [x, y] inside the map [0, map_size_m={size}], got {xy}")
-        r, k = self.nonagent_radius_m, self.n_nonagents
-        for i in range(k):  # on a circle around the map centre, evenly spaced from nonagent_first_angle_deg
-            a = math.radians(self.nonagent_first_angle_deg + 360.0 / k * i)
-            if not all(-1e-3 <= size / 2.0 + r * f(a) <= size + 1e-3 for f in (math.cos, math.sin)):
-                self.fail("nonagent_radius_m", f"non-agents at radius {r} m around the centre of the map_size_m={size} m "
-                                               f"map (angles from nonagent_first_angle_deg="
-                                               f"{self.nonagent_first_angle_deg}) leave the map")
+        xy = circle_xy_m(self.n_nonagents, radius_m=self.nonagent_radius_m, first_angle_deg=self.nonagent_first_angle_deg,
+                         map_size_m=size)
+        if ((xy < -1e-3) | (xy > size + 1e-3)).any():
+            self.fail("nonagent_radius_m", f"non-agents at radius {self.nonagent_radius_m} m around the centre of the "
+                                           f"map_size_m={size} m map (angles from nonagent_first_angle_deg="
+                                           f"{self.nonagent_first_angle_deg}) leave the map")
         ue_step = self.ue_max_speed_kmh / 3.6 * self.dt_s
         if ue_step > size:  # a UE is reflected at most once per step at the map edge
             self.fail("ue_max_speed_kmh", f"a UE step of up to ue_max_speed_kmh / 3.6 * dt_s = {ue_step:g} m must not "
@@ -173,14 +174,16 @@ class EnvConfig(Schema):
         defaults = _defaults()
         return next((f for f in fields if getattr(self, f) != defaults[f]), fields[0])
 
+    def power_w(self, speed_mps: float) -> float:
+        """The rotary-wing propulsion power (W) at ``speed_mps`` of this UAV (SPEC section 3):
+        :func:`uavmarl.physics.rotary_wing_power` with this config's airframe and rotor."""
+        kw = {f: getattr(self, f) for f in POWER_FIELDS if f not in ("uav_mass_kg", "gravity_mps2", "uav_speed_mps")}
+        return rotary_wing_power(speed_mps, **kw, weight_n=self.uav_mass_kg * self.gravity_mps2, blade_profile=self.blade_profile)
+
     def _check_power(self) -> None:
         """The hover and move power of the rotary-wing model must be finite, positive and fit in float32."""
-        from uavmarl.physics import rotary_wing_power
-
-        kw = {f: getattr(self, f) for f in POWER_FIELDS if f not in ("uav_mass_kg", "gravity_mps2", "uav_speed_mps")}
-        kw.update(weight_n=self.uav_mass_kg * self.gravity_mps2, blade_profile=self.blade_profile)
         try:
-            powers = [rotary_wing_power(v, **kw) for v in (0.0, self.uav_speed_mps)]
+            powers = [self.power_w(v) for v in (0.0, self.uav_speed_mps)]
             bad = next((f"{p!r} W" for p in powers if not (math.isfinite(p) and 0.0 < p <= MAX_LINEAR)), None)
         except (ArithmeticError, ValueError) as err:  # overflow, division by zero, sqrt of a negative
             bad = f"no number ({err})"

@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import dataclasses
 
-from uavmarl.models.nets import ACTIVATIONS
 from uavmarl.schema.base import Schema, build, choice, number
 
 # an Adam step above 1 moves each weight by more than 1: a tiny run's losses overflow float32 within
 # two updates at lr 10; rewards scaled or a temperature above 1e6 overflow the squared TD errors
 MAX_LR, MAX_SCALE = 1.0, 1e6
+ACTIVATIONS = ("relu", "tanh", "elu")  # their modules: uavmarl.models.nets.ACTIVATIONS
 
 
 def rate():

@@ -5,15 +5,16 @@ A checkpoint is two things in ``<run dir>/checkpoints/``:
 - ``last.pt``: the iteration, the method's state (networks, optimiser, exploration, target
   schedule), every random generator in use and the config; it loads with
   ``torch.load(path, weights_only=True)``;
-- ``buffer-<iteration>/``: the replay buffer as TorchRL writes it
-  (``TensorDictReplayBuffer.dumps``: storage, sampler, writer cursor), named by ``last.pt``'s
-  ``"buffer"`` entry.
+- ``buffer-<iteration>.pt``: the replay buffer's ``state_dict`` (storage, sampler, writer
+  cursor) with its storage packed by :mod:`uavmarl.training.buffer_codec` (each observation
+  once, deflated: a quick run's full 100,000-transition buffer is about 60 MB instead of
+  590 MB), named by ``last.pt``'s ``"buffer"`` entry; it also loads with ``weights_only=True``.
 
-Both are written atomically and in this order: the buffer into ``buffer-<iteration>.tmp/``,
-renamed to ``buffer-<iteration>/`` once complete, then ``last.pt`` through a temporary file and
-a rename, then the buffer directories ``last.pt`` no longer names are removed. A run killed at
-any moment therefore leaves a ``last.pt`` whose buffer directory is complete and of the same
-iteration; leftovers of an interrupted write are removed by the next checkpoint.
+Both are written atomically and in this order: the buffer file through a temporary file and a
+rename, then ``last.pt`` the same way, then the buffer files ``last.pt`` no longer names are
+removed. A run killed at any moment therefore leaves a ``last.pt`` whose buffer file is complete
+and of the same iteration; leftovers of an interrupted write are removed by the next checkpoint.
+A ``buffer-<iteration>/`` directory (TorchRL's ``dumps``, written by earlier versions) still loads.
 """
 from __future__ import annotations
 
@@ -23,7 +24,11 @@ import shutil
 from pathlib import Path
 
 import torch
+from tensordict import TensorDict
 from torch.profiler import record_function
+from torchrl.data import TensorDictReplayBuffer
+
+from uavmarl.training.buffer_codec import pack, unpack
 
 BUFFER_PREFIX = "buffer-"
 TMP_SUFFIX = ".tmp"
@@ -51,53 +56,46 @@ def save_checkpoint(state: dict, path: Path) -> None:
 
 
 def buffer_name(iteration: int) -> str:
-    return f"{BUFFER_PREFIX}{iteration:06d}"
+    return f"{BUFFER_PREFIX}{iteration:06d}.pt"
 
 
-def dump_buffer(buffer, directory: Path, iteration: int) -> str:
-    """``buffer.dumps`` into ``directory/buffer-<iteration>/`` atomically (a temporary directory,
-    every file synced, then a rename); returns the directory's name, for the checkpoint."""
-    directory.mkdir(parents=True, exist_ok=True)
+def dump_buffer(buffer: TensorDictReplayBuffer, directory: Path, iteration: int) -> str:
+    """The buffer's state, its storage packed, into ``directory/buffer-<iteration>.pt``
+    atomically; returns the file's name, for the checkpoint."""
     name = buffer_name(iteration)
-    final, tmp = directory / name, directory / (name + TMP_SUFFIX)
     with record_function("checkpoint_buffer"):
-        shutil.rmtree(tmp, ignore_errors=True)
-        try:
-            buffer.dumps(tmp)
-            for root, _, files in os.walk(tmp):
-                for file in files:
-                    with open(os.path.join(root, file), "rb") as f:
-                        os.fsync(f.fileno())
-                _fsync_dir(Path(root))
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)  # a full disk leaves nothing half-written behind
-            raise
-        # a directory of this iteration is a leftover of a run killed before its last.pt was
-        # written (the current last.pt names an earlier iteration): replace it
-        shutil.rmtree(final, ignore_errors=True)
-        os.rename(tmp, final)
-        _fsync_dir(directory)
+        state = buffer.state_dict()
+        storage = state["_storage"]
+        storage["_storage"] = pack(TensorDict().load_state_dict(storage["_storage"], strict=False), storage["_len"])
+        save_checkpoint(state, directory / name)
     return name
 
 
 def prune_buffers(directory: Path, keep: str | None) -> None:
-    """Remove the buffer directories of ``directory`` other than ``keep`` (the one ``last.pt``
-    names), and temporaries of interrupted writes."""
+    """Remove the buffer files (and directories of earlier versions) of ``directory`` other than
+    ``keep`` (the one ``last.pt`` names), and temporaries of interrupted writes."""
     if not directory.is_dir():
         return
     for entry in directory.iterdir():
-        if entry.name.startswith(BUFFER_PREFIX) and entry.name != keep:
-            shutil.rmtree(entry, ignore_errors=True)
-        elif entry.name.endswith(TMP_SUFFIX) and entry.is_file():
-            entry.unlink(missing_ok=True)
+        if entry.name.startswith(BUFFER_PREFIX) and entry.name != keep or entry.name.endswith(TMP_SUFFIX):
+            shutil.rmtree(entry, ignore_errors=True) if entry.is_dir() else entry.unlink(missing_ok=True)
 
 
-def load_buffer(buffer, directory: Path, name: str) -> None:
-    """``buffer.loads`` from ``directory/name``, the buffer directory a checkpoint names."""
+def load_buffer(buffer: TensorDictReplayBuffer, directory: Path, name: str) -> None:
+    """Fill ``buffer`` from ``directory/name``, the buffer file a checkpoint names."""
     path = directory / name
-    if not (path / "buffer_metadata.json").is_file():
+    if path.is_dir() and (path / "buffer_metadata.json").is_file():  # TorchRL's dumps
+        buffer.loads(path)
+        return
+    if not path.is_file():
         raise FileNotFoundError(f"resume: the checkpoint's replay buffer {path} is missing or incomplete")
-    buffer.loads(path)
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+        storage = state["_storage"]
+        storage["_storage"] = unpack(storage["_storage"], device=buffer.storage.device).state_dict()
+    except Exception as err:  # a truncated or foreign file
+        raise RuntimeError(f"resume: cannot read the replay buffer {path}: {err}") from err
+    buffer.load_state_dict(state)
 
 
 def seed_from_state(state: torch.Tensor) -> int:

@@ -43,7 +43,7 @@ from uavmarl.training.checkpoint import (dump_buffer, load_buffer, load_checkpoi
 from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
 from uavmarl.training.logger import RunLogger
-from uavmarl.training.metrics import episode_metrics
+from uavmarl.envs.metrics import episode_metrics
 from uavmarl.training.provenance import write_provenance
 from uavmarl.training.threads import resolve_num_threads
 
