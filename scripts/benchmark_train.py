@@ -1,8 +1,18 @@
-"""Training throughput per method, side by side: this tree eager and compiled, and an earlier
-commit, in the same run on the same machine; and the projected wall time of a ``trainer=paper`` run.
+"""Training cost per method, side by side with an earlier commit in the same run on the same
+machine: throughput (this tree eager and compiled; and the projected wall time of a
+``trainer=paper`` run), or, with ``--to-quality``, the wall time until the greedy return on the
+validation worlds first reaches each target.
 
     python scripts/benchmark_train.py --methods proposed --baseline-src /tmp/uavmarl-296353a
     python scripts/benchmark_train.py --methods proposed comp1 comp2 --repeats 3 trainer.updates_per_batch=32
+    python scripts/benchmark_train.py --to-quality 950 1000 --methods proposed --baseline-src /tmp/main --parallel --threads 1
+
+Time to quality: each variant trains the whole run its overrides give (the quick defaults unless
+told otherwise) in a fresh process; every greedy evaluation of the run (each ``eval_every``
+iterations, and the final one) is made on the validation worlds (``trainer.final_eval_envs``
+worlds of ``final_eval_seed``, rebuilt for each, so always the same worlds), and the clock is the
+run's wall time with those evaluations taken out. ``--parallel`` runs a repeat's variants at
+once (equal load for all; give ``--threads 1`` on 2 cores). The table goes between its own markers.
 
 Each measurement is a fresh process that trains one method for ``--iterations`` iterations after
 a warm-up iteration (updates on from the first; compilation happens there) and reports the
@@ -17,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import statistics
@@ -29,24 +40,65 @@ import torch
 
 ROOT = Path(__file__).resolve().parents[1]
 START, END = "<!-- train-benchmark:start -->", "<!-- train-benchmark:end -->"
+Q_START, Q_END = "<!-- quality-benchmark:start -->", "<!-- quality-benchmark:end -->"
+S_START, S_END = "<!-- scaling-benchmark:start -->", "<!-- scaling-benchmark:end -->"
 # run inside the measured tree: its own package, its own configs
 CHILD = r"""
-import csv, json, statistics, sys, tempfile
+import csv, json, resource, statistics, sys, tempfile, time
 from pathlib import Path
 tree, method, iterations, overrides = sys.argv[1], sys.argv[2], int(sys.argv[3]), json.loads(sys.argv[4])
 sys.path.insert(0, tree)
+import torch
 from hydra import compose, initialize_config_dir
+from uavmarl.envs import UAVBSEnv
 from uavmarl.training import train
 with initialize_config_dir(config_dir=str(Path(tree) / "configs"), version_base=None):
     cfg = compose("config", overrides=[f"method={method}", "trainer.progress=false", "trainer.eval_every=0",
                                         "trainer.warmup_episodes=0", *overrides])
 cfg.trainer.episodes = cfg.num_envs * (iterations + 1)
 cfg.trainer.checkpoint_every = iterations + 1
+env = UAVBSEnv(cfg.env, num_envs=cfg.num_envs, seed=0)  # the world alone: random actions, two episodes
+T = env.cfg.episode_steps
+actions = torch.randint(0, 7, (2 * T, cfg.num_envs, env.n_agents))
+td = env.reset()
+tic = time.perf_counter()
+for a in actions:
+    _, td = env.step_and_maybe_reset(td.set(env.action_key, a))
+env_sps = actions.shape[0] * cfg.num_envs / (time.perf_counter() - tic)
 with tempfile.TemporaryDirectory() as tmp:
     train(cfg, Path(tmp))
     rows = list(csv.reader(open(Path(tmp) / "metrics.csv")))[1:]
 fps = [float(v) for s, n, v in rows if n == "time/fps" and int(s) > cfg.num_envs]
-print("RESULT", json.dumps({"fps": statistics.median(fps), "steps": cfg.env.episode_steps}))
+print("RESULT", json.dumps({"fps": statistics.median(fps), "steps": T, "env_sps": env_sps,
+                            "obs_dim": env.observation_spec["agents", "observation"].shape[-1],
+                            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+# the same run with its evaluations on the validation worlds, timed without them
+QUALITY_CHILD = r"""
+import json, sys, tempfile, time
+from pathlib import Path
+tree, method, overrides = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
+sys.path.insert(0, tree)
+from hydra import compose, initialize_config_dir
+import uavmarl.training.loop as loop
+from uavmarl.envs import UAVBSEnv
+from uavmarl.training import train
+with initialize_config_dir(config_dir=str(Path(tree) / "configs"), version_base=None):
+    cfg = compose("config", overrides=[f"method={method}", "trainer.progress=false", *overrides])
+t, real, points, spent = cfg.trainer, loop.evaluate, [], [0.0]
+start = time.perf_counter()
+def on_validation_worlds(method, env):
+    tic = time.perf_counter()
+    out = real(method, UAVBSEnv(cfg.env, num_envs=t.final_eval_envs, device=env.device, seed=t.final_eval_seed))
+    spent[0] += time.perf_counter() - tic
+    points.append((time.perf_counter() - start - spent[0], out["return"]))
+    return out
+loop.evaluate = on_validation_worlds
+with tempfile.TemporaryDirectory() as tmp:
+    train(cfg, Path(tmp))
+print("RESULT", json.dumps({"points": points, "wall_s": time.perf_counter() - start - spent[0]}))
 """
 
 
@@ -68,6 +120,96 @@ def measure(tree: Path, method: str, iterations: int, overrides: list[str]) -> d
     return json.loads(lines[-1][len("RESULT "):])
 
 
+def start_quality(tree: Path, method: str, overrides: list[str]) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    return subprocess.Popen([sys.executable, "-c", QUALITY_CHILD, str(tree), method, json.dumps(overrides)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=tree)
+
+
+def finish(proc: subprocess.Popen, what: str) -> dict:
+    out, err = proc.communicate()
+    lines = [ln for ln in out.splitlines() if ln.startswith("RESULT ")]
+    if proc.returncode != 0 or not lines:
+        raise RuntimeError(f"benchmark of {what} failed:\n{err[-3000:]}")
+    return json.loads(lines[-1][len("RESULT "):])
+
+
+def first_reach(points: list, target: float) -> float | None:
+    """Training wall seconds at the first evaluation whose return is at least ``target``."""
+    return next((s for s, r in points if r >= target), None)
+
+
+def quality(args, variants: list) -> tuple[list[str], list[str]]:
+    """The time-to-quality table: (header, rows)."""
+    rows = []
+    for method in args.methods:
+        got = {label: [] for label, _, _ in variants}
+        for _ in range(args.repeats):
+            batch = [(label, tree, ov) for label, tree, ov in variants]
+            if args.parallel:
+                procs = [(label, start_quality(tree, method, ov)) for label, tree, ov in batch]
+                results = [(label, finish(proc, f"{method} {label}")) for label, proc in procs]
+            else:
+                results = [(label, finish(start_quality(tree, method, ov), f"{method} {label}")) for label, tree, ov in batch]
+            for label, r in results:
+                got[label].append(r)
+                reach = ", ".join(f"{q:g}: {first_reach(r['points'], q) or float('nan'):.0f} s" for q in args.to_quality)
+                print(f"{method} {label}: final {r['points'][-1][1]:.0f}, whole run {r['wall_s']:.0f} s; {reach}", flush=True)
+        first = variants[0][0]
+        base_wall = statistics.median(r["wall_s"] for r in got[first])
+        for label, _, _ in variants:
+            rs = got[label]
+            cells = []
+            for q in args.to_quality:
+                times = [first_reach(r["points"], q) for r in rs]
+                reached = [x for x in times if x is not None]
+                cells.append(f"{statistics.median(reached) / 60:.1f} min ({len(reached)}/{len(rs)})" if reached else f"not reached (0/{len(rs)})")
+            wall = statistics.median(r["wall_s"] for r in rs)
+            final = statistics.median(r["points"][-1][1] for r in rs)
+            rows.append(f"| {method} | {label} | {final:.0f} | " + " | ".join(cells) + f" | {wall / 60:.1f} min | {wall / base_wall:.2f}x |")
+    head = ["| method | variant | final validation return (median) | "
+            + " | ".join(f"wall time to {q:g} (runs reaching it)" for q in args.to_quality)
+            + " | whole run | vs first variant |", "|---|---|---|" + "---|" * len(args.to_quality) + "---|---|"]
+    return head, rows
+
+
+def scaling(args) -> tuple[list[str], list[str]]:
+    """The cost table over ``--agents`` x ``--ues`` (this tree, the first method): (header, rows),
+    with each doubling's factor on the training frame rate (geometric mean over the other axis)."""
+    method, got = args.methods[0], {}
+    for m in args.agents:
+        for n in args.ues:
+            r = measure(ROOT, method, args.iterations, [f"trainer.num_threads={args.threads}", f"env.n_agents={m}",
+                                                        f"env.n_ues={n}", *args.overrides])
+            got[m, n] = r
+            print(f"M={m} N={n}: env {r['env_sps']:,.0f} steps/s, training {r['fps']:,.0f} frames/s, "
+                  f"peak {r['peak_rss_mb']:,.0f} MB", flush=True)
+    rows = [f"| {m} | {n} | {got[m, n]['obs_dim']} | {got[m, n]['env_sps']:,.0f} | {got[m, n]['fps']:,.0f} | "
+            f"{got[m, n]['peak_rss_mb']:,.0f} MB |" for m in args.agents for n in args.ues]
+
+    def per_doubling(pairs, key: str) -> str:
+        ratios = [got[a][key] / got[b][key] for a, b in pairs]
+        return f"{statistics.geometric_mean(ratios):.2f}x slower" if ratios else "n/a"
+
+    m_pairs = [((m, n), (2 * m, n)) for m in args.agents for n in args.ues if (2 * m, n) in got]
+    n_pairs = [((m, n), (m, 2 * n)) for m in args.agents for n in args.ues if (m, 2 * n) in got]
+    for axis, pairs in (("M", m_pairs), ("N", n_pairs)):
+        more_memory = statistics.geometric_mean([got[b]["peak_rss_mb"] / got[a]["peak_rss_mb"] for a, b in pairs]) if pairs else math.nan
+        rows.append(f"| each doubling of {axis} | | | {per_doubling(pairs, 'env_sps')} | {per_doubling(pairs, 'fps')} | {more_memory:.2f}x |")
+    head = [f"| M (agents) | N (UEs) | observation per agent | env steps/s (E = {args.num_envs}, random actions) "
+            f"| training frames/s ({method}) | peak memory (RSS) |", "|---|---|---|---|---|---|"]
+    return head, rows
+
+
+def write_section(path: Path, start: str, end: str, section: str) -> None:
+    text = path.read_text() if path.exists() else "# Benchmarks\n"
+    if start in text:
+        text = text[: text.index(start)] + section + text[text.index(end) + len(end):]
+    else:
+        text = text.rstrip() + "\n\n" + section + "\n"
+    path.write_text(text)
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--methods", nargs="+", default=["proposed", "comp1", "comp2", "random"])
@@ -78,6 +220,12 @@ def main() -> None:
     p.add_argument("--baseline-src", type=Path, help="a checkout of an earlier commit to measure beside this tree")
     p.add_argument("--baseline-label", default="before")
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmarks.md")
+    p.add_argument("--to-quality", type=float, nargs="+", metavar="RETURN",
+                   help="time to these greedy returns on the validation worlds instead of throughput")
+    p.add_argument("--parallel", action="store_true", help="run a repeat's variants at once (--to-quality)")
+    p.add_argument("--agents", type=int, nargs="+", help="the cost over these M and --ues N instead (this tree, the first method)")
+    p.add_argument("--ues", type=int, nargs="+", default=[25, 50, 100, 200])
+    p.add_argument("--num-envs", type=int, default=64, help="worlds per batch in --agents mode")
     p.add_argument("overrides", nargs="*", help="Hydra overrides for every variant, e.g. trainer.updates_per_batch=32")
     args = p.parse_args()
     if args.iterations < 1 or args.repeats < 1:
@@ -85,13 +233,44 @@ def main() -> None:
     if args.baseline_src is not None and not (args.baseline_src / "uavmarl").is_dir():
         p.error(f"--baseline-src {args.baseline_src} holds no uavmarl package")
     common = [f"trainer.num_threads={args.threads}", *args.overrides]
+    load_before = os.getloadavg()[0]
     variants = []  # (label, tree, overrides)
     if args.baseline_src is not None:
         variants.append((args.baseline_label, args.baseline_src.resolve(), common))
+    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    machine = (f"Machine: {cpu_name()}, {os.cpu_count()} cores, {args.threads} torch thread(s) per run, torch {torch.__version__}; "
+               f"{when}; 1-minute load average {load_before:.2f} before, {{after:.2f}} after.  ")
+    if args.agents:
+        args.overrides = [f"num_envs={args.num_envs}", *args.overrides]
+        head, rows = scaling(args)
+        print("\n".join(head + rows))
+        cmd = " ".join(["python scripts/benchmark_train.py --agents", *map(str, args.agents), "--ues", *map(str, args.ues),
+                        f"--methods {args.methods[0]}", f"--iterations {args.iterations}", f"--threads {args.threads}",
+                        f"--num-envs {args.num_envs}", *args.overrides[1:]])
+        write_section(args.out, S_START, S_END, "\n".join([
+            S_START, "## Cost as the world grows", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
+            "Env steps/s: the world alone, uniform random actions, two episodes through `step_and_maybe_reset`; training "
+            "frames/s: the median `time/fps` of the timed iterations (collection and the gradient steps together); peak "
+            "memory: the process's peak RSS, both together. The doubling rows are geometric means of the frame-rate "
+            "ratios (and memory ratios) over the other axis.", "", *head, *rows, S_END]))
+        return
+    if args.to_quality:
+        variants.append(("this tree", ROOT, common))
+        head, rows = quality(args, variants)
+        print("\n".join(head + rows))
+        cmd = " ".join(["python scripts/benchmark_train.py --to-quality", *(f"{q:g}" for q in args.to_quality),
+                        f"--methods {' '.join(args.methods)}", f"--repeats {args.repeats}", f"--threads {args.threads}",
+                        *(["--parallel"] if args.parallel else []),
+                        *([f"--baseline-src {args.baseline_src} --baseline-label {args.baseline_label}"] if args.baseline_src else []),
+                        *args.overrides])
+        write_section(args.out, Q_START, Q_END, "\n".join([
+            Q_START, "## Time to quality", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
+            "Wall time of training with the benchmark's evaluations (the validation worlds at every `eval_every`) taken out; "
+            "a target counts at the first evaluation at or above it.", "", *head, *rows, Q_END]))
+        return
     variants.append(("eager", ROOT, [*common, "trainer.final_eval_envs=0", "trainer.compile=false"]))
     if not args.no_compile:
         variants.append(("compiled", ROOT, [*common, "trainer.final_eval_envs=0", "trainer.compile=true"]))
-    load_before = os.getloadavg()[0]
     rows = []
     for method in args.methods:
         fps = {label: [] for label, _, _ in variants}
@@ -115,22 +294,14 @@ def main() -> None:
                     *(["--no-compile"] if args.no_compile else []),
                     *([f"--baseline-src {args.baseline_src} --baseline-label {args.baseline_label}"] if args.baseline_src else []),
                     *args.overrides])
-    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     section = "\n".join([
         START, "## Training throughput", "",
-        f"Command: `{cmd}`  ",
-        f"Machine: {cpu_name()}, {os.cpu_count()} cores, {args.threads} torch threads, torch {torch.__version__}; "
-        f"{when}; 1-minute load average {load_before:.2f} before, {os.getloadavg()[0]:.2f} after.  ",
+        f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
         "Frames are env steps, collection and gradient steps together, at each variant's updates per frame; "
         "the projection is 50 000 x 40 frames at that rate (evaluation not included).", "",
         *head, *rows, END,
     ])
-    text = args.out.read_text() if args.out.exists() else "# Benchmarks\n"
-    if START in text:
-        text = text[: text.index(START)] + section + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip() + "\n\n" + section + "\n"
-    args.out.write_text(text)
+    write_section(args.out, START, END, section)
 
 
 if __name__ == "__main__":

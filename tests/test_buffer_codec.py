@@ -49,12 +49,14 @@ def assert_bitwise_equal(a: TensorDict, b: TensorDict) -> None:
         assert x.numpy().tobytes() == y.numpy().tobytes(), k
 
 
-@pytest.mark.parametrize("capacity,batches", [(64, 1), (40, 1), (50, 3)], ids=["part_filled", "exactly_full", "wrapped"])
-def test_round_trip_is_bit_exact_with_nested_batch_sizes(capacity, batches):
-    storage, filled = ring(capacity, *(transitions(4, 10, seed=s) for s in range(batches)))
+@pytest.mark.parametrize("capacity,batches,envs", [(64, 1, 4), (40, 1, 4), (50, 3, 4), (8, 1, 1)],
+                         ids=["part_filled", "exactly_full", "wrapped", "one_episode"])
+def test_round_trip_is_bit_exact_with_nested_batch_sizes(capacity, batches, envs):
+    storage, filled = ring(capacity, *(transitions(envs, 10, seed=s) for s in range(batches)))
     back = unpack(pack(storage, filled))
     assert back.batch_size == storage.batch_size
     assert back["agents"].batch_size == storage["agents"].batch_size == torch.Size([capacity, 3])
+    assert unpack(pack(storage, 1))[:1]["agents", "observation"].equal(storage[:1]["agents", "observation"])  # one slot
     assert back["next", "agents"].batch_size == torch.Size([capacity, 3])
     assert_bitwise_equal(back[:filled], storage[:filled])
     assert not any(x.any() for x in back[filled:].values(True, True))  # the unwritten slots: zeros

@@ -155,6 +155,11 @@ def action_tensors(draw, shape):
 
 
 def names_a_perturbed_field(msg: str, perturbed) -> bool:
+    """The field the message leads with (``env.<field>: ...``) is one of those perturbed; a message
+    about the config as a whole (``env: ...``, e.g. an unknown key) names one of them."""
+    lead = re.match(r"env\.(\w+):", msg)
+    if lead:
+        return lead.group(1) in perturbed
     return any(re.search(rf"\b{re.escape(f)}\b", msg) for f in perturbed)
 
 
@@ -339,11 +344,16 @@ def train_configs(draw):
 
 
 def names_a_changed_key(msg: str, changes) -> bool:
-    """The message starts with a dotted field name, and names one of the changed keys (or its leaf)."""
-    if not re.match(r"[a-z_]+(\.\w+)*:", msg):
+    """The message leads with a dotted field name that is a changed key, lies under or over one
+    (``method.actor`` for ``method.actor.depth``), or is its leaf where the node was renamed; a
+    message that leads with another field (one made missing by a changed ``method.algorithm``)
+    names the changed key in full."""
+    lead = re.match(r"([a-z_]+(?:\.\w+)*):", msg)
+    if not lead:
         return False
-    return any(re.search(rf"\b{re.escape(k)}\b", msg) or re.search(rf"\b{re.escape(k.rsplit('.', 1)[-1])}\b", msg)
-               for k in changes)
+    field = lead.group(1)
+    related = lambda k: field == k or field.startswith(k + ".") or k.startswith(field + ".") or field.rsplit(".", 1)[-1] == k  # noqa: E731
+    return any(related(k) for k in changes) or any(re.search(rf"\b{re.escape(k)}\b", msg) for k in changes if "." in k)
 
 
 @settings(max_examples=25 * SCALE, **FUZZ)

@@ -305,6 +305,23 @@ def test_planner_joint_action_beats_every_single_agent_deviation():
     assert (best >= hover).all() and (best > hover).any()
 
 
+def test_planner_score_is_the_reward_env_step_gives():
+    """In a world where nothing moves but the agents (UEs at speed 0, no non-agent failures), the
+    planner's predicted team reward of its joint action is the reward ``env.step`` then pays."""
+    env = UAVBSEnv({"n_ues": 25, "n_agents": 4, "ue_max_speed_kmh": 0.0, "nonagent_failure_prob": 0.0}, num_envs=6, seed=3)
+    td = env.rollout(5, break_when_any_done=False)[:, -1]["next"]  # the env now stands at this state
+    info = td["info"]
+    state = (info["uav_pos"], info["ue_pos"], info["ue_service"], info["energy"], info["uav_active"])
+    planner = PlannerNet(env.world, max_sweeps=20)
+    joint = planner(*state)
+    predicted = planner.team_reward(*state, joint)
+    step = env.step(td.exclude("next").set(env.action_key, joint))
+    paid = step["next", "agents", "reward"].sum((-2, -1))
+    torch.testing.assert_close(predicted, paid, rtol=1e-5, atol=1e-4)
+    assert not torch.equal(step["next", "info", "uav_pos"], info["uav_pos"])  # the agents did move
+    assert torch.equal(step["next", "info", "ue_pos"], info["ue_pos"])  # and nothing else
+
+
 def test_learning_smoke_tiny_world(tmp_path):
     """One agent, three UEs, six-step episodes: a short Proposed run beats its untrained network
     on the same 64 fresh worlds by a margin."""

@@ -231,12 +231,19 @@ def test_a_refused_override_raises_naming_it(finished, tmp_path, overrides, name
     assert checkpoint(finished)["iteration"] == ITERATIONS
 
 
-def test_allowed_overrides_do_not_change_the_run(finished, tmp_path):
-    """progress, num_threads and an explicit device equal to the run's are accepted; a finished
-    run still says so."""
+def test_allowed_overrides_do_not_change_the_run(reference, finished, tmp_path, monkeypatch):
+    """progress, num_threads and an explicit device equal to the run's are accepted, and the run
+    resumed with them is the uninterrupted one; a finished run still says so."""
+    allowed = ["trainer.progress=true", "trainer.num_threads=2", "device=cpu"]
     with pytest.raises(ValueError, match="already finished"):
-        train(compose_cfg(f"resume={finished}", "trainer.progress=true", "trainer.num_threads=2", "device=cpu"),
-              tmp_path / "unused")
+        train(compose_cfg(f"resume={finished}", *allowed), tmp_path / "unused")
+    run_dir = tmp_path / "cut"
+    crash_in(monkeypatch, "save_checkpoint", 4, lambda real, state, path: real(state, path))
+    with pytest.raises(KeyboardInterrupt):
+        train(compose_cfg(), run_dir)
+    monkeypatch.undo()
+    train(compose_cfg(f"resume={run_dir}", *allowed), tmp_path / "unused", overrides=[f"resume={run_dir}", *allowed])
+    assert_same_run(run_dir, reference)
 
 
 def test_extending_episodes_continues_the_run(reference, finished, tmp_path):

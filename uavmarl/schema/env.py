@@ -141,31 +141,38 @@ class EnvConfig(Schema):
         if any(b <= a for a, b in zip(levels, levels[1:])):
             self.fail("altitude_levels_m", f"must be strictly increasing, got {levels}")
         if levels[0] <= 0 or levels[-1] > self.max_altitude_m:
-            self.fail("altitude_levels_m", f"must lie in (0, max_altitude_m={self.max_altitude_m}], got {levels}")
+            self.fail(self._culprit(("altitude_levels_m", "max_altitude_m")),
+                      f"altitude_levels_m must lie in (0, max_altitude_m={self.max_altitude_m}], got {levels}")
         if self.agent_start_level >= len(levels):
-            self.fail("agent_start_level", f"must index altitude_levels_m (0..{len(levels) - 1}), "
-                                           f"got {self.agent_start_level}")
+            self.fail(self._culprit(("agent_start_level", "altitude_levels_m")),
+                      f"agent_start_level must index altitude_levels_m (0..{len(levels) - 1}), "
+                      f"got {self.agent_start_level}")
         size, xy = self.map_size_m, self.agent_start_xy_m
         if len(xy) != 2 or any(not 0.0 <= v <= size for v in xy):
-            self.fail("agent_start_xy_m", f"must be [x, y] inside the map [0, map_size_m={size}], got {xy}")
+            self.fail(self._culprit(("agent_start_xy_m", "map_size_m")),
+                      f"agent_start_xy_m must be [x, y] inside the map [0, map_size_m={size}], got {xy}")
         xy = circle_xy_m(self.n_nonagents, radius_m=self.nonagent_radius_m, first_angle_deg=self.nonagent_first_angle_deg,
                          map_size_m=size)
         if ((xy < -1e-3) | (xy > size + 1e-3)).any():
-            self.fail("nonagent_radius_m", f"non-agents at radius {self.nonagent_radius_m} m around the centre of the "
-                                           f"map_size_m={size} m map (angles from nonagent_first_angle_deg="
-                                           f"{self.nonagent_first_angle_deg}) leave the map")
+            self.fail(self._culprit(("nonagent_radius_m", "map_size_m", "nonagent_first_angle_deg", "n_nonagents")),
+                      f"non-agents at radius {self.nonagent_radius_m} m around the centre of the "
+                      f"map_size_m={size} m map (angles from nonagent_first_angle_deg="
+                      f"{self.nonagent_first_angle_deg}) leave the map")
         ue_step = self.ue_max_speed_kmh / 3.6 * self.dt_s
         if ue_step > size:  # a UE is reflected at most once per step at the map edge
-            self.fail("ue_max_speed_kmh", f"a UE step of up to ue_max_speed_kmh / 3.6 * dt_s = {ue_step:g} m must not "
-                                          f"exceed map_size_m={size}, got ue_max_speed_kmh={self.ue_max_speed_kmh}, "
-                                          f"dt_s={self.dt_s}")
+            self.fail(self._culprit(("ue_max_speed_kmh", "dt_s", "map_size_m")),
+                      f"a UE step of up to ue_max_speed_kmh / 3.6 * dt_s = {ue_step:g} m must not "
+                      f"exceed map_size_m={size}, got ue_max_speed_kmh={self.ue_max_speed_kmh}, "
+                      f"dt_s={self.dt_s}")
         if not 0.0 < self.nonagent_altitude_m <= self.max_altitude_m:
-            self.fail("nonagent_altitude_m", f"must lie in (0, max_altitude_m={self.max_altitude_m}], "
-                                             f"got {self.nonagent_altitude_m}")
+            self.fail(self._culprit(("nonagent_altitude_m", "max_altitude_m")),
+                      f"nonagent_altitude_m must lie in (0, max_altitude_m={self.max_altitude_m}], "
+                      f"got {self.nonagent_altitude_m}")
         sens, rates = self.mcs_sensitivity_dbm, self.mcs_rate_mbps
         if len(sens) == 0 or len(sens) != len(rates):
-            self.fail("mcs_rate_mbps", f"must have one rate per entry of mcs_sensitivity_dbm ({len(sens)}), "
-                                       f"got {len(rates)}")
+            self.fail(self._culprit(("mcs_rate_mbps", "mcs_sensitivity_dbm")),
+                      f"mcs_rate_mbps must have one rate per entry of mcs_sensitivity_dbm ({len(sens)}), "
+                      f"got {len(rates)}")
         if any(b <= a for a, b in zip(sens, sens[1:])):
             self.fail("mcs_sensitivity_dbm", f"must be strictly increasing, got {sens}")
 

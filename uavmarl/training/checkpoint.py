@@ -7,8 +7,8 @@ A checkpoint is two things in ``<run dir>/checkpoints/``:
   ``torch.load(path, weights_only=True)``;
 - ``buffer-<iteration>.pt``: the replay buffer's ``state_dict`` (storage, sampler, writer
   cursor) with its storage packed by :mod:`uavmarl.training.buffer_codec` (each observation
-  once, deflated: a quick run's full 100,000-transition buffer is about 60 MB instead of
-  590 MB), named by ``last.pt``'s ``"buffer"`` entry; it also loads with ``weights_only=True``.
+  once, compressed: a quick run's full 100,000-transition buffer is about 86 MB instead of the
+  610 MB of TorchRL's ``dumps``), named by ``last.pt``'s ``"buffer"`` entry; it also loads with ``weights_only=True``.
 
 Both are written atomically and in this order: the buffer file through a temporary file and a
 rename, then ``last.pt`` the same way, then the buffer files ``last.pt`` no longer names are

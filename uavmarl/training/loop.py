@@ -10,7 +10,7 @@ The untrained policy is evaluated once before the first iteration and logged at 
 Resume is exact: a run killed at any moment and continued with ``resume=<run dir>`` logs the
 same metrics and reaches the same weights, value for value, as the run never interrupted.
 What crosses an iteration boundary is all in the checkpoint (:mod:`uavmarl.training.checkpoint`):
-the method's state, the replay buffer (TorchRL's ``dumps``/``loads``), and every generator in use
+the method's state, the replay buffer (its ``state_dict``, packed), and every generator in use
 (torch's global CPU generator, which also drives the buffer's sampler and the exploration, the
 CUDA generators on a CUDA device, the training and evaluation worlds' own generators). The worlds
 themselves carry nothing across: every iteration's batch starts from freshly reset worlds
