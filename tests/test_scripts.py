@@ -1,0 +1,83 @@
+"""Every script without a test of its own, run once at a tiny budget as a user would (a fresh
+process from the repository root), as CleanRL runs its scripts in its tests: each exits 0 and
+prints (or writes) what its docstring promises."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+TINY_ENV = ["env.n_ues=5", "env.n_agents=2", "env.n_nonagents=1", "env.episode_steps=4"]
+TINY_TRAIN = ["num_envs=4", "trainer.batch_size=16", "trainer.updates_per_batch=2", "trainer.warmup_episodes=4",
+              "trainer.final_eval_envs=3", *TINY_ENV]
+
+
+def run(*args: str, cwd: Path = REPO) -> str:
+    env = dict(os.environ, OMP_NUM_THREADS="1", HYDRA_FULL_ERROR="1")
+    proc = subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return proc.stdout
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory) -> Path:
+    """A finished tiny Proposed run inside a sweep folder."""
+    run_dir = tmp_path_factory.mktemp("sweep") / "proposed_seed0"
+    run(str(REPO / "scripts" / "train.py"), "method=proposed", "trainer.episodes=16", "trainer.eval_every=2",
+        "trainer.eval_envs=2", "trainer.progress=false", "trainer.num_threads=1", *TINY_TRAIN, f"hydra.run.dir={run_dir}")
+    return run_dir
+
+
+def test_rollout_prints_the_random_worlds_metrics():
+    out = run("scripts/rollout.py", "num_envs=2", *TINY_ENV, "hydra.run.dir=/tmp/uavmarl-rollout-test")
+    assert "random policy, 2 episodes of 4 steps" in out and "support_rate" in out and "return_agent1" in out
+
+
+def test_diagnose_reads_a_run(tiny_run):
+    out = run("scripts/diagnose.py", str(tiny_run), "--worlds", "3")
+    assert "return" in out and "support" in out
+
+
+def test_summarize_runs_tables_a_sweep(tiny_run):
+    out = run("scripts/summarize_runs.py", str(tiny_run.parent))
+    assert out.splitlines()[0].startswith("| env | method | seeds |") and "| pomdp | proposed | 1 |" in out
+
+
+def test_check_overlap_accuracy_compares_the_raster_with_the_exact_area():
+    out = run("scripts/check_overlap_accuracy.py", "--rows", "8", "16", "--samples", "20")
+    assert "8" in out and "16" in out
+
+
+def test_benchmark_env_times_the_world(tmp_path):
+    out = run("scripts/benchmark_env.py", "--num-envs", "2", "--repeats", "1", "--min-seconds", "0", "--num-threads", "1", "--no-write")
+    assert "steps/s" in out or "env steps" in out
+
+
+def test_profile_train_labels_the_sections(tmp_path):
+    run("scripts/profile_train.py", "--methods", "comp1", "--iterations", "2", "--out", str(tmp_path), "trainer.eval_every=0",
+        *TINY_TRAIN)
+    assert (tmp_path / "profile.json").is_file()
+
+
+SMALL = ["trainer.batch_size=16", "trainer.updates_per_batch=2", "trainer.final_eval_envs=3", "env.n_nonagents=1",
+         "env.episode_steps=4"]
+
+
+@pytest.mark.parametrize("mode,marker,row", [
+    (["--methods", "comp1", "--iterations", "1", "--no-compile", "num_envs=4", "env.n_ues=5", "env.n_agents=2"],
+     "train-benchmark", "| comp1 | eager |"),
+    (["--to-quality", "1", "1e9", "--methods", "comp1", "--parallel", "num_envs=4", "env.n_ues=5", "env.n_agents=2",
+      "trainer.episodes=8", "trainer.eval_every=1", "trainer.warmup_episodes=4"], "quality-benchmark", "| comp1 | this tree |"),
+    (["--agents", "1", "2", "--ues", "3", "--methods", "comp1", "--iterations", "1", "--num-envs", "2"],
+     "scaling-benchmark", "| 2 | 3 |"),
+], ids=["throughput", "to_quality", "scaling"])
+def test_benchmark_train_writes_its_section(tmp_path, mode, marker, row):
+    out_md = tmp_path / "bench.md"
+    out = run("scripts/benchmark_train.py", "--threads", "1", "--out", str(out_md), *mode, *SMALL)
+    text = out_md.read_text()
+    assert f"<!-- {marker}:start -->" in text and f"<!-- {marker}:end -->" in text
+    assert row in text and "Command: `python scripts/benchmark_train.py" in text and row in out
