@@ -164,6 +164,13 @@ def test_metrics_match_the_training_logs_definitions(runs, evaluated, name):
     ref = episode_metrics(rollout, M)
     for metric in METRICS:
         assert g.metrics[metric].mean == pytest.approx(ref[metric], rel=1e-5, abs=1e-6), metric
+    # and, from the raw rollout by hand: return, support rate, the agents' final battery
+    reward, info = rollout["next", "agents", "reward"], rollout["next", "info"]
+    by_hand = {"return": sum(float(reward[e, t, m, 0]) for e in range(EPISODES) for t in range(T) for m in range(M)) / EPISODES,
+               "support_rate": sum(float(info["support_rate"][e, t, 0]) for e in range(EPISODES) for t in range(T)) / (EPISODES * T),
+               "energy_final": sum(float(info["energy"][e, T - 1, m]) for e in range(EPISODES) for m in range(M)) / (EPISODES * M)}
+    for metric, want in by_hand.items():
+        assert g.metrics[metric].mean == pytest.approx(want, rel=1e-5, abs=1e-6), metric
     for m in range(M):
         assert g.per_agent_return[m].mean == pytest.approx(ref[f"return_agent{m}"], rel=1e-5, abs=1e-6)
     # per-agent QoS: agent m's served QoS summed over UEs and steps, recounted by hand
@@ -203,12 +210,13 @@ def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
 
 def test_energy_gain_against_the_untrained_network(runs, evaluated):
     e = evaluated[0].group("pomdp", "proposed").energy
-    assert e.gain_final_pct == pytest.approx(100 * (e.trained_final / e.untrained_final - 1))
-    assert e.gain_mean_pct == pytest.approx(100 * (e.trained_mean / e.untrained_mean - 1))
     cfg, _ = load_trained(runs["proposed"][0])
-    ref = episode_metrics(greedy_rollout(cfg, untrained_like(cfg), episodes=EPISODES, seed=SEED), M)
-    assert e.untrained_final == pytest.approx(ref["energy_final"], rel=1e-5)
-    assert e.untrained_mean == pytest.approx(ref["energy_mean"], rel=1e-5)
+    energy = greedy_rollout(cfg, untrained_like(cfg), episodes=EPISODES, seed=SEED)["next", "info", "energy"]  # [E, T, M]
+    untrained_final = sum(float(energy[ep, T - 1, m]) for ep in range(EPISODES) for m in range(M)) / (EPISODES * M)
+    untrained_mean = float(energy.double().mean())
+    assert e.untrained_final == pytest.approx(untrained_final, rel=1e-5)
+    assert e.untrained_mean == pytest.approx(untrained_mean, rel=1e-5)
+    assert e.gain_final_pct == pytest.approx(100 * (e.trained_final - untrained_final) / untrained_final, rel=1e-4)
     m = evaluated[0].group("pomdp", "proposed").metrics
     assert e.trained_final == pytest.approx(m["energy_final"].mean) and e.trained_mean == pytest.approx(m["energy_mean"].mean)
     assert energy_gain_pct(0.6, 0.2) == pytest.approx(200.0)

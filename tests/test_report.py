@@ -495,3 +495,24 @@ def test_communication_section_probes_the_leader_and_comp1_is_its_control(tiny_r
     assert "bad_corrupt_ckpt: not probed" in section  # the corrupt checkpoint is named
     assert all(c in ("0.0 ± 0.0", "0.0", "-0.0 ± 0.0") for c in cells[4:]), cells
     assert any(line.startswith("| Proposed |") for line in section.splitlines())
+
+
+def test_final_results_numbers_are_a_raw_recount_of_greedy_episodes(tiny_sweep, tiny_report):
+    """The report's "return per episode" for Proposed: each seed's checkpoint played greedily in
+    the report's 2 evaluation worlds (seed 12345), rewards summed from the raw rollout by hand,
+    pooled over seeds and episodes; the table shows that number."""
+    from uavmarl.evaluation.episodes import greedy_rollout
+    from uavmarl.evaluation.loading import load_trained
+
+    _, text, _ = tiny_report
+    episodes = []
+    for seed in (0, 1):
+        cfg, method = load_trained(tiny_sweep / f"proposed_{seed}")
+        reward = greedy_rollout(cfg, method, episodes=2, seed=12345)["next", "agents", "reward"]
+        episodes += [float(reward[e].sum()) for e in range(2)]
+    section = text[text.index("## Final results"):]
+    header = next(ln for ln in section.splitlines() if ln.startswith("| metric |"))
+    row = next(ln for ln in section.splitlines() if ln.startswith("| return per episode |"))
+    column = [c.strip() for c in header.split("|")].index("Proposed")
+    shown = [c.strip() for c in row.split("|")][column]
+    assert shown.startswith(f"{sum(episodes) / len(episodes):.1f} ±"), (shown, episodes)

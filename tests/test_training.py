@@ -22,7 +22,10 @@ from omegaconf import OmegaConf
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 import uavmarl.training.loop as loop
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
 from uavmarl.envs import UAVBSEnv
+from uavmarl.evaluation.loading import load_trained
 from uavmarl.methods import build_method
 from uavmarl.training import train
 
@@ -121,11 +124,19 @@ def test_tiny_run_writes_tensorboard_csv_and_checkpoint(runs, method):
         assert v == 1, f"{n} logged {v} times at step {s}"
     assert set(tb) == names  # TensorBoard and CSV carry the same scalars
 
-    # the returned metrics are the last logged ones
+    # the returned metrics are the last logged ones, and for a learner its final/return is the
+    # greedy return of the checkpointed policy on the held-out worlds, summed from raw rewards
     last = {n: float(v) for s, n, v in rows if s == STEPS[-1]}
     assert set(final) == set(last)
     for n, v in final.items():
         assert math.isclose(v, last[n], rel_tol=1e-5, abs_tol=1e-8) or (math.isnan(v) and math.isnan(last[n])), n
+    if method in LEARNING:
+        cfg, trained = load_trained(run_dir)
+        held_out = UAVBSEnv(cfg.env, num_envs=cfg.trainer.final_eval_envs, seed=cfg.trainer.final_eval_seed)
+        with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+            rollout = held_out.rollout(held_out.cfg.episode_steps, trained.eval_policy, break_when_any_done=False)
+        raw = rollout["next", "agents", "reward"].sum((1, 2, 3)).mean().item()
+        assert final["final/return"] == pytest.approx(raw, rel=1e-5)
 
     ck = load_ckpt(run_dir)
     assert ck["iteration"] == 3 and ck["episodes"] == EPISODES
