@@ -17,9 +17,9 @@ from __future__ import annotations
 import argparse
 
 import torch
-from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from uavmarl.envs import UAVBSEnv
+from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.evaluation.loading import load_trained
 from uavmarl.envs.metrics import episode_values
 
@@ -50,8 +50,7 @@ def main() -> None:
     args = ap.parse_args()
     cfg, method = load_trained(args.run)
     env = UAVBSEnv(cfg.env, num_envs=args.worlds, seed=args.seed)
-    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
-        ro = env.rollout(env.cfg.episode_steps, method.eval_policy, break_when_any_done=False)
+    ro = greedy_episodes(env, method.eval_policy)
     v, M = episode_values(ro, env.n_agents), env.n_agents
     print(f"{cfg.method.name}: return {v['return'].mean():.1f}, support rate {v['support_rate'].mean():.3f}, "
           f"overlap {v['overlap'].mean():.3f}, UEs served by agents {v['served_by_agents'].mean():.1f}")
@@ -79,8 +78,7 @@ def main() -> None:
         def critic_greedy(td):
             return td.set(env.action_key, action_values(method, td).argmax(-1))
         env.set_seed(args.seed)  # the same worlds
-        with torch.no_grad():
-            ro_q = env.rollout(env.cfg.episode_steps, critic_greedy, break_when_any_done=False)
+        ro_q = greedy_episodes(env, critic_greedy)
         vq = episode_values(ro_q, M)
         print(f"  greedy on the critic (centralised): return {vq['return'].mean():.1f}, "
               f"support rate {vq['support_rate'].mean():.3f}")

@@ -12,9 +12,9 @@ from typing import Any
 import torch
 from omegaconf import DictConfig
 from tensordict import TensorDictBase
-from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from uavmarl.envs import UAVBSEnv
+from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.envs.world import N_ACTIONS
 from uavmarl.methods import Method
 from uavmarl.envs.metrics import episode_values
@@ -50,9 +50,7 @@ def greedy_rollout(cfg: DictConfig, method: Method | None, *, episodes: int, see
     policy = getattr(method, "eval_policy", None)
     if policy is None:
         policy = UniformRandomPolicy(env.n_agents, seed=seed + RANDOM_SEED_OFFSET, device=env.device)
-    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
-        rollout = env.rollout(env.cfg.episode_steps, policy, break_when_any_done=False)
-    return rollout.to("cpu")
+    return greedy_episodes(env, policy).to("cpu")
 
 
 def states(rollout: TensorDictBase) -> TensorDictBase:

@@ -14,9 +14,9 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from uavmarl.methods import Method
+from uavmarl.training.checkpoint import checkpoint_file
 from uavmarl.training.factory import build_training
 
-CHECKPOINT = Path("checkpoints") / "last.pt"
 _REQUIRED = ("method", "config")
 # fields added since older checkpoints were written, with the value those runs had in effect
 ADDED_FIELDS = {"method.actor.share_params": False, "method.critic.advantage": "own"}
@@ -32,26 +32,10 @@ def _with_added_fields(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-def checkpoint_path(path: Path | str) -> Path:
-    """The checkpoint file of ``path``: a run directory (its ``checkpoints/last.pt``) or a file.
-
-    Raises ``FileNotFoundError`` naming what is missing."""
-    path = Path(path).expanduser()
-    if not path.exists():
-        raise FileNotFoundError(f"{path}: no such run directory or checkpoint file")
-    if path.is_dir():
-        file = path / CHECKPOINT
-        if not file.is_file():
-            raise FileNotFoundError(f"{file}: missing (the run directory {path} has no checkpoint; "
-                                    "was it trained with trainer.checkpoint_every reached?)")
-        return file
-    return path
-
-
 def read_checkpoint(path: Path | str) -> tuple[Path, dict[str, Any], DictConfig]:
     """``(file, checkpoint dict, config)``; ``ValueError`` naming the file when it is truncated,
     corrupt, not a torch file, or not a uavmarl training checkpoint."""
-    file = checkpoint_path(path)
+    file = checkpoint_file(path)
     try:
         state = torch.load(file, map_location="cpu", weights_only=True)
     except Exception as err:  # truncated zip, foreign pickle, text file, ...

@@ -28,11 +28,12 @@ import pandas as pd
 import torch
 from omegaconf import OmegaConf
 from tensordict import TensorDictBase
-from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from uavmarl.envs import UAVBSEnv
+from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy
-from uavmarl.evaluation.loading import CHECKPOINT, load_trained_checkpoint, untrained_like
+from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
+from uavmarl.training.checkpoint import CHECKPOINT
 from uavmarl.methods import Method
 from uavmarl.envs.metrics import episode_values
 
@@ -94,8 +95,7 @@ def episode_records(cfg, method: Method, *, episodes: int, seed: int, view: str 
     env = UAVBSEnv(cfg.env, num_envs=episodes, device=device, seed=seed)
     base = method.eval_policy or UniformRandomPolicy(env.n_agents, seed=seed + RANDOM_SEED_OFFSET, device=env.device)
     policy = LeaderViewPolicy(base, view)
-    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
-        rollout = env.rollout(env.cfg.episode_steps, policy, break_when_any_done=False)
+    rollout = greedy_episodes(env, policy)
     values = episode_values(rollout, env.n_agents)
     rows = {"episode": range(episodes), "view": view}
     rows.update({k: values[k].cpu().numpy() for k in COLUMNS})

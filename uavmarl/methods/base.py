@@ -33,6 +33,9 @@ class Method:
     def __init__(self, cfg, env: EnvBase, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int,
                  compile: bool = False):
         self.cfg, self.env, self.compile = cfg, env, compile
+        # the run's schedule: epsilon anneals over total_frames; a hard target copy every
+        # target_update_episodes is a number of gradient steps through the other two
+        self.total_frames, self.episodes_per_batch, self.updates_per_batch = total_frames, episodes_per_batch, updates_per_batch
         self.n_agents = env.n_agents
         self.n_actions = env.full_action_spec_unbatched["agents", "action"].space.n
         self.obs_dim = env.observation_spec["agents", "observation"].shape[-1]
@@ -84,10 +87,9 @@ class OffPolicyMethod(Method):
         done = min(1.0, self.frames / self.anneal_frames)
         self.exploration.eps.fill_(cfg.eps_init + (cfg.eps_end - cfg.eps_init) * done)
 
-    def _finish(self, greedy: TensorDictModule, param_groups: list[dict], *, total_frames: int,
-                episodes_per_batch: int, updates_per_batch: int) -> None:
+    def _finish(self, greedy: TensorDictModule, param_groups: list[dict]) -> None:
         cfg, env = self.cfg, self.env
-        self.frames, self.anneal_frames = 0, max(1, int(cfg.eps_anneal_fraction * total_frames))
+        self.frames, self.anneal_frames = 0, max(1, int(cfg.eps_anneal_fraction * self.total_frames))
         self.exploration = EGreedyModule(env.full_action_spec_unbatched, eps_init=cfg.eps_init, eps_end=cfg.eps_end,
                                          annealing_num_steps=self.anneal_frames, action_key=env.action_key)
         self.eval_policy = greedy
@@ -99,7 +101,7 @@ class OffPolicyMethod(Method):
         self.loss_fn = torch.compile(self.loss) if self.compile else self.loss
         if cfg.target_update == "hard":
             # the paper copies the targets every `target_update_episodes` episodes
-            interval = max(1, math.ceil(cfg.target_update_episodes / episodes_per_batch * updates_per_batch))
+            interval = max(1, math.ceil(cfg.target_update_episodes / self.episodes_per_batch * self.updates_per_batch))
             # TorchRL's HardUpdate copies on the step after its counter reaches the interval,
             # i.e. every interval + 1 steps: pass interval - 1 to copy every `interval` updates
             self.target_updater = HardUpdate(self.loss, value_network_update_interval=interval - 1)

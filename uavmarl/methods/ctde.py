@@ -19,9 +19,8 @@ OBS, LOGITS, ACTION_VALUE = ("agents", "observation"), ("agents", "logits"), ("a
 
 
 class CTDEActorCritic(OffPolicyMethod):
-    def __init__(self, cfg, env, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int, compile: bool = False):
-        super().__init__(cfg, env, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
-                         updates_per_batch=updates_per_batch, compile=compile)
+    def __init__(self, cfg, env, **kwargs):
+        super().__init__(cfg, env, **kwargs)
         M, D, A, dev = self.n_agents, self.obs_dim, self.n_actions, env.device
         actor_net = build_actor_net(cfg.actor, D, A, M, device=dev)
         self.actor = ProbabilisticActor(
@@ -48,5 +47,4 @@ class CTDEActorCritic(OffPolicyMethod):
             {"name": "critic", "params": list(self.loss.qvalue_network_params.values(True, True)), "lr": cfg.lr},
             {"name": "alpha", "params": [self.loss.log_alpha], "lr": cfg.alpha_lr},
         ]
-        self._finish(self.actor, groups, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
-                     updates_per_batch=updates_per_batch)
+        self._finish(self.actor, groups)

@@ -13,9 +13,8 @@ OBS, ACTION_VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"
 
 
 class IndependentQLearning(OffPolicyMethod):
-    def __init__(self, cfg, env, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int, compile: bool = False):
-        super().__init__(cfg, env, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
-                         updates_per_batch=updates_per_batch, compile=compile)
+    def __init__(self, cfg, env, **kwargs):
+        super().__init__(cfg, env, **kwargs)
         net = build_actor_net(cfg.actor, self.obs_dim, self.n_actions, self.n_agents, device=env.device)
         qnet = SafeSequential(
             TensorDictModule(net, in_keys=[OBS], out_keys=[ACTION_VALUE]),
@@ -29,5 +28,4 @@ class IndependentQLearning(OffPolicyMethod):
         )
         self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
         groups = [{"name": "qvalue", "params": list(self.loss.value_network_params.values(True, True)), "lr": cfg.lr}]
-        self._finish(qnet, groups, total_frames=total_frames, episodes_per_batch=episodes_per_batch,
-                     updates_per_batch=updates_per_batch)
+        self._finish(qnet, groups)

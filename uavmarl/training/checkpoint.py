@@ -30,6 +30,7 @@ from torchrl.data import TensorDictReplayBuffer
 
 from uavmarl.training.buffer_codec import pack, unpack
 
+CHECKPOINT = Path("checkpoints") / "last.pt"  # in a run directory
 BUFFER_PREFIX = "buffer-"
 TMP_SUFFIX = ".tmp"
 
@@ -104,14 +105,27 @@ def seed_from_state(state: torch.Tensor) -> int:
     return int.from_bytes(hashlib.sha256(state.cpu().numpy().tobytes()).digest()[:8], "little") >> 2
 
 
-def resolve_checkpoint(resume: str) -> Path:
-    """``resume`` is a run directory (its ``checkpoints/last.pt``) or a checkpoint file."""
-    path = Path(resume).expanduser()
+def checkpoint_file(path: Path | str) -> Path:
+    """The checkpoint file of ``path``: a run directory (its ``checkpoints/last.pt``) or a file.
+    Raises ``FileNotFoundError`` naming what is missing."""
+    path = Path(path).expanduser()
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such run directory or checkpoint file")
     if path.is_dir():
-        path = path / "checkpoints" / "last.pt"
-    if not path.is_file():
-        raise FileNotFoundError(f"resume: no checkpoint at {path} (give a run directory with checkpoints/last.pt or a .pt file)")
+        file = path / CHECKPOINT
+        if not file.is_file():
+            raise FileNotFoundError(f"{file}: missing (the run directory {path} has no checkpoint; "
+                                    "was it trained with trainer.checkpoint_every reached?)")
+        return file
     return path
+
+
+def resolve_checkpoint(resume: str) -> Path:
+    """:func:`checkpoint_file` of ``resume=``, its error prefixed ``resume:``."""
+    try:
+        return checkpoint_file(resume)
+    except FileNotFoundError as err:
+        raise FileNotFoundError(f"resume: {err}") from None
 
 
 def run_dir_of(checkpoint: Path) -> Path:

@@ -33,7 +33,7 @@ from torch.profiler import record_function
 from tqdm import tqdm
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
-from torchrl.envs.utils import ExplorationType, set_exploration_type
+from torchrl.envs.utils import ExplorationType
 from torchrl.record.loggers import TensorboardLogger
 
 from uavmarl.envs import UAVBSEnv
@@ -44,15 +44,15 @@ from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
 from uavmarl.training.logger import RunLogger
 from uavmarl.envs.metrics import episode_metrics
+from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.training.provenance import write_provenance
 from uavmarl.training.threads import resolve_num_threads
 
 
 def evaluate(method: Method, env: UAVBSEnv) -> dict[str, float]:
     """One greedy episode in each of ``env``'s worlds; the episode metrics."""
-    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC), record_function("evaluate"):
-        rollout = env.rollout(env.cfg.episode_steps, method.eval_policy, break_when_any_done=False)
-    return episode_metrics(rollout, env.n_agents)
+    with record_function("evaluate"):
+        return episode_metrics(greedy_episodes(env, method.eval_policy), env.n_agents)
 
 
 def _generators(env: UAVBSEnv, eval_env: UAVBSEnv) -> dict:

@@ -5,7 +5,8 @@ from __future__ import annotations
 from collections import defaultdict
 from pathlib import Path
 
-from uavmarl.evaluation.loading import CHECKPOINT, read_checkpoint
+from uavmarl.evaluation.loading import read_checkpoint
+from uavmarl.training.checkpoint import CHECKPOINT
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import by_env, label, table
 from uavmarl.evaluation.runs import Run
