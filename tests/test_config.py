@@ -35,7 +35,7 @@ def test_defaults_are_the_spec_values():
     # the SPEC's defaults for every [D-n] option
     assert (c.observability, c.ue_placement, c.blade_profile, c.pattern_log, c.rate_model, c.overlap, c.obs_features) == (
         "partial", "exponential", "zeng2019", "log10", "shannon", "union_ratio", "offset")
-    assert c.obs_time is True and c.interferer_boresight == "nadir"
+    assert c.obs_time is True
 
 
 def test_partial_override_keeps_other_defaults():
@@ -84,7 +84,7 @@ def _raises(cfg, field):
 
 
 @pytest.mark.parametrize("field", ["rate_model", "overlap", "observability", "obs_features", "ue_placement",
-                                   "blade_profile", "pattern_log", "interferer_boresight"])
+                                   "blade_profile", "pattern_log"])
 def test_unknown_option_value(field):
     _raises({field: "nonsense"}, field)
 

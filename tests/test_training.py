@@ -362,3 +362,24 @@ def test_checkpoint_without_buffer_is_small_and_its_resume_says_it_is_not_exact(
                       "trainer.episodes=12", f"resume={run}"), tmp_path / "elsewhere", overrides=["trainer.episodes=12"])
     assert "it restarts empty, so the resumed run is not the uninterrupted one" in capsys.readouterr().out
     assert load_ckpt(run)["episodes"] == 12
+
+
+def test_an_older_checkpoints_config_is_upgraded_to_a_valid_one():
+    """A config written before ``method.critic.advantage`` and ``method.actor.share_params``
+    existed and while ``env.interferer_boresight`` did: the added fields get the values those
+    runs had in effect, the removed one goes, and the result validates."""
+    from omegaconf import open_dict
+
+    from uavmarl.training.checkpoint import upgrade_config
+    from uavmarl.training.config import validate_train_config
+
+    old = OmegaConf.create(OmegaConf.to_yaml(compose_cfg("method=proposed", "method.critic.advantage=actor")))
+    with open_dict(old):
+        del old.method.critic["advantage"], old.method.actor["share_params"]
+        old.env.interferer_boresight = "nadir"
+    with pytest.raises(ValueError):
+        validate_train_config(old)
+    new = upgrade_config(old)
+    assert new.method.critic.advantage == "own" and new.method.actor.share_params is False
+    assert "interferer_boresight" not in new.env
+    validate_train_config(new)

@@ -63,7 +63,6 @@ thermal_noise_dbm_hz: -174.0
 noise_figure_db: 15.0
 antenna_3db_deg: 10.0           # phi_3 = theta_3
 pattern_log: log10              # [D-6] log10 (ITU-R F.1336) | ln (paper)
-interferer_boresight: nadir     # [D-7] interferers' beams point straight down
 rate_model: shannon             # [D-8] shannon | mcs
 mcs_sensitivity_dbm: [-78.0, -68.0, -66.0, -65.0, -64.0, -63.0, -62.0, -61.0, -59.0, -55.0, -54.0, -53.0]
 mcs_rate_mbps: [27.5, 385.0, 770.0, 962.5, 1155.0, 1540.0, 1925.0, 2310.0, 2502.5, 3080.0, 3850.0, 4620.0]

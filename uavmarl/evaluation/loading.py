@@ -14,24 +14,10 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from uavmarl.methods import Method
-from uavmarl.training.checkpoint import checkpoint_file
+from uavmarl.training.checkpoint import checkpoint_file, upgrade_config
 from uavmarl.training.factory import build_training
 
 _REQUIRED = ("method", "config")
-# fields added since older checkpoints were written, with the value those runs had in effect
-ADDED_FIELDS = {"method.actor.share_params": False, "method.critic.advantage": "own"}
-
-
-def _with_added_fields(cfg: DictConfig) -> DictConfig:
-    """``cfg`` with each of :data:`ADDED_FIELDS` that its node has not got set to its old value."""
-    for key, value in ADDED_FIELDS.items():
-        parent, _, leaf = key.rpartition(".")
-        node = OmegaConf.select(cfg, parent)
-        if isinstance(node, DictConfig) and leaf not in node:
-            node[leaf] = value
-    return cfg
-
-
 def read_checkpoint(path: Path | str) -> tuple[Path, dict[str, Any], DictConfig]:
     """``(file, checkpoint dict, config)``; ``ValueError`` naming the file when it is truncated,
     corrupt, not a torch file, or not a uavmarl training checkpoint."""
@@ -45,7 +31,7 @@ def read_checkpoint(path: Path | str) -> tuple[Path, dict[str, Any], DictConfig]
     if not isinstance(state, dict) or any(k not in state for k in _REQUIRED):
         raise ValueError(f"{file}: not a uavmarl training checkpoint (expected a dict with keys {list(_REQUIRED)})")
     try:
-        cfg = _with_added_fields(OmegaConf.create(state["config"]))
+        cfg = upgrade_config(OmegaConf.create(state["config"]))
         cfg.env.name, cfg.method.name, cfg.method.algorithm, int(cfg.seed)  # noqa: B018 - the fields we need
     except Exception as err:
         raise ValueError(f"{file}: the checkpoint's config is unreadable ({type(err).__name__}: {err})") from err

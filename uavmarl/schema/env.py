@@ -98,7 +98,6 @@ class EnvConfig(Schema):
     noise_figure_db: float
     antenna_3db_deg: float = positive()
     pattern_log: str = choice("log10", "ln")
-    interferer_boresight: str = choice("nadir")
     rate_model: str = choice("shannon", "mcs")
     mcs_sensitivity_dbm: list[float]
     mcs_rate_mbps: list[float]

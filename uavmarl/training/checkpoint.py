@@ -24,6 +24,7 @@ import shutil
 from pathlib import Path
 
 import torch
+from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict
 from torch.profiler import record_function
 from torchrl.data import TensorDictReplayBuffer
@@ -126,6 +127,28 @@ def resolve_checkpoint(resume: str) -> Path:
         return checkpoint_file(resume)
     except FileNotFoundError as err:
         raise FileNotFoundError(f"resume: {err}") from None
+
+
+# fields added since older checkpoints were written, with the value those runs had in effect,
+# and fields removed since (read by nothing then either)
+ADDED_FIELDS = {"method.actor.share_params": False, "method.critic.advantage": "own"}
+REMOVED_FIELDS = ("env.interferer_boresight",)
+
+
+def upgrade_config(cfg: DictConfig) -> DictConfig:
+    """An older checkpoint's config in today's schema: each of :data:`ADDED_FIELDS` its node has
+    not got set to the old value, each of :data:`REMOVED_FIELDS` dropped; in place."""
+    for key, value in ADDED_FIELDS.items():
+        parent, _, leaf = key.rpartition(".")
+        node = OmegaConf.select(cfg, parent)
+        if isinstance(node, DictConfig) and leaf not in node:
+            node[leaf] = value
+    for key in REMOVED_FIELDS:
+        parent, _, leaf = key.rpartition(".")
+        node = OmegaConf.select(cfg, parent)
+        if isinstance(node, DictConfig) and leaf in node:
+            del node[leaf]
+    return cfg
 
 
 def run_dir_of(checkpoint: Path) -> Path:

@@ -38,7 +38,7 @@ from torchrl.record.loggers import TensorboardLogger
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.methods import Method, build_method, expand_done_to_agents
-from uavmarl.training.checkpoint import (dump_buffer, load_buffer, load_checkpoint, prune_buffers, resolve_checkpoint,
+from uavmarl.training.checkpoint import (dump_buffer, load_buffer, load_checkpoint, prune_buffers, resolve_checkpoint, upgrade_config,
                                          run_dir_of, save_checkpoint, seed_from_state)
 from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
@@ -164,7 +164,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
     if cfg.get("resume"):
         path = resolve_checkpoint(str(cfg.resume))
         ckpt = load_checkpoint(path)
-        saved = OmegaConf.create(ckpt["config"])  # continue the original run to its own total
+        saved = upgrade_config(OmegaConf.create(ckpt["config"]))  # continue the original run to its own total
         cfg = _resume_config(saved, cfg, _given_overrides(run_dir, overrides), path)
         run_dir = run_dir_of(path)
     try:  # an unwritable or full output directory fails here, before any work
