@@ -57,14 +57,15 @@ with initialize_config_dir(config_dir=str(Path(tree) / "configs"), version_base=
                                         "trainer.warmup_episodes=0", *overrides])
 cfg.trainer.episodes = cfg.num_envs * (iterations + 1)
 cfg.trainer.checkpoint_every = iterations + 1
-env = UAVBSEnv(cfg.env, num_envs=cfg.num_envs, seed=0)  # the world alone: random actions, two episodes
-T = env.cfg.episode_steps
-actions = torch.randint(0, 7, (2 * T, cfg.num_envs, env.n_agents))
+env = UAVBSEnv(cfg.env, num_envs=cfg.num_envs, seed=0)  # the world alone: random actions, one episode of
+T = env.cfg.episode_steps                                 # warm-up, then three timed
+actions = torch.randint(0, 7, (4 * T, cfg.num_envs, env.n_agents))
 td = env.reset()
-tic = time.perf_counter()
-for a in actions:
+for i, a in enumerate(actions):
+    if i == T:
+        tic = time.perf_counter()
     _, td = env.step_and_maybe_reset(td.set(env.action_key, a))
-env_sps = actions.shape[0] * cfg.num_envs / (time.perf_counter() - tic)
+env_sps = 3 * T * cfg.num_envs / (time.perf_counter() - tic)
 with tempfile.TemporaryDirectory() as tmp:
     train(cfg, Path(tmp))
     rows = list(csv.reader(open(Path(tmp) / "metrics.csv")))[1:]
@@ -249,7 +250,8 @@ def main() -> None:
                         f"--num-envs {args.num_envs}", *args.overrides[1:]])
         write_section(args.out, S_START, S_END, "\n".join([
             S_START, "## Cost as the world grows", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
-            "Env steps/s: the world alone, uniform random actions, two episodes through `step_and_maybe_reset`; training "
+            "Env steps/s: the world alone, uniform random actions, three episodes through `step_and_maybe_reset` after one of "
+            "warm-up; training "
             "frames/s: the median `time/fps` of the timed iterations (collection and the gradient steps together); peak "
             "memory: the process's peak RSS, both together. The doubling rows are geometric means of the frame-rate "
             "ratios (and memory ratios) over the other axis.", "", *head, *rows, S_END]))

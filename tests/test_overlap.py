@@ -191,3 +191,15 @@ def test_union_ratio_bounds_and_monotone_in_distance():
     assert all(a > b for a, b in zip(ws, ws[1:-1]))
     assert ws[-1] == pytest.approx(0.0, abs=1e-9)
     assert all(0.0 <= w <= 1.0 for w in ws)
+
+
+def test_overlap_ratio_on_small_areas_and_without_the_intersection():
+    """Areas below 1 m^2 are areas like any other (two equal disks of 0.3 m^2 each, one covering
+    the other: union 0.3, so omega = 1 - 0.3 / 0.6 = 0.5; paper_printed 1 - 0.3 / 0.3 = 0); the
+    printed form refuses to run without the intersection, saying what to call."""
+    each, union = torch.tensor([[0.3, 0.3]]), torch.tensor([0.3])
+    assert overlap_ratio(each, union, None).item() == pytest.approx(0.5)
+    assert overlap_ratio(each, union, torch.tensor([0.3]), mode="paper_printed").item() == pytest.approx(0.0)
+    assert overlap_ratio(each, torch.tensor([0.4]), torch.tensor([0.2]), mode="paper_printed").item() == pytest.approx(0.5)
+    with pytest.raises(ValueError, match=r"^overlap 'paper_printed' needs the intersection area: call coverage_areas\(\.\.\., intersection=True\)$"):
+        overlap_ratio(each, union, None, mode="paper_printed")

@@ -305,3 +305,22 @@ def test_associate_against_loop():
                     best, best_rx = j, rx[e, n, j].item()
             assert s[e, n].item() == best
 
+
+
+def test_non_agent_posts_on_their_circle_by_hand():
+    """Three posts on the 3,000 m circle around the centre of the 6,000 m map, the first at 90
+    degrees: (3000, 6000), then 210 and 330 degrees, (3000 -+ 3000 cos 30, 3000 - 3000 sin 30)."""
+    xy = physics.circle_xy_m(3, radius_m=3000.0, first_angle_deg=90.0, map_size_m=6000.0)
+    c30 = 3000.0 * math.cos(math.radians(30.0))
+    want = torch.tensor([[3000.0, 6000.0], [3000.0 - c30, 1500.0], [3000.0 + c30, 1500.0]], dtype=torch.float64)
+    assert xy.dtype == torch.float64
+    torch.testing.assert_close(xy, want, rtol=0, atol=1e-9)
+    assert xy[0].tolist() == [3000.0, 6000.0]  # exactly: float64 trigonometry
+    one = physics.circle_xy_m(1, radius_m=100.0, first_angle_deg=0.0, map_size_m=1000.0)
+    torch.testing.assert_close(one, torch.tensor([[600.0, 500.0]], dtype=torch.float64))
+    assert physics.circle_xy_m(0, radius_m=1.0, first_angle_deg=0.0, map_size_m=10.0).shape == (0, 2)
+
+
+def test_tan_half_beam_by_hand():
+    assert physics.tan_half_beam(90.0) == pytest.approx(1.0)
+    assert physics.tan_half_beam(60.0) == pytest.approx(1.0 / math.sqrt(3.0))

@@ -67,3 +67,10 @@ def test_overlap_at_the_default_raster_is_within_spec_tolerance():
     fine = physics.overlap_ratio(*physics.coverage_areas(centers, radii, active, map_size_m=6000.0, rows=32 * rows))
     assert (coarse - fine).abs().max() <= 0.03
     assert (fine > 0.1).float().mean() > 0.5  # the sets do overlap
+
+
+def test_the_antenna_pattern_is_itus_log10_unless_told():
+    psi = torch.linspace(0.0, 90.0, 37, dtype=torch.float64)
+    kw = dict(max_gain_dbi=19.0, beamwidth_3db_deg=10.0)
+    assert torch.equal(antenna_gain_linear(psi, **kw), antenna_gain_linear(psi, **kw, log="log10"))
+    assert not torch.equal(antenna_gain_linear(psi, **kw), antenna_gain_linear(psi, **kw, log="ln"))

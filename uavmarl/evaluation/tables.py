@@ -137,6 +137,8 @@ def communication(df: pd.DataFrame) -> list[str]:
                 cells += [_pm(r["return"] - p["return"], ".1f"), _pm(r[leader] - p[leader], ".1f"),
                           _pm(100 * p["leader_changed"], ".1f")]
             rows.append(cells)
+        if not rows:  # only references in this env: nothing probed
+            continue
         header = ["method", "seeds", "return", "leader's return"]
         for v in probes:
             header += [f"team drop, {v}", f"leader drop, {v}", f"leader's actions changed, {v} (%)"]

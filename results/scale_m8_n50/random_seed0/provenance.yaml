@@ -1,0 +1,23 @@
+commit: 6bc9e7a13a5d345ee1a547686ed6baa0dfc81cea
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v2836-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- trainer.num_threads=1
+- trainer.progress=false
+- env.n_agents=8
+- env.n_ues=50
+- env.name=pomdp_m8_n50
+- method=random
+- seed=0
+- trainer.episodes=128
+- hydra.run.dir=/work/main/outputs/scale_m8_n50/random_seed0
+time: '2026-12-18T14:19:27+00:00'
