@@ -277,10 +277,13 @@ def test_greedy_policy_ignores_epsilon(method_name):
     td = env.reset()
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         greedy = method.eval_policy(td.clone())["agents", "action"]
-        again = method.eval_policy(td.clone())["agents", "action"]
+        method.exploration.eps.fill_(0.0)  # the greedy policy does not read epsilon
+        without_exploration = method.eval_policy(td.clone())["agents", "action"]
     out = method.eval_policy(td.clone())
     scores = out["agents", "logits"] if ("agents", "logits") in out.keys(True) else out["agents", "action_value"]
-    assert torch.equal(greedy, again) and torch.equal(greedy, scores.argmax(-1))
+    assert torch.equal(greedy, without_exploration) and torch.equal(greedy, scores.argmax(-1))
+    assert len(set(greedy.flatten().tolist())) > 1  # not one constant action: argmax of real scores
+    method.exploration.eps.fill_(1.0)
     with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
         explored = method.collect_policy(td.clone())["agents", "action"]
     assert (explored != greedy).float().mean() > 0.5  # eps = 1: about 6/7 differ
