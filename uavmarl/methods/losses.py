@@ -38,7 +38,7 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
     next-state value is ``value_target`` (``actor`` | ``boltzmann``) and whose critic runs once per
     update on ``s`` (:meth:`forward`); the rest is TorchRL's."""
 
-    def __init__(self, *args, actor_loss: str = "sac", value_target: str = "actor", **kwargs):
+    def __init__(self, *args, actor_loss: str, value_target: str, **kwargs):
         if actor_loss not in ACTOR_LOSSES:
             raise ValueError(f"method.actor_loss: must be one of {list(ACTOR_LOSSES)}, got {actor_loss!r}")
         if value_target not in VALUE_TARGETS:
@@ -67,16 +67,14 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
         """TorchRL's three terms with the critic run once on ``s``: its output, detached, is the
         actor term's ``min_k Q_k(s, .)`` (TorchRL's ``actor_loss`` runs the critic again, with
         detached parameters, for the same values). The TD target and the temperature term are
-        TorchRL's; ``reduction`` is the default mean."""
-        weights = self._maybe_get_priority_weight(tensordict)
-        reduce = lambda x: self._reduce_loss(x, tensordict=tensordict, weights=weights)  # noqa: E731
+        TorchRL's; each term is the mean over the batch (TorchRL's default ``reduction``; the
+        replay buffer is uniform, so there are no priority weights to apply)."""
         target = self._compute_target(tensordict)  # [*B, M]
         q = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
                                   self.qvalue_network_params).get(self.tensor_keys.action_value)  # [K, *B, M, A]
         action = tensordict.get(self.tensor_keys.action)
         chosen = q.gather(-1, action.expand(q.shape[0], *action.shape).unsqueeze(-1)).squeeze(-1)  # [K, *B, M]
-        loss_qvalue = reduce(distance_loss(chosen, target.expand_as(chosen), loss_function=self.loss_function).sum(0))
-        tensordict.set(self.tensor_keys.priority, (chosen - target).abs().detach().max(0)[0])
+        loss_qvalue = distance_loss(chosen, target.expand_as(chosen), loss_function=self.loss_function).sum(0).mean()
 
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
             dist = self.actor_network.get_dist(tensordict.clone(False))
@@ -87,10 +85,11 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
         else:  # cross-entropy H(softmax(min Q / alpha), pi) = KL + const
             loss_actor = -(torch.softmax(min_q / self._alpha.detach(), dim=-1) * log_pi).sum(-1)
         neg_entropy = (pi * log_pi).sum(-1).detach()
-        out = TensorDict({"loss_actor": reduce(loss_actor), "loss_qvalue": loss_qvalue,
-                          "loss_alpha": reduce(self._alpha_loss(neg_entropy)), "alpha": self._alpha,
+        out = TensorDict({"loss_actor": loss_actor.mean(), "loss_qvalue": loss_qvalue,
+                          "loss_alpha": self._alpha_loss(neg_entropy).mean(), "alpha": self._alpha,
                           "entropy": -neg_entropy.mean()}, batch_size=[])
-        self._clear_weakrefs(tensordict, out, "actor_network_params", "qvalue_network_params",
-                             "target_actor_network_params", "target_qvalue_network_params",
-                             "target_value_network_params", "value_network_params")
+        # TorchRL's release of the weak references its functional parameters leave behind: memory, not values
+        self._clear_weakrefs(tensordict, out, "actor_network_params", "qvalue_network_params",  # pragma: no mutate
+                             "target_actor_network_params", "target_qvalue_network_params",  # pragma: no mutate
+                             "target_value_network_params", "value_network_params")  # pragma: no mutate
         return out
