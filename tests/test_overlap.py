@@ -203,3 +203,16 @@ def test_overlap_ratio_on_small_areas_and_without_the_intersection():
     assert overlap_ratio(each, torch.tensor([0.4]), torch.tensor([0.2]), mode="paper_printed").item() == pytest.approx(0.5)
     with pytest.raises(ValueError, match=r"^overlap 'paper_printed' needs the intersection area: call coverage_areas\(\.\.\., intersection=True\)$"):
         overlap_ratio(each, union, None, mode="paper_printed")
+
+
+def test_a_disk_cut_by_the_left_edge_is_cut_exactly_at_zero():
+    """The disk centred on x = 0 keeps exactly its right half: in each row the chord from 0 to
+    cx + half, the same integral as the full disk's, halved. Rows cut at 1 m instead of 0 lose a
+    1 m strip (about 2,000 m^2, 0.13 % here), which the full disk's own raster total resolves."""
+    rows, r = 2048, 1000.0
+    args = dict(map_size_m=6000.0, rows=rows)
+    half, _, _ = coverage_areas(torch.tensor([[[0.0, 3000.0]]], dtype=torch.float64), torch.tensor([[r]], dtype=torch.float64),
+                                torch.tensor([[True]]), **args)
+    full, _, _ = coverage_areas(torch.tensor([[[3000.0, 3000.0]]], dtype=torch.float64), torch.tensor([[r]], dtype=torch.float64),
+                                torch.tensor([[True]]), **args)
+    assert half.item() == pytest.approx(full.item() / 2, rel=1e-9)
