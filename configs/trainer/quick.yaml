@@ -14,7 +14,7 @@ eval_envs: 64                  # worlds in a greedy evaluation
 final_eval_envs: 100           # held-out worlds of the greedy evaluation after training (0: none); logged as final/*
 final_eval_seed: 987654321     # their seed: the same worlds for every run and seed
 checkpoint_every: 16           # iterations between checkpoints
-checkpoint_buffer: true        # false: no replay buffer in the checkpoint (about 86 MB less per run; a resume refills it and is not exact)
+checkpoint_buffer: true        # false: no replay buffer in the checkpoint (about 55-70 MB less per run; a resume refills it and is not exact)
 num_threads: auto              # torch intra-op threads: auto = usable cores / parallel runs of the launcher (1 when the load says the cores are taken), or an int
 compile: false                 # torch.compile the loss (forward + backward); no faster on a 2-core CPU (docs/benchmarks.md)
 progress: true
