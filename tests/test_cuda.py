@@ -15,14 +15,11 @@ from uavmarl.envs import UAVBSEnv
 from uavmarl.training import train
 from uavmarl.training.buffer_codec import pack, unpack
 
+from test_resume import TINY as RESUME_TINY
+
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
 REPO = Path(__file__).resolve().parents[1]
-TINY = [
-    "device=cuda", "num_envs=4", "trainer.episodes=24", "trainer.updates_per_batch=2", "trainer.batch_size=16",
-    "trainer.buffer_size=1000", "trainer.warmup_episodes=4", "trainer.eval_every=2", "trainer.eval_envs=2",
-    "trainer.final_eval_envs=3", "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1",
-    "env.n_ues=5", "env.n_agents=3", "env.n_nonagents=1", "env.episode_steps=8",
-]
+TINY = ["device=cuda", *RESUME_TINY]  # the exact-resume tests' tiny run, on the GPU
 
 
 def compose_cfg(*overrides: str):
