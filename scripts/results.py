@@ -22,7 +22,7 @@ from pathlib import Path
 import yaml
 
 from uavmarl.evaluation import tables
-from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, run_records
+from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, VIEWS, evaluate
 from uavmarl.evaluation.runs import scan_runs
 
 KEPT = ("config.yaml", "metrics.csv", "provenance.yaml")
@@ -45,7 +45,11 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
         if new_only and (out / tables.RECORDS).exists():
             continue
         tic = time.perf_counter()
-        table = run_records(run.path, episodes=episodes, seed=seed, device=device)
+        records = evaluate([run.path], episodes=episodes, seed=seed, views=VIEWS, untrained=False, device=device)
+        if len(records.skipped):
+            print(f"results: [{i}/{len(runs)}] {run.path}: left out ({records.skipped['reason'].iloc[0]})", file=sys.stderr, flush=True)
+            continue
+        table = records.episodes.drop(columns="run")  # the folder names the run
         out.mkdir(exist_ok=True)
         for name in KEPT:
             if (run.path / name).exists():

@@ -1,6 +1,8 @@
-"""Greedy evaluation of trained runs (uavmarl.evaluation.evaluate, scripts/evaluate.py) on tiny
-trained checkpoints: loading, the untrained baseline, shared worlds, Table IV against an
-independent recount, the energy gain, every figure's file, bad inputs, and the CLI.
+"""Greedy evaluation of trained runs (uavmarl.evaluation.records.evaluate, its views in
+uavmarl.evaluation.views, its figures, scripts/evaluate.py) on tiny trained checkpoints: loading,
+the untrained baseline, shared worlds, the results table's metrics and Table IV against
+independent recounts of raw rollouts, the energy gain, every figure's file, bad inputs, and the
+CLI.
 
 The runs are 8 episodes (2 iterations of 4 worlds; updates in the second) on a 3-agent,
 1-non-agent, 5-UE world of 8 steps, so Table IV has t = 0, 5.
@@ -9,12 +11,13 @@ from __future__ import annotations
 
 import copy
 import importlib.util
-import json
 import math
 import shutil
 from pathlib import Path
+from types import SimpleNamespace
 
 import matplotlib.image as mpimg
+import pandas as pd
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
@@ -23,10 +26,12 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 import uavmarl.training.loop as loop
 from uavmarl.evaluation import plots_episode as plots
+from uavmarl.evaluation import views
 from uavmarl.evaluation.episodes import served_counts, states
-from uavmarl.evaluation.evaluate import (METRICS, energy_gain_pct, evaluate_runs, greedy_rollout, load_trained,
-                                         untrained_like)
-from uavmarl.evaluation.results import EnergyGain
+from uavmarl.evaluation.figures import write_figures
+from uavmarl.evaluation.loading import load_trained, untrained_like
+from uavmarl.evaluation.records import evaluate, play
+from uavmarl.evaluation.views import METRICS, energy_gain_pct
 from uavmarl.training import train
 from uavmarl.envs.metrics import episode_metrics
 
@@ -68,10 +73,20 @@ def runs(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def evaluated(runs, tmp_path_factory):
-    """``evaluate_runs`` over both runs, with figures."""
+    """``evaluate`` over both runs, and its figures: ``(records, figures, out_dir)``."""
     out_dir = tmp_path_factory.mktemp("eval")
-    result = evaluate_runs([runs["proposed"][0], runs["random"][0]], episodes=EPISODES, seed=SEED, out_dir=out_dir)
-    return result, out_dir
+    records = evaluate([runs["proposed"][0], runs["random"][0]], episodes=EPISODES, seed=SEED)
+    return records, write_figures(records, out_dir), out_dir
+
+
+def pooled_of(records, method: str):
+    """The pooled means and CIs of one group (``views.pooled``), a row indexed ``(metric, mean|ci95)``."""
+    return views.pooled(records.episodes).loc[("pomdp", method)]
+
+
+def greedy_rollout(cfg, method, *, episodes: int, seed: int):
+    """One greedy episode per world through ``play`` on the real view (``method=None``: uniform random actions)."""
+    return play(cfg, method or SimpleNamespace(eval_policy=None), episodes=episodes, seed=seed)[0]
 
 
 def _tensors_equal(a: dict, b: dict) -> None:
@@ -107,6 +122,22 @@ def test_untrained_like_is_the_network_as_built_by_train(runs):
     _tensors_equal(fresh.state_dict()["loss"], init["loss"])
 
 
+def test_a_checkpoint_of_another_optimiser_layout_still_evaluates(runs, tmp_path):
+    """Evaluation loads the networks alone: a checkpoint whose optimiser holds a parameter more (an
+    older layout) gives the same greedy actions, while a resume's full load refuses it."""
+    run_dir, trained, _ = runs["proposed"]
+    state = torch.load(run_dir / "checkpoints" / "last.pt", weights_only=True)
+    group = state["method"]["optimizer"]["param_groups"][0]
+    group["params"] = [*group["params"], max(p for g in state["method"]["optimizer"]["param_groups"] for p in g["params"]) + 1]
+    (tmp_path / "checkpoints").mkdir()
+    torch.save(state, tmp_path / "checkpoints" / "last.pt")
+    cfg, method = load_trained(tmp_path)
+    want = greedy_rollout(cfg, trained, episodes=3, seed=3)["agents", "action"]
+    assert torch.equal(greedy_rollout(cfg, method, episodes=3, seed=3)["agents", "action"], want)
+    with pytest.raises(ValueError, match="parameter group"):
+        untrained_like(cfg).load_state_dict(state["method"])
+
+
 def test_random_run_loads_without_a_policy(runs):
     cfg, method = load_trained(runs["random"][0])
     assert cfg.method.name == "random" and method.eval_policy is None
@@ -133,56 +164,60 @@ def test_greedy_rollouts_share_the_worlds_and_are_deterministic(runs):
     assert not torch.equal(b["info", "ue_pos"], greedy_rollout(cfg, None, episodes=5, seed=12)["info", "ue_pos"])
 
 
-# ---------------------------------------------------------------- evaluate_runs
+# ---------------------------------------------------------------- the results table and its views
 
 
-def test_evaluate_runs_result_layout(runs, evaluated):
-    result, _ = evaluated
-    assert [(g.env, g.method) for g in result.groups] == [("pomdp", "proposed"), ("pomdp", "random")]
-    for g in result.groups:
-        assert g.key == f"pomdp/{g.method}" and g.learns == (g.method == "proposed")
-        assert g.runs == [str(runs[g.method][0])] and g.skipped == []
-        assert set(g.metrics) == set(METRICS)
-        assert all(math.isfinite(v.mean) and v.ci >= 0 for v in g.metrics.values())
-        assert set(g.per_run) == set(METRICS)  # one run: its mean is the pooled mean
-        assert all(g.per_run[n] == pytest.approx([g.metrics[n].mean]) for n in METRICS)
-        assert g.table_iv.t == [0, 5]  # T = 8 is not a multiple of 5
-        assert len(g.table_iv.agents) == len(g.table_iv.nonagents) == 2
-        assert len(g.per_agent_return) == len(g.per_agent_qos) == M
-        assert len(g.energy_curve) == T + 1 and g.energy_curve[0] == 1.0
-    proposed, random = result.groups
-    assert isinstance(proposed.energy, EnergyGain) and len(proposed.energy_curve_untrained) == T + 1
-    assert random.energy is None and random.energy_curve_untrained is None
+def test_results_table_layout(runs, evaluated):
+    records = evaluated[0]
+    assert records.groups == [("pomdp", "proposed"), ("pomdp", "random")] and records.skipped.empty
+    ep, st = records.episodes, records.steps
+    # trained on every requested view (the real one), the untrained network for the learning method only
+    assert ep.groupby(["method", "policy", "view"]).size().to_dict() == {
+        ("proposed", "trained", "real"): EPISODES, ("proposed", "untrained", "real"): EPISODES, ("random", "trained", "real"): EPISODES}
+    assert set(ep["run"]) == {str(runs["proposed"][0]), str(runs["random"][0])}
+    assert ep.groupby("method")["learns"].first().to_dict() == {"proposed": True, "random": False}
+    assert (ep["checkpoint_episodes"] == 8).all() and (ep["worlds_seed"] == SEED).all()
+    assert {*METRICS, *(f"return_agent{m}" for m in range(M)), *(f"qos_agent{m}" for m in range(M))} <= set(ep)
+    assert st.groupby(["method", "policy"]).size().to_dict() == {
+        ("proposed", "trained"): EPISODES * (T + 1), ("proposed", "untrained"): EPISODES * (T + 1), ("random", "trained"): EPISODES * (T + 1)}
+    assert sorted(st["t"].unique()) == list(range(T + 1))
+    assert (st[st["t"] == 0]["energy"] == 1.0).all()
+    stats = views.pooled(ep)
+    assert all(math.isfinite(stats.loc[g][(n, "mean")]) and stats.loc[g][(n, "ci95")] >= 0 for g in records.groups for n in METRICS)
+    runs_ = views.per_run(ep)  # one run each: its mean is the pooled mean
+    for g in records.groups:
+        one = runs_[(runs_["env"] == g[0]) & (runs_["method"] == g[1])]
+        assert len(one) == 1 and all(one[n].iloc[0] == pytest.approx(stats.loc[g][(n, "mean")]) for n in METRICS)
 
 
 @pytest.mark.parametrize("name", ["proposed", "random"])
 def test_metrics_match_the_training_logs_definitions(runs, evaluated, name):
     """Means equal ``episode_metrics`` (the ``eval/`` metrics of training) on the same rollout."""
-    g = evaluated[0].group("pomdp", name)
+    g = pooled_of(evaluated[0], name)
     cfg, method = load_trained(runs[name][0])
     rollout = greedy_rollout(cfg, method, episodes=EPISODES, seed=SEED)
     ref = episode_metrics(rollout, M)
     for metric in METRICS:
-        assert g.metrics[metric].mean == pytest.approx(ref[metric], rel=1e-5, abs=1e-6), metric
+        assert g[(metric, "mean")] == pytest.approx(ref[metric], rel=1e-5, abs=1e-6), metric
     # and, from the raw rollout by hand: return, support rate, the agents' final battery
     reward, info = rollout["next", "agents", "reward"], rollout["next", "info"]
     by_hand = {"return": sum(float(reward[e, t, m, 0]) for e in range(EPISODES) for t in range(T) for m in range(M)) / EPISODES,
                "support_rate": sum(float(info["support_rate"][e, t, 0]) for e in range(EPISODES) for t in range(T)) / (EPISODES * T),
                "energy_final": sum(float(info["energy"][e, T - 1, m]) for e in range(EPISODES) for m in range(M)) / (EPISODES * M)}
     for metric, want in by_hand.items():
-        assert g.metrics[metric].mean == pytest.approx(want, rel=1e-5, abs=1e-6), metric
+        assert g[(metric, "mean")] == pytest.approx(want, rel=1e-5, abs=1e-6), metric
+    agents = views.per_agent(evaluated[0].episodes).loc[("pomdp", name)]
     for m in range(M):
-        assert g.per_agent_return[m].mean == pytest.approx(ref[f"return_agent{m}"], rel=1e-5, abs=1e-6)
+        assert agents.loc[m][("return", "mean")] == pytest.approx(ref[f"return_agent{m}"], rel=1e-5, abs=1e-6)
     # per-agent QoS: agent m's served QoS summed over UEs and steps, recounted by hand
-    info = rollout["next", "info"]
     for m in range(M):
         per_ep = [sum(float(info["qos"][e, t, n]) for t in range(T) for n in range(info["qos"].shape[-1])
                       if int(info["serving_uav"][e, t, n]) == m) for e in range(EPISODES)]
-        assert g.per_agent_qos[m].mean == pytest.approx(sum(per_ep) / EPISODES, rel=1e-5, abs=1e-6)
+        assert agents.loc[m][("qos", "mean")] == pytest.approx(sum(per_ep) / EPISODES, rel=1e-5, abs=1e-6)
 
 
 def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
-    tab = evaluated[0].group("pomdp", "proposed").table_iv
+    tab = views.served(evaluated[0].steps).loc[("pomdp", "proposed")]  # index t = 0..T
     cfg, method = load_trained(runs["proposed"][0])
     rollout = greedy_rollout(cfg, method, episodes=EPISODES, seed=SEED)
 
@@ -192,11 +227,12 @@ def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
 
     agents = {t: [sum(0 <= j < M for j in serving_at(e, t)) for e in range(EPISODES)] for t in range(T + 1)}
     nonagents = {t: [sum(j >= M for j in serving_at(e, t)) for e in range(EPISODES)] for t in range(T + 1)}
-    for i, t in enumerate(tab.t):
-        assert tab.agents[i] == pytest.approx(sum(agents[t]) / EPISODES)
-        assert tab.nonagents[i] == pytest.approx(sum(nonagents[t]) / EPISODES)
-    assert tab.total_agents == pytest.approx(sum(map(sum, agents.values())) / (EPISODES * (T + 1)))
-    assert tab.total_nonagents == pytest.approx(sum(map(sum, nonagents.values())) / (EPISODES * (T + 1)))
+    assert list(tab.index) == list(range(T + 1))
+    for t in range(T + 1):
+        assert tab.at[t, "agents"] == pytest.approx(sum(agents[t]) / EPISODES)
+        assert tab.at[t, "nonagents"] == pytest.approx(sum(nonagents[t]) / EPISODES)
+        assert sum(tab.at[t, f"agent{m}"] for m in range(M)) == pytest.approx(tab.at[t, "agents"])
+    assert tab["agents"].mean() == pytest.approx(sum(map(sum, agents.values())) / (EPISODES * (T + 1)))
     # every state t = 0..T, not only the listed rows
     by_agents, by_nonagents, per_agent = served_counts(rollout, M)
     assert by_agents.tolist() == [[agents[t][e] for t in range(T + 1)] for e in range(EPISODES)]
@@ -208,48 +244,70 @@ def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
     assert [a + n for a, n in zip(agents[5], nonagents[5])] == [round(5 * float(s)) for s in support]
 
 
+def test_table_iv_stops_at_the_groups_shortest_episode():
+    """Two runs of a group with 8 and 5 steps: the per-step means end at t = 5, over both runs."""
+    rows = [{"env": "pomdp", "method": "m", "run": run, "policy": "trained", "view": "real", "episode": 0, "t": t,
+             "served_by_agents": float(t + k), "served_by_nonagents": 1.0, "energy": 1.0 - t / 10}
+            for k, (run, steps) in enumerate((("a", 8), ("b", 5))) for t in range(steps + 1)]
+    tab = views.served(pd.DataFrame(rows)).loc[("pomdp", "m")]
+    assert list(tab.index) == list(range(6))
+    assert tab["agents"].tolist() == [t + 0.5 for t in range(6)]
+
+
 def test_energy_gain_against_the_untrained_network(runs, evaluated):
-    e = evaluated[0].group("pomdp", "proposed").energy
+    e = views.energy(evaluated[0].episodes).loc[("pomdp", "proposed")]
     cfg, _ = load_trained(runs["proposed"][0])
     energy = greedy_rollout(cfg, untrained_like(cfg), episodes=EPISODES, seed=SEED)["next", "info", "energy"]  # [E, T, M]
     untrained_final = sum(float(energy[ep, T - 1, m]) for ep in range(EPISODES) for m in range(M)) / (EPISODES * M)
     untrained_mean = float(energy.double().mean())
-    assert e.untrained_final == pytest.approx(untrained_final, rel=1e-5)
-    assert e.untrained_mean == pytest.approx(untrained_mean, rel=1e-5)
-    assert e.gain_final_pct == pytest.approx(100 * (e.trained_final - untrained_final) / untrained_final, rel=1e-4)
-    m = evaluated[0].group("pomdp", "proposed").metrics
-    assert e.trained_final == pytest.approx(m["energy_final"].mean) and e.trained_mean == pytest.approx(m["energy_mean"].mean)
+    assert e["untrained_final"] == pytest.approx(untrained_final, rel=1e-5)
+    assert e["untrained_mean"] == pytest.approx(untrained_mean, rel=1e-5)
+    assert e["gain_final_pct"] == pytest.approx(100 * (e["trained_final"] - untrained_final) / untrained_final, rel=1e-4)
+    m = pooled_of(evaluated[0], "proposed")
+    assert e["trained_final"] == pytest.approx(m[("energy_final", "mean")])
+    assert e["trained_mean"] == pytest.approx(m[("energy_mean", "mean")])
+    assert math.isnan(views.energy(evaluated[0].episodes).loc[("pomdp", "random")]["untrained_final"])
     assert energy_gain_pct(0.6, 0.2) == pytest.approx(200.0)
     assert energy_gain_pct(0.18, 0.24) == pytest.approx(-25.0)
-    assert energy_gain_pct(0.3, 0.0) is None
+    assert math.isnan(energy_gain_pct(0.3, 0.0))
 
 
-def test_runs_of_a_group_are_pooled_over_episodes(runs):
-    one = evaluate_runs([runs["random"][0]], episodes=3, seed=5).group("pomdp", "random")
-    two = evaluate_runs([runs["random"][0]] * 2, episodes=3, seed=5).group("pomdp", "random")
-    assert len(two.runs) == 2
-    assert two.metrics["return"].mean == pytest.approx(one.metrics["return"].mean)
-    assert two.per_run["return"] == pytest.approx(one.per_run["return"] * 2)  # one mean per run
-    assert two.metrics["return"].ci < one.metrics["return"].ci or one.metrics["return"].ci == 0
+def test_runs_of_a_group_are_pooled_over_episodes(runs, tmp_path):
+    copy_of = tmp_path / "random_copy"
+    shutil.copytree(runs["random"][0], copy_of)
+    one = evaluate([runs["random"][0]], episodes=3, seed=5)
+    two = evaluate([runs["random"][0], copy_of], episodes=3, seed=5)
+    a, b = pooled_of(one, "random"), pooled_of(two, "random")
+    assert b[("return", "mean")] == pytest.approx(a[("return", "mean")])
+    assert views.per_run(two.episodes)["return"].tolist() == pytest.approx([a[("return", "mean")]] * 2)  # one mean per run
+    assert b[("return", "ci95")] < a[("return", "ci95")] or a[("return", "ci95")] == 0
+    assert views.ci95(pd.Series([1.0, 3.0])) == pytest.approx(12.7062047 * 1.0)  # t(0.975, 1) s / sqrt(2), s = sqrt(2)
+    assert views.ci95(pd.Series([2.0])) == 0.0 and math.isnan(views.ci95(pd.Series([], dtype=float)))
 
 
 def test_a_reference_method_acts_with_its_own_policy_and_has_no_untrained_baseline(tmp_path):
     train(compose_cfg("method=spread"), tmp_path / "spread")
-    g = evaluate_runs([tmp_path / "spread"], episodes=3, seed=5).group("pomdp", "spread")
-    assert g.runs and not g.learns and g.energy is None and g.energy_curve_untrained is None
+    records = evaluate([tmp_path / "spread"], episodes=3, seed=5)
+    assert records.groups == [("pomdp", "spread")] and set(records.episodes["policy"]) == {"trained"}
+    assert not records.episodes["learns"].any()
     cfg, method = load_trained(tmp_path / "spread")
     ref = episode_metrics(greedy_rollout(cfg, method, episodes=3, seed=5), M)
-    assert g.metrics["return"].mean == pytest.approx(ref["return"], rel=1e-5)
+    got = pooled_of(records, "spread")[("return", "mean")]
+    assert got == pytest.approx(ref["return"], rel=1e-5)
     rand = episode_metrics(greedy_rollout(cfg, None, episodes=3, seed=5), M)
-    assert g.metrics["return"].mean != pytest.approx(rand["return"])  # the formation, not random actions
+    assert got != pytest.approx(rand["return"])  # the formation, not random actions
+    # without its checkpoint, it is rebuilt from its config.yaml and plays the same episodes
+    (tmp_path / "spread" / "checkpoints" / "last.pt").unlink()
+    again = evaluate([tmp_path / "spread"], episodes=3, seed=5)
+    assert pooled_of(again, "spread")[("return", "mean")] == pytest.approx(got)
 
 
 # ---------------------------------------------------------------- figures
 
 
 def test_every_figure_is_a_valid_image_of_the_expected_size(runs, evaluated):
-    result, out_dir = evaluated
-    figs = {(g.method, kind): path for g in result.groups for kind, path in g.figures.items()}
+    _, figures, out_dir = evaluated
+    figs = {(method, kind): path for (_, method), fig in figures.items() for kind, path in fig.items()}
     kinds = ("energy", "map", "altitude", "per_agent", "served", "episode_gif")
     assert set(figs) == {(m, k) for m in ("proposed", "random") for k in kinds}
     sizes = {"energy": plots.ENERGY_SIZE, "altitude": plots.ALTITUDE_SIZE, "per_agent": plots.PER_AGENT_SIZE,
@@ -312,38 +370,57 @@ def test_bad_inputs_give_a_clear_error_naming_the_file(bad_runs, which):
     assert str(named) in str(info.value)
 
 
-def test_evaluate_runs_skips_bad_runs_and_evaluates_the_rest(runs, bad_runs):
+def test_evaluate_skips_bad_runs_and_evaluates_the_rest(runs, bad_runs):
     good = runs["proposed"][0]
     bad = [v[0] for v in bad_runs.values()]
-    result = evaluate_runs([good, *bad], episodes=2, seed=1)
-    g = result.group("pomdp", "proposed")
-    assert g.runs == [str(good)] and g.metrics
-    # the two bad run dirs with a config.yaml join their group; the others are unknown
-    assert {p for p, _ in g.skipped} == {str(bad_runs["no_ckpt"][0]), str(bad_runs["truncated"][0])}
-    unknown = result.group("unknown", "unknown")
-    assert len(result.groups) == 2 and result.evaluated == [g]
-    assert unknown.runs == [] and unknown.metrics == {} and unknown.table_iv is None
-    assert {p for p, _ in unknown.skipped} == {str(bad_runs[k][0]) for k in ("missing", "text", "foreign")}
-    for _, reason in g.skipped + unknown.skipped:
-        assert reason
-    assert g.figures == {} and unknown.figures == {}  # no out_dir
+    records = evaluate([good, *bad], episodes=2, seed=1)
+    assert records.groups == [("pomdp", "proposed")] and set(records.episodes["run"]) == {str(good)}
+    skipped = records.skipped.set_index("run")
+    # the two bad run dirs with a config.yaml keep their group; the others are unknown
+    assert set(skipped.index) == {str(p) for p in bad}
+    assert {p for p in skipped.index if skipped.at[p, "method"] == "proposed"} == {
+        str(bad_runs["no_ckpt"][0]), str(bad_runs["truncated"][0])}
+    assert {p for p in skipped.index if skipped.at[p, "method"] == "unknown"} == {
+        str(bad_runs[k][0]) for k in ("missing", "text", "foreign")}
+    for which, (path, _, named) in bad_runs.items():
+        assert str(named) in skipped.at[str(path), "reason"], which
+
+
+def test_a_run_with_another_number_of_agents_is_skipped_from_its_group(runs, tmp_path):
+    train(compose_cfg("method=random", "env.n_agents=2"), tmp_path / "random2")
+    records = evaluate([runs["random"][0], tmp_path / "random2"], episodes=2, seed=1)
+    assert set(records.episodes["run"]) == {str(runs["random"][0])}
+    assert records.skipped["reason"].tolist() == [f"2 agents, but the first run of pomdp/random has {M}"]
+
+
+def test_a_bad_view_is_refused():
+    with pytest.raises(ValueError, match="views: each must be one of"):
+        evaluate([], views=("mirrored",))
 
 
 # ---------------------------------------------------------------- command line
 
 
-def test_cli_prints_the_tables_and_writes_figures_and_json(runs, tmp_path, capsys):
+def test_cli_prints_the_tables_and_writes_the_results_table_and_figures(runs, tmp_path, capsys):
     spec = importlib.util.spec_from_file_location("evaluate_cli", REPO / "scripts" / "evaluate.py")
     cli = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(cli)
     out = tmp_path / "out"
-    rc = cli.main([str(runs["random"][0]), str(tmp_path / "missing"), "--episodes", "3", "--seed", "7", "--out", str(out)])
+    rc = cli.main([str(runs["proposed"][0]), str(runs["random"][0]), str(tmp_path / "missing"), "--episodes", "3", "--seed", "7",
+                   "--out", str(out), "--probe"])
     assert rc == 0
     text = capsys.readouterr().out
-    for needle in ("## Metrics", "## Table IV", "| 0 |", "| 5 |", "+231.6 %", "+25.02 %", "| pomdp/random | b3 |",
-                   "## Skipped runs", "missing"):
+    for needle in ("## Final results", "## Table IV", "| 0 |", "| 5 |", "+231.6 %", "+25.02 %", "| b3 |",
+                   "## Does communication matter?", "## Skipped runs", "missing"):
         assert needle in text, needle
-    data = json.loads((out / "evaluation.json").read_text())
-    assert data["groups"]["pomdp/random"]["table_iv"]["t"] == [0, 5]
-    figures = data["groups"]["pomdp/random"]["figures"]
-    assert all(Path(p).is_file() for p in figures.values()) and len(figures) == 6
+    episodes, steps = pd.read_csv(out / "episodes.csv"), pd.read_csv(out / "steps.csv")
+    assert episodes.groupby(["method", "policy", "view"]).size().to_dict() == {
+        ("proposed", "trained", "real"): 3, ("proposed", "trained", "shuffled"): 3, ("proposed", "trained", "zeroed"): 3,
+        ("proposed", "untrained", "real"): 3, ("random", "trained", "real"): 3}
+    assert len(steps) == 3 * 3 * (T + 1)  # trained and untrained proposed, random: 3 episodes of T + 1 states
+    # the printed return is the table's: one value, from the file written
+    ret = episodes[(episodes["method"] == "random") & (episodes["view"] == "real")]["return"]
+    assert f"{ret.mean():.1f} ± {views.ci95(ret):.1f}" in text
+    figures = sorted(p.name for p in out.iterdir() if p.suffix in (".png", ".gif"))
+    assert len(figures) == 12 and "pomdp_random_map.png" in figures
+    assert cli.main([str(tmp_path / "missing"), "--episodes", "3"]) == 1  # nothing evaluated

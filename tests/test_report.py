@@ -14,14 +14,13 @@ import statistics
 import struct
 import subprocess
 import sys
-import types
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
 
 from uavmarl.evaluation import aggregates, claims, curves, paper, report
-from uavmarl.evaluation.results import EnergyGain, Evaluation, Stat, TableIV
 from uavmarl.evaluation.runs import Run, load_run, mean_ci95, scan_runs
 from uavmarl.training import train
 
@@ -205,52 +204,62 @@ def test_methods_without_learning_are_reference_lines(tmp_path):
 # ---------------------------------------------------------------- the report, stub evaluation
 
 
-METHOD_RANK = {"random": 0, "spread": 1, "comp1": 2, "proposed": 3}  # the stub's scores: 1000 + 100 rank + seed
+METHOD_RANK = {"random": 0, "spread": 1, "comp1": 2, "proposed": 3}  # the stub's returns: 1000 + 100 rank + seed ± 1
+STUB_T = 40
 
 
-def stub_evaluate_runs(run_dirs, *, episodes=100, seed=12345, device="cpu", out_dir=None):
-    """The interface of uavmarl.evaluation.evaluate.evaluate_runs with fixed numbers."""
-    from matplotlib.figure import Figure
+def stub_evaluate(run_dirs, *, episodes=100, seed=12345, views=("real",), untrained=True, device="cpu"):
+    """The interface of uavmarl.evaluation.records.evaluate with numbers set by hand: per run two
+    episodes of return ``1000 + 100 rank + seed - 1`` and ``+ 1``, agent ``m``'s return ``100 + m ∓ 1``
+    and QoS ``10 + m ∓ 0.5``, a battery of 0.6 at the end and 0.8 on average (untrained: 0.2 and
+    0.64), and ``t / 5`` UEs served by the agents at state ``t`` (1 by the non-agents)."""
     from omegaconf import OmegaConf
 
-    result = Evaluation()
+    from uavmarl.evaluation.records import Records
+
+    episodes_rows, steps_rows = [], []
     for d in map(Path, run_dirs):
         cfg = OmegaConf.load(d / "config.yaml")
-        g = result.group(str(cfg.env.name), str(cfg.method.name))
-        if not g.runs:
-            g.learns = learns = g.method not in ("random", "spread")
-            g.metrics = {"return": Stat(1234.5, 6.7), "support_rate": Stat(0.875, 0.01), "qos_total": Stat(42.0, 1.0),
-                         "overlap": Stat(0.25, 0.02), "energy_mean": Stat(0.9, 0.01), "energy_final": Stat(0.8, 0.01),
-                         "discharged": Stat(0.0, 0.0)}
-            g.per_run = {"return": []}
-            g.table_iv = TableIV(paper.TABLE_IV_T, [float(i) for i in range(9)], [1.0] * 9, 4.0, 1.0)
-            g.per_agent_return = [Stat(100.0 + m, 1.0) for m in range(4)]
-            g.per_agent_qos = [Stat(10.0 + m, 0.5) for m in range(4)]
-            g.energy = EnergyGain(0.6, 0.2, 200.0, 0.8, 0.64, 25.0) if learns else None
-            g.energy_curve, g.energy_curve_untrained = [1.0, 0.9], [1.0, 0.8] if learns else None
-            if out_dir is not None:
-                Path(out_dir).mkdir(parents=True, exist_ok=True)
-                stem = Path(out_dir) / f"{g.env}_{g.method}"
-                for kind in ("map", "energy", "altitude"):
-                    fig = Figure(figsize=(2, 2))
-                    fig.subplots().plot([0, 1], [0, 1])
-                    fig.savefig(f"{stem}_{kind}.png")
-                    g.figures[kind] = Path(f"{stem}_{kind}.png")
-                Path(f"{stem}_episode.gif").write_bytes(b"GIF89a")
-                g.figures["episode_gif"] = Path(f"{stem}_episode.gif")
-        g.runs.append(str(d))
-        g.per_run["return"].append(1000.0 + 100 * METHOD_RANK[g.method] + int(cfg.seed))
-    return result
+        method, learns = str(cfg.method.name), str(cfg.method.name) not in ("random", "spread")
+        labels = {"run": str(d), "env": str(cfg.env.name), "method": method, "seed": int(cfg.seed), "learns": learns,
+                  "view": "real", "actor": "x", "worlds_seed": seed, "checkpoint_episodes": 40}
+        for policy in ("trained", "untrained") if learns else ("trained",):
+            battery = (0.6, 0.8) if policy == "trained" else (0.2, 0.64)
+            for e, sign in enumerate((-1, 1)):
+                row = {**labels, "policy": policy, "episode": e, "return": 1000.0 + 100 * METHOD_RANK[method] + int(cfg.seed) + sign,
+                       "support_rate": 0.875, "qos_total": 42.0, "overlap": 0.25, "energy_final": battery[0],
+                       "energy_mean": battery[1], "discharged": 0.0, "leader_changed": 0.0}
+                row.update({f"return_agent{m}": 100.0 + m - sign for m in range(4)})
+                row.update({f"qos_agent{m}": 10.0 + m - sign / 2 for m in range(4)})
+                episodes_rows.append(row)
+                steps_rows += [{**labels, "policy": policy, "episode": e, "t": t, "served_by_agents": t / 5,
+                                "served_by_nonagents": 1.0, "energy": 1.0 - t / 100} for t in range(STUB_T + 1)]
+    return Records(pd.DataFrame(episodes_rows), pd.DataFrame(steps_rows), pd.DataFrame(columns=["run", "env", "method", "reason"]))
+
+
+def stub_write_figures(records, out_dir):
+    """The interface of uavmarl.evaluation.figures.write_figures: a small PNG per kind, an empty GIF."""
+    from matplotlib.figure import Figure
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    figures = {}
+    for env, method in records.groups:
+        stem = out_dir / f"{env}_{method}"
+        figures[(env, method)] = {}
+        for kind in ("map", "energy", "altitude"):
+            fig = Figure(figsize=(2, 2))
+            fig.subplots().plot([0, 1], [0, 1])
+            fig.savefig(f"{stem}_{kind}.png")
+            figures[(env, method)][kind] = Path(f"{stem}_{kind}.png")
+        Path(f"{stem}_episode.gif").write_bytes(b"GIF89a")
+        figures[(env, method)]["episode_gif"] = Path(f"{stem}_episode.gif")
+    return figures
 
 
 @pytest.fixture
-def stub_evaluate(monkeypatch):
-    mod = types.ModuleType("uavmarl.evaluation.evaluate")
-    mod.evaluate_runs = stub_evaluate_runs
-    monkeypatch.setitem(sys.modules, "uavmarl.evaluation.evaluate", mod)
-    import uavmarl.evaluation as pkg
-
-    monkeypatch.setattr(pkg, "evaluate", mod, raising=False)
+def stubbed(monkeypatch):
+    monkeypatch.setattr(report, "evaluate", stub_evaluate)
+    monkeypatch.setattr(report, "write_figures", stub_write_figures)
 
 
 def fake_checkpoint(run_dir: Path) -> None:
@@ -265,7 +274,7 @@ def links(text: str) -> list[str]:
     return re.findall(r"\]\(([^)]+)\)", text)
 
 
-def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_evaluate, capsys):
+def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stubbed, capsys):
     root = tmp_path / "sweep"
     for m in ("proposed", "comp1", "random", "spread"):
         for s in (0, 1):
@@ -275,12 +284,15 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_eval
     positions = [text.index(h + "\n") for h in report.SECTIONS]
     assert positions == sorted(positions)
     assert "| pomdp | Proposed | 0, 1 | 40 (of 40) | 2 |" in text
-    assert "1234.5 ± 6.7" in text and "≈ 1000" in text and "≈ 0.6" in text and "≈ 50" in text
+    # Proposed's four episodes 1299, 1301, 1300, 1302: mean 1300.5, sd sqrt(5/3), t(0.975, 3) = 3.182 -> ± 2.05
+    assert "| return per episode | 1300.5 ± 2.1 | ≈ 1000 |" in text and "≈ 0.6" in text and "≈ 50" in text
     # Table IV: ours next to the paper's, the Total row summing the listed steps
     assert "| 0 | 0.0 + 1.0 = 1.0 | 10 + 8 = 18 |" in text
     assert "| Total | 36.0 + 9.0 = 45.0 | 152 + 40 = 192 |" in text
-    assert "+231.6 %" in text and "+25.02 %" in text and "+200.0 %" in text
-    assert "| b4 | 103.0 ± 1.0 | 13.00 ± 0.50 | ≈ 400–450 |" in text
+    assert "+231.6 %" in text and "+25.02 %" in text
+    assert "| pomdp | Proposed | 0.600 | 0.200 | +200.0 % | 0.800 | 0.640 | +25.0 % | +231.6 % / +25.02 % |" in text
+    # b4: 102, 104, 102, 104 (sd sqrt(4/3): ± 1.84) and QoS 12.5, 13.5, 12.5, 13.5 (± 0.92)
+    assert "| b4 | 103.0 ± 1.8 | 13.00 ± 0.92 | ≈ 400–450 |" in text
     assert "animation of the same episode (GIF)](evaluation/pomdp_proposed_episode.gif)" in text and "| DNN |" in text
     for link in links(text):
         assert (root / "report" / link).exists(), link
@@ -299,12 +311,13 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stub_eval
     assert "| Random end | Spread (reference) end |\n" in final  # no untrained (step 0) column for either
     for kind in ("iqm", "profile", "improvement"):
         assert f"(figures/pomdp_{kind}.png)" in agg
-    # the paper's claims: Proposed [1300, 1301] against Comp1 [1200, 1201], t-CIs ± 6.35 apart; the
-    # support rate has no per-run values in the stub and Comp2 no runs, so those claims are left out
+    # the paper's claims: Proposed [1300, 1301] against Comp1 [1200, 1201], t-CIs ± 6.35 apart; an
+    # equal support rate is not separated; Comp2 has no runs, so its claims are left out
     tested = text[text.index(report.SECTIONS[4]):text.index(report.SECTIONS[5])]
     assert ("| POMDP (partial observation) | return per episode | Proposed > Comp1 | Fig. 3(a): Proposed ≈ 1,000, "
             "Comp1 ≈ 900 | 1300.5 ± 6.4 (2) | 1200.5 ± 6.4 (2) | 1.00 | **shown** |") in tested
-    assert "Comp2" not in tested and "support rate" not in tested
+    assert "| support rate τ | Proposed > Comp1 |" in tested and "**not separated**" in tested
+    assert "Comp2" not in tested
 
 
 def test_rliable_aggregates_against_hand_computations(tmp_path):
@@ -356,11 +369,9 @@ def test_claim_verdicts_against_hand_computations():
 
 
 def test_claims_tested_only_where_the_sweep_has_both_methods():
-    ev = Evaluation()
-    for method, values in (("proposed", [3.0, 4.0]), ("comp1", [1.0, 2.0])):
-        ev.group("pomdp", method).runs, ev.group("pomdp", method).per_run = ["a", "b"], {"return": values}
-    ev.group("fomdp", "proposed").runs, ev.group("fomdp", "proposed").per_run = ["c"], {"return": [5.0]}
-    found = claims.verdicts(ev, paper.CLAIMS)
+    runs = pd.DataFrame([{"env": "pomdp", "method": m, "return": v} for m, values in (("proposed", [3.0, 4.0]), ("comp1", [1.0, 2.0]))
+                         for v in values] + [{"env": "fomdp", "method": "proposed", "return": 5.0}])
+    found = claims.verdicts(runs, paper.CLAIMS)
     assert [(v.claim.env, v.claim.higher, v.claim.lower, v.claim.metric) for v in found] == [("pomdp", "proposed", "comp1", "return")]
     assert {(c.env, c.higher, c.lower) for c in paper.CLAIMS if c.metric == "return"} >= {
         ("pomdp", "proposed", "comp1"), ("pomdp", "proposed", "comp2"), ("pomdp", "comp1", "comp2")}
@@ -491,8 +502,7 @@ def test_communication_section_probes_the_leader_and_comp1_is_its_control(tiny_r
     section = section[:section.index("\n## ")]
     comp1 = next(line for line in section.splitlines() if line.startswith("| Comp1 |"))
     cells = [c.strip() for c in comp1.strip("|").split("|")]
-    assert int(cells[1]) >= 2  # seeds (the truncated copy's checkpoint loads too)
-    assert "bad_corrupt_ckpt: not probed" in section  # the corrupt checkpoint is named
+    assert int(cells[1]) == 3  # seeds 0, 1 and the truncated copy's 8 (its checkpoint loads); the corrupt one is not evaluated
     assert all(c in ("0.0 ± 0.0", "0.0", "-0.0 ± 0.0") for c in cells[4:]), cells
     assert any(line.startswith("| Proposed |") for line in section.splitlines())
 
@@ -501,14 +511,14 @@ def test_final_results_numbers_are_a_raw_recount_of_greedy_episodes(tiny_sweep, 
     """The report's "return per episode" for Proposed: each seed's checkpoint played greedily in
     the report's 2 evaluation worlds (seed 12345), rewards summed from the raw rollout by hand,
     pooled over seeds and episodes; the table shows that number."""
-    from uavmarl.evaluation.episodes import greedy_rollout
+    from uavmarl.evaluation.records import play
     from uavmarl.evaluation.loading import load_trained
 
     _, text, _ = tiny_report
     episodes = []
     for seed in (0, 1):
         cfg, method = load_trained(tiny_sweep / f"proposed_{seed}")
-        reward = greedy_rollout(cfg, method, episodes=2, seed=12345)["next", "agents", "reward"]
+        reward = play(cfg, method, episodes=2, seed=12345)[0]["next", "agents", "reward"]
         episodes += [float(reward[e].sum()) for e in range(2)]
     section = text[text.index("## Final results"):]
     header = next(ln for ln in section.splitlines() if ln.startswith("| metric |"))

@@ -21,7 +21,7 @@ from tensordict import TensorDict
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation import tables
-from uavmarl.evaluation.records import LeaderViewPolicy, episode_records, leader_view, run_records
+from uavmarl.evaluation.records import VIEWS, LeaderViewPolicy, episode_rows, evaluate, leader_view, play
 from uavmarl.training import train
 from uavmarl.training.factory import build_training
 from uavmarl.training.provenance import provenance
@@ -39,6 +39,16 @@ TINY = [
 def compose_cfg(*overrides: str):
     with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
         return compose("config", overrides=[*TINY, *overrides])
+
+
+def records_of(cfg, method, *, episodes: int, seed: int, view: str = "real") -> pd.DataFrame:
+    rollout, policy = play(cfg, method, episodes=episodes, seed=seed, view=view)
+    return episode_rows(rollout, policy, M)
+
+
+def run_records(run_dir: Path, *, episodes: int, seed: int) -> pd.DataFrame:
+    """What ``scripts/results.py collect`` evaluates of one run: every view of its trained policy."""
+    return evaluate([run_dir], episodes=episodes, seed=seed, views=VIEWS, untrained=False).episodes.drop(columns="run")
 
 
 def test_leader_view_replaces_only_the_others_rows():
@@ -77,7 +87,7 @@ def test_records_return_is_the_raw_reward_sum_and_a_dnn_leader_ignores_the_view(
     only its own observation (``ctde_dnn``) acts alike on every view (the probe's control)."""
     cfg = compose_cfg("method=ctde_dnn")
     method = build_training(cfg).method
-    real = episode_records(cfg, method, episodes=3, seed=11)
+    real = records_of(cfg, method, episodes=3, seed=11)
     env = UAVBSEnv(cfg.env, num_envs=3, seed=11)
     from torchrl.envs.utils import ExplorationType, set_exploration_type
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
@@ -87,11 +97,11 @@ def test_records_return_is_the_raw_reward_sum_and_a_dnn_leader_ignores_the_view(
     for m in range(M):
         torch.testing.assert_close(torch.tensor(real[f"return_agent{m}"].to_numpy()), rewards[..., m].sum(1), rtol=1e-5, atol=1e-4)
     for view in ("shuffled", "zeroed"):
-        other = episode_records(cfg, method, episodes=3, seed=11, view=view)
+        other = records_of(cfg, method, episodes=3, seed=11, view=view)
         assert (other["leader_changed"] == 0).all()
         pd.testing.assert_series_equal(other["return"], real["return"])
     with pytest.raises(ValueError, match="at least 2 episodes"):
-        episode_records(cfg, method, episodes=1, seed=11, view="shuffled")
+        records_of(cfg, method, episodes=1, seed=11, view="shuffled")
 
 
 @pytest.mark.parametrize("method,moves", [("proposed", True), ("comp2", True), ("ctde_dnn", False)])

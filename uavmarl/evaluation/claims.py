@@ -1,5 +1,5 @@
 """The paper's orderings between the learning methods (:data:`uavmarl.evaluation.paper.CLAIMS`)
-tested on an evaluation's per-run values: each run (seed) is one value, a method's 95 % Student-t
+tested on an evaluation's per-run values (:func:`uavmarl.evaluation.views.per_run`): each run (seed) is one value, a method's 95 % Student-t
 CI is over its runs, and two methods are separated when their CIs do not overlap.
 
 A claim "X > Y" is ``shown`` when X's CI lies wholly above Y's, ``reversed`` when wholly below,
@@ -11,10 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 from rliable import metrics as rly_metrics
 
 from uavmarl.evaluation.paper import Claim
-from uavmarl.evaluation.results import Evaluation, Stat
+from uavmarl.evaluation.runs import Stat
 
 MIN_RUNS = 2  # runs of each method for a t-CI
 
@@ -49,13 +50,15 @@ def judge(claim: Claim, higher: list[float], lower: list[float]) -> Verdict:
     return Verdict(claim, x, y, runs, p, outcome)
 
 
-def verdicts(evaluation: Evaluation, claims: tuple[Claim, ...]) -> list[Verdict]:
-    """The verdict on each claim whose env and two methods this evaluation holds, in ``claims``'
-    order; a claim on a metric without per-run values is left out."""
-    per_run = {(g.env, g.method): g.per_run for g in evaluation.evaluated}
+def verdicts(runs: pd.DataFrame, claims: tuple[Claim, ...]) -> list[Verdict]:
+    """The verdict on each claim whose env and two methods ``runs`` (one row per run: ``env``,
+    ``method`` and the metrics) holds, in ``claims``' order; a claim on a metric ``runs`` lacks is
+    left out."""
     out = []
     for c in claims:
-        a, b = per_run.get((c.env, c.higher)), per_run.get((c.env, c.lower))
-        if a is not None and b is not None and a.get(c.metric) and b.get(c.metric):
-            out.append(judge(c, a[c.metric], b[c.metric]))
+        if c.metric not in runs:
+            continue
+        a, b = (runs[(runs["env"] == c.env) & (runs["method"] == m)][c.metric].dropna().tolist() for m in (c.higher, c.lower))
+        if a and b:
+            out.append(judge(c, a, b))
     return out

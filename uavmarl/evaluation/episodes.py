@@ -1,4 +1,5 @@
-"""Greedy evaluation episodes and what is measured on them.
+"""What is measured on greedy evaluation episodes (played by :func:`uavmarl.evaluation.records.play`),
+and the uniform random policy of a method without one.
 
 Shapes: ``E`` episodes, ``T`` steps, ``M`` agents, ``K`` non-agents, ``N`` UEs. A rollout is a
 TensorDict ``[E, T]``: the root holds the state *before* step ``t+1`` (index 0: the state
@@ -10,14 +11,9 @@ from __future__ import annotations
 from typing import Any
 
 import torch
-from omegaconf import DictConfig
 from tensordict import TensorDictBase
 
-from uavmarl.envs import UAVBSEnv
-from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.envs.world import N_ACTIONS
-from uavmarl.methods import Method
-from uavmarl.envs.metrics import episode_values
 
 RANDOM_SEED_OFFSET = 7919  # the random policy's own generator: seed + this
 
@@ -35,22 +31,6 @@ class UniformRandomPolicy:
         shape = (*td.batch_size, self.n_agents)
         td.set(("agents", "action"), torch.randint(0, N_ACTIONS, shape, generator=self.gen, device=self.device))
         return td
-
-
-def greedy_rollout(cfg: DictConfig, method: Method | None, *, episodes: int, seed: int, device: str = "cpu") -> TensorDictBase:
-    """One greedy episode in each of ``episodes`` fresh worlds ``UAVBSEnv(cfg.env, num_envs=episodes, seed=seed)``.
-
-    ``method.eval_policy`` acts with ``ExplorationType.DETERMINISTIC`` (argmax); ``method=None``
-    or a method without a policy (random) takes uniform random actions from a generator
-    seeded with ``seed + 7919``. The same ``seed`` gives the same worlds (UE placement,
-    services, UE walks and non-agent failures do not depend on the actions) for every method.
-    Returns the rollout ``[episodes, T]`` on the CPU.
-    """
-    env = UAVBSEnv(cfg.env, num_envs=episodes, device=device, seed=seed)
-    policy = getattr(method, "eval_policy", None)
-    if policy is None:
-        policy = UniformRandomPolicy(env.n_agents, seed=seed + RANDOM_SEED_OFFSET, device=env.device)
-    return greedy_episodes(env, policy).to("cpu")
 
 
 def states(rollout: TensorDictBase) -> TensorDictBase:
@@ -84,5 +64,4 @@ def episode_record(rollout: TensorDictBase, index: int = 0) -> dict[str, Any]:
     return out
 
 
-__all__ = ["UniformRandomPolicy", "energy_curves", "episode_record", "episode_values",
-           "greedy_rollout", "served_counts", "states"]
+__all__ = ["UniformRandomPolicy", "energy_curves", "episode_record", "served_counts", "states"]

@@ -54,7 +54,7 @@ def load_trained_checkpoint(path: Path | str, *, device: str = "cpu") -> tuple[D
     file, state, cfg = read_checkpoint(path)
     method = untrained_like(cfg, device=device)
     try:
-        method.load_state_dict(state["method"])
+        method.load_weights(state["method"])
     except Exception as err:  # missing / mismatched tensors
         raise ValueError(f"{file}: the weights do not fit the method its config describes "
                          f"({cfg.method.name}): {type(err).__name__}: {err}") from err

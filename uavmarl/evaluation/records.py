@@ -1,5 +1,16 @@
-"""The results table: one row per greedy evaluation episode of a run, for each view the leader has
-of the other agents. Every headline table (``uavmarl.evaluation.tables``) is a view of it.
+"""The results table: one ``evaluate()`` of a set of runs into tidy pandas frames, of which every
+table, printout, report section and figure of the evaluation is a view
+(:mod:`uavmarl.evaluation.views`, :mod:`uavmarl.evaluation.tables`).
+
+:class:`Records` holds
+
+- ``episodes``: one row per greedy evaluation episode of a run, per ``policy`` (``trained``: the
+  last checkpoint; ``untrained``: the same network as initialised before training) and per
+  ``view`` the leader has of the other agents (below), with the episode metrics of
+  :func:`uavmarl.envs.metrics.episode_values`;
+- ``steps``: one row per state ``t = 0..T`` of each episode on the real view: the UEs served by
+  the agents, by each agent and by the non-agents, and the agents' mean battery fraction;
+- ``skipped``: the runs that could not be evaluated, and why.
 
 The **protocol** separates choosing from reporting: the trainer's ``final/*`` worlds
 (``trainer.final_eval_seed``) are the *validation* set, the objective of tuning and of every
@@ -19,29 +30,42 @@ Its own row is always real. An actor that reads only its own observation (a DNN 
 Comp1) is unchanged by construction: a control. ``leader_changed`` is the fraction of an
 episode's steps where the leader's greedy action under the view differs from the one it would
 take on the real observations in the same state.
+
+Progress (one line per run) goes to the ``logging`` logger ``uavmarl.evaluation.records`` at
+level INFO.
 """
 from __future__ import annotations
 
+import logging
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import torch
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
 
 from uavmarl.envs import UAVBSEnv
-from uavmarl.envs.rollout import greedy_episodes
-from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy
-from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
-from uavmarl.training.checkpoint import CHECKPOINT
-from uavmarl.methods import Method
+from uavmarl.envs.config import load_env_config
 from uavmarl.envs.metrics import episode_values
+from uavmarl.envs.rollout import greedy_episodes
+from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, energy_curves, episode_record, served_counts
+from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
+from uavmarl.methods import Method
+from uavmarl.training.checkpoint import CHECKPOINT, run_dir_of, upgrade_config
+
+log = logging.getLogger(__name__)
 
 TEST_SEED = 20261218  # the test worlds: reported, never tuned on
 TEST_EPISODES = 200
 VIEWS = ("real", "shuffled", "zeroed")
 OBS, ACTION, LOGITS = ("agents", "observation"), ("agents", "action"), ("agents", "logits")
-COLUMNS = ("return", "support_rate", "qos_total", "overlap", "energy_final", "served_by_agents")
+# the per-episode metrics of a row (uavmarl.envs.metrics.episode_values), beside return_agent{m}, qos_agent{m}
+COLUMNS = ("return", "support_rate", "qos_total", "overlap", "energy_mean", "energy_final", "discharged",
+           "served_by_agents", "served_by_nonagents")
+UNKNOWN = "unknown"  # env and method of a run whose config cannot be read
 
 
 def leader_view(obs: torch.Tensor, view: str) -> torch.Tensor:
@@ -81,13 +105,14 @@ class LeaderViewPolicy:
         return td
 
 
-def episode_records(cfg, method: Method, *, episodes: int, seed: int, view: str = "real", device: str = "cpu") -> pd.DataFrame:
+def play(cfg: DictConfig, method: Method, *, episodes: int, seed: int, view: str = "real",
+         device: str = "cpu") -> tuple[TensorDictBase, LeaderViewPolicy]:
     """One greedy episode of ``method`` in each of ``episodes`` worlds ``UAVBSEnv(cfg.env, seed=seed)``
-    with the leader's ``view``: one row per episode with ``episode``, ``view``, :data:`COLUMNS`,
-    ``return_agent{m}``, ``entropy_agent{m}`` (the policy's mean entropy over the steps, nats; NaN
-    without logits: Comp1, the references) and ``leader_changed``. A method without a policy
-    (random) takes uniform random actions, seeded as in
-    :func:`uavmarl.evaluation.episodes.greedy_rollout`, and has only the ``real`` view."""
+    with the leader's ``view``: ``(rollout [episodes, T] on the CPU, the policy with its per-step
+    records)``. The same ``seed`` gives the same worlds (UEs, services, walks, non-agent failures
+    do not depend on the actions) for every method. A method without a policy (random) takes
+    uniform random actions from a generator seeded with ``seed + 7919`` and has only the ``real``
+    view."""
     if method.eval_policy is None and view != "real":
         raise ValueError(f"view={view!r}: {cfg.method.name} has no policy to give a view to")
     if view != "real" and episodes < 2:
@@ -95,30 +120,139 @@ def episode_records(cfg, method: Method, *, episodes: int, seed: int, view: str 
     env = UAVBSEnv(cfg.env, num_envs=episodes, device=device, seed=seed)
     base = method.eval_policy or UniformRandomPolicy(env.n_agents, seed=seed + RANDOM_SEED_OFFSET, device=env.device)
     policy = LeaderViewPolicy(base, view)
-    rollout = greedy_episodes(env, policy)
-    values = episode_values(rollout, env.n_agents)
-    rows = {"episode": range(episodes), "view": view}
-    rows.update({k: values[k].cpu().numpy() for k in COLUMNS})
-    for m, col in enumerate(values["return_agent"].T):
-        rows[f"return_agent{m}"] = col.cpu().numpy()
-    entropy = torch.stack(policy.entropy, 1).mean(1) if policy.entropy else torch.full((episodes, env.n_agents), float("nan"))
-    for m, col in enumerate(entropy.T):
-        rows[f"entropy_agent{m}"] = col.cpu().numpy()
+    return greedy_episodes(env, policy).to("cpu"), policy
+
+
+def episode_rows(rollout: TensorDictBase, policy: LeaderViewPolicy, n_agents: int) -> pd.DataFrame:
+    """One row per episode of ``rollout``: ``episode``, ``view``, :data:`COLUMNS`, ``return_agent{m}``,
+    ``qos_agent{m}``, ``entropy_agent{m}`` (the policy's mean entropy over the steps, nats; NaN
+    without logits: Comp1, the references) and ``leader_changed``."""
+    values = episode_values(rollout, n_agents)
+    E = rollout.batch_size[0]
+    rows: dict[str, Any] = {"episode": range(E), "view": policy.view}
+    rows.update({k: values[k].numpy() for k in COLUMNS})
+    entropy = torch.stack(policy.entropy, 1).mean(1).cpu() if policy.entropy else torch.full((E, n_agents), float("nan"))
+    for name, per_agent in (("return_agent", values["return_agent"]), ("qos_agent", values["qos_agent"]), ("entropy_agent", entropy)):
+        rows.update({f"{name}{m}": col.numpy() for m, col in enumerate(per_agent.T)})
     rows["leader_changed"] = torch.stack(policy.changed, 1).float().mean(1).cpu().numpy()
     return pd.DataFrame(rows)
 
 
-def run_records(run_dir: Path, *, episodes: int = TEST_EPISODES, seed: int = TEST_SEED, device: str = "cpu") -> pd.DataFrame:
-    """The records of a run's last checkpoint: every view for a learning method, ``real`` alone
-    for a reference policy; with the run's ``env``, ``method``, ``seed`` and ``actor`` columns."""
-    run_dir = Path(run_dir)
-    if (run_dir / CHECKPOINT).exists():
-        cfg, method, _ = load_trained_checkpoint(run_dir, device=device)
-    else:  # a reference policy that never wrote a checkpoint
-        cfg = OmegaConf.load(run_dir / "config.yaml")
-        method = untrained_like(cfg, device=device)
-    views = VIEWS if method.learns else ("real",)
-    table = pd.concat([episode_records(cfg, method, episodes=episodes, seed=seed, view=v, device=device) for v in views],
-                      ignore_index=True)
-    actor = cfg.method.actor.actor if "actor" in cfg.method else cfg.method.algorithm
-    return table.assign(env=cfg.env.name, method=cfg.method.name, seed=int(cfg.seed), actor=actor, worlds_seed=seed)
+def step_rows(rollout: TensorDictBase, n_agents: int) -> pd.DataFrame:
+    """One row per episode and state ``t = 0..T`` (``t = 0``: after reset) of a real-view rollout: ``served_by_agents``,
+    ``served_by_nonagents``, ``served_agent{m}`` (UEs) and ``energy`` (the agents' mean battery
+    fraction)."""
+    by_agents, by_nonagents, per_agent = served_counts(rollout, n_agents)
+    E, T1 = by_agents.shape
+    rows = {"episode": torch.arange(E).repeat_interleave(T1).numpy(), "view": "real", "t": torch.arange(T1).repeat(E).numpy(),
+            "served_by_agents": by_agents.reshape(-1).numpy(), "served_by_nonagents": by_nonagents.reshape(-1).numpy()}
+    rows.update({f"served_agent{m}": per_agent[..., m].reshape(-1).numpy() for m in range(n_agents)})
+    rows["energy"] = energy_curves(rollout).reshape(-1).numpy()
+    return pd.DataFrame(rows)
+
+
+@dataclass
+class FirstEpisode:
+    """The first real-view episode of a group's first run, for the maps and the animation."""
+
+    cfg: DictConfig
+    path: Path
+    checkpoint_episodes: int
+    states: dict[str, Any]  # uavmarl.evaluation.episodes.episode_record
+
+
+@dataclass
+class Records:
+    """The results table of an evaluation (module docstring). Every row of ``episodes`` and ``steps``
+    names its ``run`` (the path as given), ``env``, ``method``, ``seed``, ``actor``, ``learns``,
+    ``policy``, ``worlds_seed`` and ``checkpoint_episodes``; groups are (env, method) in the order
+    their first run was given."""
+
+    episodes: pd.DataFrame
+    steps: pd.DataFrame
+    skipped: pd.DataFrame  # run, env, method, reason
+    first: dict[tuple[str, str], FirstEpisode] = field(default_factory=dict)
+
+    @property
+    def groups(self) -> list[tuple[str, str]]:
+        """The evaluated (env, method) pairs, in the order their first run was given."""
+        return list(dict.fromkeys(zip(self.episodes["env"], self.episodes["method"])))
+
+
+def evaluate(run_dirs: list[Path], *, episodes: int = 100, seed: int = 12345, views: tuple[str, ...] = ("real",),
+             untrained: bool = True, device: str = "cpu") -> Records:
+    """Evaluate the last checkpoint of each run greedily in the same ``episodes`` worlds of ``seed``.
+
+    A learning method plays every view of ``views`` and, with ``untrained``, also the real view
+    with its network as initialised before training (:func:`untrained_like`), in the same worlds.
+    A method without learning (``Method.learns`` false: random, spread, planner) plays the real view
+    with its own policy; one that never wrote a checkpoint is rebuilt from its ``config.yaml``. A
+    run whose checkpoint is missing, truncated or corrupt, or whose number of agents differs from
+    its group's first run, is listed in ``skipped`` (group from its ``config.yaml``, else
+    ``unknown``) and the others are still evaluated."""
+    for view in views:
+        if view not in VIEWS:
+            raise ValueError(f"views: each must be one of {list(VIEWS)}, got {view!r}")
+    frames: dict[str, list[pd.DataFrame]] = {"episodes": [], "steps": []}
+    skipped, first, agents_of = [], {}, {}
+    for i, path in enumerate(map(Path, run_dirs), start=1):
+        tic = time.perf_counter()
+        try:
+            cfg, method, ckpt_episodes = _load(path, device)
+        except (FileNotFoundError, ValueError) as err:
+            skipped.append((str(path), *_group_of_unloadable(path), str(err)))
+            log.info("[%d/%d] %s: skipped: %s", i, len(run_dirs), path, err)
+            continue
+        group = (str(cfg.env.name), str(cfg.method.name))
+        M = load_env_config(cfg.env).n_agents
+        if agents_of.setdefault(group, M) != M:
+            skipped.append((str(path), *group, f"{M} agents, but the first run of {'/'.join(group)} has {agents_of[group]}"))
+            log.info("[%d/%d] %s: skipped: %s", i, len(run_dirs), path, skipped[-1][-1])
+            continue
+        labels = {"run": str(path), "env": group[0], "method": group[1], "seed": int(cfg.seed), "actor": _actor(cfg),
+                  "learns": method.learns, "worlds_seed": seed, "checkpoint_episodes": ckpt_episodes}
+        plays = [("trained", method, v) for v in (views if method.learns else ("real",))]
+        if untrained and method.learns:
+            plays.append(("untrained", untrained_like(cfg, device=device), "real"))
+        for name, policy_of, view in plays:
+            rollout, policy = play(cfg, policy_of, episodes=episodes, seed=seed, view=view, device=device)
+            frames["episodes"].append(episode_rows(rollout, policy, M).assign(policy=name, **labels))
+            if view == "real":
+                frames["steps"].append(step_rows(rollout, M).assign(policy=name, **labels))
+                if name == "trained" and group not in first:
+                    first[group] = FirstEpisode(cfg, path, ckpt_episodes, episode_record(rollout, 0))
+        real = frames["episodes"][-len(plays)]
+        log.info("[%d/%d] %s seed %s (%s): return %.1f, support rate %.3f, final energy %.1f %% (%.1f s)",
+                 i, len(run_dirs), "/".join(group), cfg.seed, path, real["return"].mean(), real["support_rate"].mean(),
+                 100 * real["energy_final"].mean(), time.perf_counter() - tic)
+    concat = {k: pd.concat(v, ignore_index=True) if v else pd.DataFrame(columns=["run", "env", "method", "policy", "view"])
+              for k, v in frames.items()}
+    return Records(concat["episodes"], concat["steps"], pd.DataFrame(skipped, columns=["run", "env", "method", "reason"]), first)
+
+
+def _load(path: Path, device: str) -> tuple[DictConfig, Method, int]:
+    """``(cfg, method, episodes trained)`` from the run's checkpoint; a method without learning that
+    never wrote one is rebuilt from its ``config.yaml``."""
+    if path.is_dir() and not (path / CHECKPOINT).exists() and (path / "config.yaml").exists():
+        try:
+            cfg = upgrade_config(OmegaConf.load(path / "config.yaml"))
+            method = untrained_like(cfg, device=device)
+        except Exception:  # an unreadable config: the checkpoint's absence is the error to report
+            method = None
+        if method is not None and not method.learns:
+            return cfg, method, 0
+    cfg, method, ckpt = load_trained_checkpoint(path, device=device)
+    return cfg, method, int(ckpt.get("episodes", 0))
+
+
+def _actor(cfg: DictConfig) -> str:
+    return str(cfg.method.actor.actor) if "actor" in cfg.method else str(cfg.method.algorithm)
+
+
+def _group_of_unloadable(path: Path) -> tuple[str, str]:
+    """``(env, method)`` from the run's ``config.yaml`` when it can be read."""
+    try:
+        cfg = OmegaConf.load((path if path.is_dir() else run_dir_of(path)) / "config.yaml")
+        return str(cfg.env.name), str(cfg.method.name)
+    except Exception:
+        return UNKNOWN, UNKNOWN

@@ -24,6 +24,18 @@ def mean_ci95(values: list[float]) -> tuple[float, float]:
     return mean, float(scipy.stats.t.ppf(0.975, n - 1)) * statistics.stdev(values) / math.sqrt(n)
 
 
+@dataclass(frozen=True)
+class Stat:
+    """A mean and the half-width of its 95 % Student-t CI (0 for one value, NaN for none)."""
+
+    mean: float
+    ci: float
+
+    @classmethod
+    def of(cls, values) -> Stat:
+        return cls(*mean_ci95([float(v) for v in values]))
+
+
 @dataclass
 class Run:
     path: Path

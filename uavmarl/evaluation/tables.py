@@ -1,5 +1,6 @@
 """The headline tables as views of the results table (:mod:`uavmarl.evaluation.records`): one
-pandas frame of every evaluation episode of every run of a sweep.
+pandas frame of every evaluation episode of every run of a sweep (``episodes``), over seeds
+(:func:`uavmarl.evaluation.views.per_run`).
 
 Each run (seed) is one value: its mean over the test episodes. Means are over seeds with a
 95 % Student-t CI (:func:`uavmarl.evaluation.runs.mean_ci95`); the paper's orderings are judged
@@ -16,6 +17,7 @@ import pandas as pd
 import scipy.stats
 
 from uavmarl.evaluation import paper
+from uavmarl.evaluation.views import agent_columns, per_run, select
 from uavmarl.evaluation.claims import judge
 from uavmarl.evaluation.curves import METHOD_LABELS, METHODS
 from uavmarl.evaluation.paper import Claim
@@ -47,17 +49,6 @@ def load(folder: Path) -> pd.DataFrame:
     return pd.concat([pd.read_csv(f).assign(run=f.parent.name) for f in files], ignore_index=True)
 
 
-def per_seed(df: pd.DataFrame, view: str = "real") -> pd.DataFrame:
-    """One row per run (env, method, seed, run): the means over its episodes in ``view``."""
-    numeric = df[df["view"] == view].drop(columns=["view", "episode", "actor", "worlds_seed"])
-    return numeric.groupby(["env", "method", "seed", "run"], sort=False).mean().reset_index()
-
-
-def _agent_columns(df: pd.DataFrame, prefix: str = "return_agent") -> list[str]:
-    """``prefix{m}`` columns of ``df`` in agent order; the last is the leader's (agent ``M - 1``)."""
-    return sorted((c for c in df if c.startswith(prefix)), key=lambda c: int(c.removeprefix(prefix)))
-
-
 def _order(methods) -> list[str]:
     return sorted(set(methods), key=lambda m: (ORDER.index(m) if m in ORDER else len(ORDER), m))
 
@@ -84,7 +75,7 @@ def seeds_for_gap(a: list[float], b: list[float], gap: float = GAP) -> str:
 
 def headline(df: pd.DataFrame) -> list[str]:
     """Team return and support rate per env and method: each seed, and the mean ± t-CI over seeds."""
-    seeds = per_seed(df)
+    seeds = per_run(df)
     out = []
     for env, by_env in seeds.groupby("env", sort=True):
         rows = []
@@ -99,8 +90,8 @@ def headline(df: pd.DataFrame) -> list[str]:
 def per_agent(df: pd.DataFrame) -> list[str]:
     """Each agent's return (mean ± t-CI over seeds), the last agent being the Proposed leader,
     beside the paper's Fig. 4 where it gives one."""
-    seeds = per_seed(df)
-    cols = _agent_columns(seeds)
+    seeds = per_run(df)
+    cols = agent_columns(seeds)
     out = []
     for env, by_env in seeds.groupby("env", sort=True):
         rows = []
@@ -124,7 +115,7 @@ def communication(df: pd.DataFrame) -> list[str]:
     probes = [v for v in ("shuffled", "zeroed") if (df["view"] == v).any()]
     if not probes:
         return ["(no run of a learning method: no probe)", ""]
-    real, leader, out = per_seed(df, "real"), _agent_columns(df)[-1], []
+    real, leader, out = per_run(df), agent_columns(df)[-1], []
     for env, by_env in real.groupby("env", sort=True):
         rows = []
         for method in _order(by_env["method"]):
@@ -133,7 +124,7 @@ def communication(df: pd.DataFrame) -> list[str]:
                 continue
             cells = [LABELS.get(method, method), str(len(r)), _pm(r["return"]), _pm(r[leader])]
             for v in probes:
-                p = per_seed(df[(df["method"] == method) & (df["env"] == env)], v).set_index("run").loc[r.index]
+                p = per_run(df[(df["method"] == method) & (df["env"] == env)], view=v).set_index("run").loc[r.index]
                 cells += [_pm(r["return"] - p["return"], ".1f"), _pm(r[leader] - p[leader], ".1f"),
                           _pm(100 * p["leader_changed"], ".1f")]
             rows.append(cells)
@@ -149,7 +140,7 @@ def communication(df: pd.DataFrame) -> list[str]:
 def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAIMS) -> list[str]:
     """Each ordering whose two methods the sweep holds: the means ± t-CI over seeds, the verdict and
     the seeds per method that would separate a 20-point gap."""
-    seeds = per_seed(df)
+    seeds = per_run(df)
     rows = []
     for c in table:
         a = seeds[(seeds["env"] == c.env) & (seeds["method"] == c.higher)][c.metric].tolist()
@@ -170,12 +161,11 @@ def runs(df: pd.DataFrame) -> list[str]:
     """One row per run: its folder, method, seed, team and leader return, the agent that earns the
     most (the one that holds the map's centre), the policy entropy of the leader and of the
     followers, and the shuffled view's effect (means over its episodes)."""
-    agents, entropy = _agent_columns(df), _agent_columns(df, "entropy_agent")
+    agents, entropy = agent_columns(df), agent_columns(df, "entropy_agent")
     leader = agents[-1]
     rows = []
     for run, r in df.groupby("run", sort=True):
-        real = r[r["view"] == "real"]
-        sh = r[r["view"] == "shuffled"]
+        real, sh = select(r), select(r, view="shuffled")
         probe = ([f"{real['return'].mean() - sh['return'].mean():.1f}", f"{100 * sh['leader_changed'].mean():.1f}"]
                  if len(sh) else ["—", "—"])
         top = int(real[agents].mean().to_numpy().argmax())

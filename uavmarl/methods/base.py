@@ -59,6 +59,11 @@ class Method:
     def load_state_dict(self, state: dict) -> None:
         pass
 
+    def load_weights(self, state: dict) -> None:
+        """From a :meth:`state_dict`, what acting needs: the networks, not the optimiser or the
+        schedules (so that a checkpoint of an older optimiser layout still evaluates)."""
+        self.load_state_dict(state)
+
 
 class OffPolicyMethod(Method):
     """Replay-based methods: a TorchRL loss, one Adam, a target updater and epsilon-greedy.
@@ -136,6 +141,9 @@ class OffPolicyMethod(Method):
             "target_update_counter": getattr(self.target_updater, "counter", 0),  # hard-update schedule
             "frames": self.frames,
         }
+
+    def load_weights(self, state: dict) -> None:
+        self.loss.load_state_dict(state["loss"])
 
     def load_state_dict(self, state: dict) -> None:
         self.loss.load_state_dict(state["loss"])

@@ -15,11 +15,12 @@ import sys
 from pathlib import Path
 
 from uavmarl.evaluation import aggregates, curves
+from uavmarl.evaluation.figures import Figures, write_figures
+from uavmarl.evaluation.records import VIEWS, Records, evaluate
 from uavmarl.evaluation.report import (communication, energy, episode, final_results, flops_table, learning_curves,
                                        over_seeds, paper_claims, per_agent, runs_found, table_iv)
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import Paths
-from uavmarl.evaluation.results import Evaluation
 from uavmarl.evaluation.runs import scan_runs
 
 SECTION_MODULES = (runs_found, learning_curves, final_results, over_seeds, paper_claims, communication, table_iv, energy,
@@ -32,26 +33,26 @@ def log(msg: str) -> None:
 
 
 def run_evaluation(run_dirs: list[Path], *, episodes: int, seed: int, device: str, out_dir: Path,
-                   notes: list[str]) -> Evaluation:
-    """:func:`uavmarl.evaluation.evaluate.evaluate_runs`, or an empty evaluation (with a note) when
-    it fails, so that the rest of the report is still written."""
-    if not run_dirs:
+                   notes: list[str]) -> tuple[Records, Figures]:
+    """:func:`uavmarl.evaluation.records.evaluate` of ``run_dirs`` (every view of the leader-view probe
+    with two or more episodes, and the untrained networks) and its figures in ``out_dir``; an empty
+    table (with a note) when it fails, so that the rest of the report is still written."""
+    if run_dirs:
+        log(f"evaluating {len(run_dirs)} run(s): {episodes} greedy episodes each (seed {seed}, {device}) ...")
+        try:
+            records = evaluate(run_dirs, episodes=episodes, seed=seed, views=VIEWS if episodes >= 2 else ("real",),
+                               device=device)
+            figures = write_figures(records, out_dir)
+            log("evaluation done")
+            for path, reason in zip(records.skipped["run"], records.skipped["reason"]):
+                log(f"evaluation skipped {path}: {reason}")
+            return records, figures
+        except Exception as err:  # keep the learning curves and the run list
+            notes.append(f"evaluation failed: {type(err).__name__}: {err}")
+            log(notes[-1])
+    else:
         notes.append("no run has a readable checkpoint: nothing was evaluated")
-        return Evaluation()
-    from uavmarl.evaluation.evaluate import evaluate_runs
-
-    log(f"evaluating {len(run_dirs)} run(s): {episodes} greedy episodes each (seed {seed}, {device}) ...")
-    try:
-        result = evaluate_runs(run_dirs, episodes=episodes, seed=seed, device=device, out_dir=out_dir)
-    except Exception as err:  # keep the learning curves and the run list
-        notes.append(f"evaluation failed: {type(err).__name__}: {err}")
-        log(notes[-1])
-        return Evaluation()
-    log("evaluation done")
-    for g in result.groups:
-        for path, reason in g.skipped:
-            log(f"evaluation skipped {path}: {reason}")
-    return result
+    return evaluate([]), {}
 
 
 def write_report(sweep: Path, out: Path, *, episodes: int = 100, seed: int = 12345, device: str = "cpu",
@@ -80,9 +81,9 @@ def write_report(sweep: Path, out: Path, *, episodes: int = 100, seed: int = 123
     figs = curves.learning_curve_figures(runs, out / "figures", notes=curve_notes)
     log(f"{sum(map(len, figs.values()))} learning-curve figure(s) in {out / 'figures'}")
     eval_notes: list[str] = []
-    evaluation = run_evaluation([r.path for r in evaluable], episodes=episodes, seed=seed, device=device,
-                                out_dir=out / "evaluation", notes=eval_notes)
-    ctx = Context(Paths(sweep, out), episodes, seed, reps, curves.by_env_method(runs), unreadable, problems, evaluation,
+    records, figures = run_evaluation([r.path for r in evaluable], episodes=episodes, seed=seed, device=device,
+                                      out_dir=out / "evaluation", notes=eval_notes)
+    ctx = Context(Paths(sweep, out), episodes, seed, reps, records, figures, curves.by_env_method(runs), unreadable, problems,
                   figs, curve_notes, eval_notes)
     now = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     lines = [f"# Evaluation report: `{sweep}`", "",
@@ -112,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.reps < 1:
         p.error("--reps must be at least 1")
     out = args.out if args.out is not None else args.sweep / "report"
-    progress = logging.getLogger("uavmarl.evaluation")  # evaluate_runs logs one line per run
+    progress = logging.getLogger("uavmarl.evaluation")  # evaluate() logs one line per run
     if not progress.handlers:
         handler = logging.StreamHandler(sys.stderr)
         handler.setFormatter(logging.Formatter("report: evaluate %(message)s"))

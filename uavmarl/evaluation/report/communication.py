@@ -1,12 +1,9 @@
-"""Does communication matter? The leader-view probe (:mod:`uavmarl.evaluation.records`) on the sweep's
-learning runs, in the report's worlds, rendered by :func:`uavmarl.evaluation.tables.communication`:
-the same view of the same results table as ``scripts/results.py tables``."""
+"""Does communication matter? The leader-view probe (:mod:`uavmarl.evaluation.records`) of the
+sweep's learning runs, a view of the report's results table rendered by
+:func:`uavmarl.evaluation.tables.communication`: the same view as ``scripts/results.py tables``."""
 from __future__ import annotations
 
-import pandas as pd
-
 from uavmarl.evaluation import tables
-from uavmarl.evaluation.records import run_records
 from uavmarl.evaluation.report.context import Context
 
 TITLE = "## Does communication matter?"
@@ -19,14 +16,7 @@ def lines(ctx: Context) -> list[str]:
            "The drops are real minus probed return, paired on the same worlds, one value per seed (mean ± 95 % t-CI "
            "over seeds); a DNN leader (Comp1, `ctde_dnn`) reads only its own row, so its drop is 0 by construction. "
            f"{ctx.episodes} worlds of seed {ctx.seed}.", ""]
-    runs = [r.path for groups in ctx.by_group.values() for rs in groups.values() for r in rs if r.learns]
-    frames = []
-    for path in runs:
-        try:
-            frames.append(run_records(path, episodes=max(ctx.episodes, 2), seed=ctx.seed).assign(run=str(path)))
-        except Exception as err:  # no, a broken or a foreign checkpoint: named, the rest probed
-            err = f"{type(err).__name__}: {err}"
-            out.append(f"- {path}: not probed ({err})")
-    if not frames:
+    episodes = ctx.records.episodes
+    if episodes.empty or not episodes["learns"].any():
         return out + ["No learning run with a readable checkpoint: nothing was probed.", ""]
-    return out + tables.communication(pd.concat(frames, ignore_index=True))
+    return out + tables.communication(episodes[episodes["learns"].astype(bool)])

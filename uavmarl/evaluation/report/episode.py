@@ -8,7 +8,7 @@ TITLE = "## Episode figures"
 
 
 def lines(ctx: Context) -> list[str]:
-    figs = figure_lines(ctx.evaluation.groups, ("map", "altitude", "episode_gif"), ctx.paths)
+    figs = figure_lines(ctx.figures, ("map", "altitude", "episode_gif"), ctx.paths)
     return [TITLE, "", "One evaluation episode of the trained policy: positions and coverage at t = 0, 5, …, 40 "
             "(paper Fig. 10), altitudes over time (Fig. 11), and an animation.", "",
             *(figs or ["No episode figure (no evaluation result).", ""])]

@@ -2,10 +2,10 @@
 95 % CIs and the paper's values; and the runs' own last greedy evaluation from ``metrics.csv``."""
 from __future__ import annotations
 
-from uavmarl.evaluation import paper
+from uavmarl.evaluation import paper, views
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import by_env, env_title, label, pm, table
-from uavmarl.evaluation.results import Stat
+from uavmarl.evaluation.report.format import by_env, env_title, label, pm, stat, table
+from uavmarl.evaluation.runs import Stat
 
 TITLE = "## Final results"
 METRICS = {  # metric -> (label, format)
@@ -22,27 +22,39 @@ PAPER = {"return": paper.RETURN, "support_rate": paper.SUPPORT_RATE, "qos_total"
 
 
 def lines(ctx: Context) -> list[str]:
+    return evaluated(ctx) + logged(ctx)
+
+
+def evaluated(ctx: Context) -> list[str]:
+    """The greedy evaluation's metrics per group, beside the paper's."""
     out = [TITLE, "",
            f"Greedy evaluation of each run's final checkpoint in {ctx.episodes} fresh episodes (evaluation seed "
            f"{ctx.seed}, the same worlds for every run and method): mean ± 95 % CI over the evaluation episodes of all "
-           "seeds pooled (`uavmarl.evaluation.evaluate.evaluate_runs`). \"paper\": the values the paper's Section V "
+           "seeds pooled (`uavmarl.evaluation.views.pooled`). \"paper\": the values the paper's Section V "
            "reads off its figures (training-phase curves, POMDP unless stated; `uavmarl/evaluation/paper.py`), beside "
            "the methods the paper has; — where it gives none.", ""]
     out += [f"- {n}" for n in ctx.eval_notes] + ([""] if ctx.eval_notes else [])
-    for env, groups in by_env(ctx.evaluation.groups):
+    groups = by_env(ctx.records.groups)
+    stats = views.pooled(ctx.records.episodes, METRICS) if groups else None
+    for env, methods in groups:
         header, rows = ["metric"], [[name] for name, _ in METRICS.values()]
-        for g in groups:
-            header.append(label(g.method))
+        for method in methods:
+            header.append(label(method))
             for row, (metric, (_, fmt)) in zip(rows, METRICS.items()):
-                row.append(pm(g.metrics.get(metric), fmt))
-            if g.method in paper.RETURN.get(env, {}):  # a method the paper has
+                row.append(pm(stat(stats.loc[(env, method)], metric), fmt))
+            if method in paper.RETURN.get(env, {}):  # a method the paper has
                 header.append("paper")
                 for row, metric in zip(rows, METRICS):
-                    row.append(PAPER.get(metric, {}).get(env, {}).get(g.method) or "—")
+                    row.append(PAPER.get(metric, {}).get(env, {}).get(method) or "—")
         out += [f"### {env_title(env)}", ""] + table(header, rows) + [""]
-    out += ["### Last greedy evaluation logged during training", "",
-            "From `metrics.csv`: the last `eval/` values of each run (`trainer.eval_envs` worlds) and, for learning "
-            "methods, the untrained policy's (step 0), mean ± 95 % CI over seeds.", ""]
+    return out
+
+
+def logged(ctx: Context) -> list[str]:
+    """The runs' own last greedy evaluation, from ``metrics.csv``."""
+    out = ["### Last greedy evaluation logged during training", "",
+           "From `metrics.csv`: the last `eval/` values of each run (`trainer.eval_envs` worlds) and, for learning "
+           "methods, the untrained policy's (step 0), mean ± 95 % CI over seeds.", ""]
     for env, methods in ctx.by_group.items():
         header, rows = ["metric"], [[METRICS[metric][0]] for metric in LOGGED]
         for m, rs in methods.items():

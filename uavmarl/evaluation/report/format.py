@@ -7,7 +7,8 @@ import os
 from pathlib import Path
 
 from uavmarl.evaluation.curves import ENV_LABELS, METHOD_LABELS, env_order, method_order
-from uavmarl.evaluation.results import FIGURE_KINDS, GroupResult, Stat
+from uavmarl.evaluation.figures import FIGURE_KINDS, Figures
+from uavmarl.evaluation.runs import Stat
 
 
 def pm(v: Stat | None, fmt: str = ".3g") -> str:
@@ -15,6 +16,12 @@ def pm(v: Stat | None, fmt: str = ".3g") -> str:
     if v is None or math.isnan(v.mean):
         return "—"
     return f"{v.mean:{fmt}}" if math.isnan(v.ci) else f"{v.mean:{fmt}} ± {v.ci:{fmt}}"
+
+
+def stat(row, name: str) -> Stat:
+    """The :class:`Stat` of ``name`` in a row of a :mod:`uavmarl.evaluation.views` frame (columns
+    ``(name, "mean")``, ``(name, "ci95")``)."""
+    return Stat(float(row[(name, "mean")]), float(row[(name, "ci95")]))
 
 
 def num(v: float | None, fmt: str = ".1f") -> str:
@@ -38,14 +45,13 @@ def table(header: list[str], rows: list[list[str]]) -> list[str]:
             *("| " + " | ".join(r) + " |" for r in rows)]
 
 
-def by_env(groups: list[GroupResult], evaluated_only: bool = True) -> list[tuple[str, list[GroupResult]]]:
-    """``[(env, [group, ...]), ...]`` in the paper's env and method order; only the groups with an
-    evaluated run unless ``evaluated_only`` is false."""
-    per_env: dict[str, dict[str, GroupResult]] = {}
-    for g in groups:
-        if g.runs or not evaluated_only:
-            per_env.setdefault(g.env, {})[g.method] = g
-    return [(e, [per_env[e][m] for m in method_order(per_env[e])]) for e in env_order(per_env)]
+def by_env(groups: list[tuple[str, str]]) -> list[tuple[str, list[str]]]:
+    """``[(env, [method, ...]), ...]`` of the evaluated ``(env, method)`` groups, in the paper's env
+    and method order."""
+    per_env: dict[str, list[str]] = {}
+    for env, method in groups:
+        per_env.setdefault(env, []).append(method)
+    return [(e, method_order(per_env[e])) for e in env_order(per_env)]
 
 
 class Paths:
@@ -67,21 +73,21 @@ def image(path: Path, alt: str, caption: str, paths: Paths) -> list[str]:
     return [f"![{alt}]({paths.link(path)})", "", f"*{caption}.*", ""]
 
 
-def figure_lines(groups: list[GroupResult], kinds: tuple[str, ...], paths: Paths) -> list[str]:
+def figure_lines(figures: Figures, kinds: tuple[str, ...], paths: Paths) -> list[str]:
     """The evaluation figures of ``kinds`` of each group, in env, method and kind order: a PNG as an
     image, a GIF as a link, a file that is missing named but not linked."""
     lines = []
-    for _, env_groups in by_env(groups):
-        for g in env_groups:
+    for env, methods in by_env(list(figures)):
+        for method in methods:
             for kind in kinds:
-                path = g.figures.get(kind)
-                caption = f"{label(g.method)}, {g.env.upper()}: {FIGURE_KINDS[kind]}"
+                path = figures[(env, method)].get(kind)
+                caption = f"{label(method)}, {env.upper()}: {FIGURE_KINDS[kind]}"
                 if path is None:
                     continue
                 if not Path(path).is_file():
-                    lines += [f"- {g.key} {kind}: listed by the evaluation but not found at `{path}`", ""]
+                    lines += [f"- {env}/{method} {kind}: listed by the evaluation but not found at `{path}`", ""]
                 elif Path(path).suffix.lower() == ".gif":
                     lines += [f"- [{caption}]({paths.link(path)})", ""]
                 else:
-                    lines += image(path, f"{g.key} {kind}", caption, paths)
+                    lines += image(path, f"{env}/{method} {kind}", caption, paths)
     return lines

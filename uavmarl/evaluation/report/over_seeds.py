@@ -3,12 +3,12 @@ Student-t CI and rliable's IQM, mean, performance profile and probability of imp
 (uavmarl/evaluation/aggregates.py)."""
 from __future__ import annotations
 
-from uavmarl.evaluation import aggregates
+from uavmarl.evaluation import aggregates, views
 from uavmarl.evaluation.aggregates import Aggregates, Estimate
 from uavmarl.evaluation.curves import COLORS
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import by_env, env_title, image, label, pm, table
-from uavmarl.evaluation.results import Stat
+from uavmarl.evaluation.runs import Stat
 
 TITLE = "## Aggregates over seeds (rliable)"
 
@@ -35,9 +35,10 @@ def lines(ctx: Context) -> list[str]:
            f"of runs) with 95 % stratified-bootstrap CIs ({ctx.reps} resamples, seed {ctx.seed}), the performance "
            "profile (the fraction of runs scoring above τ) and the probability of improvement P(X > Y) that a run of "
            "X scores above a run of Y (Mann-Whitney U / (n_X n_Y); ties count one half).", ""]
-    envs = by_env(ctx.evaluation.groups)
-    for env, groups in envs:
-        scores = {g.method: g.per_run["return"] for g in groups}
+    envs = by_env(ctx.records.groups)
+    runs = views.per_run(ctx.records.episodes) if envs else None
+    for env, methods in envs:
+        scores = {m: runs[(runs["env"] == env) & (runs["method"] == m)]["return"].tolist() for m in methods}
         agg = aggregates.aggregate(scores, reps=ctx.reps, seed=ctx.seed)
         labels = {m: label(m) for m in scores}
         rows = [[labels[m], str(len(v)), pm(Stat.of(v), ".1f"), interval(agg.mean[m], ".1f"), interval(agg.iqm[m], ".1f")]

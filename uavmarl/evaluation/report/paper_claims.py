@@ -2,7 +2,7 @@
 (:mod:`uavmarl.evaluation.claims`): shown, reversed, or not separated at 95 %."""
 from __future__ import annotations
 
-from uavmarl.evaluation import claims, paper
+from uavmarl.evaluation import claims, paper, views
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.final_results import METRICS
 from uavmarl.evaluation.report.format import env_title, label, pm, table
@@ -17,7 +17,7 @@ def lines(ctx: Context) -> list[str]:
            "a claim X > Y is **shown** when X's CI lies wholly above Y's, **reversed** when wholly below, and **not "
            "separated** when they overlap (a claim X ≈ Y: **level** when they overlap); **not tested** with fewer than "
            f"{claims.MIN_RUNS} runs of either. P(X > Y) is the probability of improvement over the pairs of runs.", ""]
-    found = claims.verdicts(ctx.evaluation, paper.CLAIMS)
+    found = claims.verdicts(views.per_run(ctx.records.episodes), paper.CLAIMS) if ctx.records.groups else []
     rows = []
     for v in found:
         c = v.claim

@@ -2,9 +2,9 @@
 paper's Fig. 4."""
 from __future__ import annotations
 
-from uavmarl.evaluation import paper
+from uavmarl.evaluation import paper, views
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import by_env, env_title, figure_lines, label, pm, table
+from uavmarl.evaluation.report.format import by_env, env_title, figure_lines, label, pm, stat, table
 
 TITLE = "## Per-agent return and QoS"
 
@@ -14,17 +14,20 @@ def lines(ctx: Context) -> list[str]:
            "Each agent's return per episode and the QoS it serves, summed over UEs and steps (mean ± 95 % CI over the "
            "evaluation episodes of all seeds); agent `b4` (the last) is the Proposed leader. Paper: Fig. 4 (POMDP, "
            "training; the QoS per agent of Fig. 7 has no numbers).", ""]
-    for env, groups in by_env(ctx.evaluation.groups):
-        n = max(len(g.per_agent_return) for g in groups)
+    groups = by_env(ctx.records.groups)
+    agents = views.per_agent(ctx.records.episodes) if groups else None
+    for env, methods in groups:
+        per_method = {m: agents.loc[(env, m)] for m in methods}  # index: agent
+        n = max(len(a) for a in per_method.values())
         header, rows = ["agent"], [[f"b{i + 1}"] for i in range(n)]
-        for g in groups:
-            header += [f"{label(g.method)} return", f"{label(g.method)} QoS"]
+        for method, a in per_method.items():
+            header += [f"{label(method)} return", f"{label(method)} QoS"]
             for i, row in enumerate(rows):
-                row += [pm(g.per_agent_return[i], ".1f"), pm(g.per_agent_qos[i], ".2f")] if i < len(g.per_agent_return) else ["—", "—"]
-            values = paper.PER_AGENT_RETURN.get(g.method, [])
+                row += [pm(stat(a.loc[i], "return"), ".1f"), pm(stat(a.loc[i], "qos"), ".2f")] if i in a.index else ["—", "—"]
+            values = paper.PER_AGENT_RETURN.get(method, [])
             if env == "pomdp" and any(values):
                 header.append("paper return")
                 for i, row in enumerate(rows):
                     row.append((values[i] if n == len(values) else None) or "—")
         out += [f"### {env_title(env)}", ""] + table(header, rows) + [""]
-    return out + figure_lines(ctx.evaluation.groups, ("per_agent",), ctx.paths)
+    return out + figure_lines(ctx.figures, ("per_agent",), ctx.paths)

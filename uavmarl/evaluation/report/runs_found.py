@@ -8,7 +8,7 @@ from pathlib import Path
 from uavmarl.evaluation.loading import read_checkpoint
 from uavmarl.training.checkpoint import CHECKPOINT
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import by_env, label, table
+from uavmarl.evaluation.report.format import label, table
 from uavmarl.evaluation.runs import Run
 
 TITLE = "## Runs found"
@@ -49,7 +49,8 @@ def inspect_runs(runs: list[Run]) -> tuple[list[Run], dict[Path, list[str]]]:
 
 
 def lines(ctx: Context) -> list[str]:
-    evaluated = {(g.env, g.method): len(g.runs) for _, gs in by_env(ctx.evaluation.groups) for g in gs}
+    episodes = ctx.records.episodes
+    evaluated = episodes.groupby(["env", "method"])["run"].nunique().to_dict() if len(episodes) else {}
     rows = []
     for env, methods in ctx.by_group.items():
         for m, rs in methods.items():
@@ -62,8 +63,7 @@ def lines(ctx: Context) -> list[str]:
     out += table(["env", "method", "seeds", "episodes trained (configured)", "runs evaluated"], rows) if rows else ["No readable run."]
     out += ["", "### Skipped or partial runs", ""]
     items = [(p, [r]) for p, r in ctx.unreadable] + sorted(ctx.problems.items())
-    items += [(Path(p), [f"evaluation skipped {p}: {reason}"]) for _, gs in by_env(ctx.evaluation.groups, evaluated_only=False)
-              for g in gs for p, reason in g.skipped]
+    items += [(Path(p), [f"evaluation skipped {p}: {reason}"]) for p, reason in zip(ctx.records.skipped["run"], ctx.records.skipped["reason"])]
     if not items:
         out.append("None: every run is complete and readable.")
     short = ctx.paths.short
