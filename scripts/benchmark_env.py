@@ -28,7 +28,6 @@ import os
 import platform
 import resource
 import statistics
-import subprocess
 import sys
 import time
 from datetime import datetime, timezone
@@ -37,14 +36,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 START, END = "<!-- env-benchmark:start -->", "<!-- env-benchmark:end -->"
 TARGET_RATE, TARGET_E, TARGET_RATIO = 100_000, 4096, 100
-
-
-def cpu_name() -> str:
-    path = Path("/proc/cpuinfo")
-    for line in path.read_text().splitlines() if path.exists() else []:
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor() or "unknown CPU"
 
 
 def measure(num_envs: int, device: str, threads: int, repeats: int, min_seconds: float, seed: int) -> dict:
@@ -94,15 +85,13 @@ def measure(num_envs: int, device: str, threads: int, repeats: int, min_seconds:
         ms_per_step=sec / steps * 1e3, spread=(max(times) - min(times)) / sec,
         peak_rss_mib=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,  # KiB on Linux
         peak_cuda_mib=torch.cuda.max_memory_allocated(dev) / 2**20 if cuda else None,
-        device=str(dev), device_name=torch.cuda.get_device_name(dev) if cuda else cpu_name(),
+        device=str(dev), device_name=torch.cuda.get_device_name(dev) if cuda else platform.processor(),
         n_ues=env.cfg.n_ues, n_agents=M, n_nonagents=env.cfg.n_nonagents, overlap_rows=env.cfg.overlap_raster_rows,
     )
 
 
 def section(args: argparse.Namespace, results: list[dict], load: tuple[float, float]) -> str:
-    import tensordict
-    import torch
-    import torchrl
+    from uavmarl import bench
 
     cuda = results[0]["peak_cuda_mib"] is not None
     base = args.baseline_label or (args.baseline_src and Path(args.baseline_src).name)
@@ -128,18 +117,14 @@ def section(args: argparse.Namespace, results: list[dict], load: tuple[float, fl
             ratio = rate[TARGET_E] / rate[1]
             verdicts.append(f"- {threads} thread(s): E = {TARGET_E} / E = 1 throughput ratio = {ratio:.0f}×, target "
                             f"≥ {TARGET_RATIO}×: **{'met' if ratio >= TARGET_RATIO else 'not met'}**.")
-    argv = [f'"{a}"' if " " in a else a for a in sys.argv[1:]]
-    if args.note:  # the note is printed in full below
-        argv[argv.index(f'"{args.note}"' if " " in args.note else args.note)] = '"<the note below>"'
-    cmd = "python scripts/benchmark_env.py " + " ".join(argv)
+    argv = ["<the note below>" if a == args.note else a for a in sys.argv[1:]] if args.note else None  # the note in full below
+    cmd = bench.command("scripts/benchmark_env.py", argv)
     spread = max(r["spread"] for r in results)
     dev = results[0]["device"]
-    machine = (f"{results[0]['device_name']} ({dev}), " if dev.startswith("cuda") else "") + \
-        f"{cpu_name()}, {os.cpu_count()} cores; torch {torch.__version__}, torchrl {torchrl.__version__}, " \
-        f"tensordict {tensordict.__version__}; Python {platform.python_version()}"
+    machine = (f"{results[0]['device_name']} ({dev}), " if dev.startswith("cuda") else "") + bench.machine()
     return "\n".join([
         START, "## Environment throughput", "",
-        f"Command: `{cmd.strip()}`  ",
+        f"Command: `{cmd}`  ",
         f"Machine: {machine}  ",
         f"Date: {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}; 1-minute load average {load[0]:.2f} before, "
         f"{load[1]:.2f} after (the benchmark itself keeps one or two cores busy).",
@@ -157,16 +142,6 @@ def section(args: argparse.Namespace, results: list[dict], load: tuple[float, fl
         *([f"\n{args.note}"] if args.note else []),
         "", *lines, "", *verdicts, END,
     ])
-
-
-def write(out: Path, text: str) -> None:
-    doc = out.read_text() if out.exists() else "# Benchmarks\n"
-    if START in doc and END in doc:
-        doc = doc[: doc.index(START)] + text + doc[doc.index(END) + len(END):]
-    else:
-        doc = doc.rstrip() + "\n\n" + text + "\n"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(doc)
 
 
 def main() -> None:
@@ -187,9 +162,10 @@ def main() -> None:
     p.add_argument("--worker", type=json.loads, help=argparse.SUPPRESS)  # internal: one measurement, JSON out
     args = p.parse_args()
     if args.worker is not None:
-        print(json.dumps(measure(**args.worker)))
+        print("RESULT", json.dumps(measure(**args.worker)))
         return
-    from uavmarl.training.threads import resolve_num_threads  # here: a --baseline-src worker may predate it
+    from uavmarl import bench  # here: a --baseline-src worker's uavmarl may predate these
+    from uavmarl.training.threads import resolve_num_threads
 
     load_before = os.getloadavg()[0]
     args.num_threads = [resolve_num_threads(v, jobs=1) for v in args.num_threads]  # "auto" -> an int, once
@@ -211,17 +187,16 @@ def main() -> None:
     if args.no_write:
         print(text)
     else:
-        write(args.out, text)
+        bench.write_section(args.out, START, END, text)
         print(f"wrote {args.out}")
 
 
 def run_worker(job: dict, src: str | None = None) -> dict:
     """One measurement in a fresh process; ``src`` puts another checkout's ``uavmarl`` first on the path."""
-    env = dict(os.environ)
-    if src:
-        env["PYTHONPATH"] = os.pathsep.join([str(Path(src).resolve()), *filter(None, [env.get("PYTHONPATH")])])
-    out = subprocess.run([sys.executable, __file__, "--worker", json.dumps(job)], check=True, capture_output=True, text=True, env=env)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    from uavmarl import bench
+
+    proc = bench.start_python([str(Path(__file__).resolve()), "--worker", json.dumps(job)], None if src is None else Path(src))
+    return json.loads(bench.result_of(proc, f"E = {job['num_envs']}" + (f" in {src}" if src else "")))
 
 
 def threads_arg(text: str) -> int | str:

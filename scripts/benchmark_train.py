@@ -29,32 +29,36 @@ import argparse
 import json
 import math
 import os
-import platform
 import statistics
 import subprocess
-import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
-import torch
+from uavmarl import bench
 
 ROOT = Path(__file__).resolve().parents[1]
 START, END = "<!-- train-benchmark:start -->", "<!-- train-benchmark:end -->"
 Q_START, Q_END = "<!-- quality-benchmark:start -->", "<!-- quality-benchmark:end -->"
 S_START, S_END = "<!-- scaling-benchmark:start -->", "<!-- scaling-benchmark:end -->"
-# run inside the measured tree: its own package, its own configs
-CHILD = r"""
-import csv, json, resource, statistics, sys, tempfile, time
+# run inside the measured tree: its own package, its own configs; argv: tree, method, [...], overrides (JSON)
+PRELUDE = r"""
+import json, sys, tempfile, time
 from pathlib import Path
-tree, method, iterations, overrides = sys.argv[1], sys.argv[2], int(sys.argv[3]), json.loads(sys.argv[4])
+tree, method, overrides = sys.argv[1], sys.argv[2], json.loads(sys.argv[-1])
 sys.path.insert(0, tree)
-import torch
 from hydra import compose, initialize_config_dir
 from uavmarl.envs import UAVBSEnv
 from uavmarl.training import train
-with initialize_config_dir(config_dir=str(Path(tree) / "configs"), version_base=None):
-    cfg = compose("config", overrides=[f"method={method}", "trainer.progress=false", "trainer.eval_every=0",
-                                        "trainer.warmup_episodes=0", *overrides])
+def composed(*extra):
+    with initialize_config_dir(config_dir=str(Path(tree) / "configs"), version_base=None):
+        return compose("config", overrides=[f"method={method}", "trainer.progress=false", *extra, *overrides])
+"""
+# throughput: the world alone, then --iterations of training after a warm-up one
+CHILD = PRELUDE + r"""
+import csv, resource, statistics
+import torch
+iterations = int(sys.argv[3])
+cfg = composed("trainer.eval_every=0", "trainer.warmup_episodes=0")
 cfg.trainer.episodes = cfg.num_envs * (iterations + 1)
 cfg.trainer.checkpoint_every = iterations + 1
 env = UAVBSEnv(cfg.env, num_envs=cfg.num_envs, seed=0)  # the world alone: random actions, one episode of
@@ -77,17 +81,9 @@ print("RESULT", json.dumps({"fps": statistics.median(fps), "steps": T, "env_sps"
 
 
 # the same run with its evaluations on the validation worlds, timed without them
-QUALITY_CHILD = r"""
-import json, sys, tempfile, time
-from pathlib import Path
-tree, method, overrides = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
-sys.path.insert(0, tree)
-from hydra import compose, initialize_config_dir
+QUALITY_CHILD = PRELUDE + r"""
 import uavmarl.training.loop as loop
-from uavmarl.envs import UAVBSEnv
-from uavmarl.training import train
-with initialize_config_dir(config_dir=str(Path(tree) / "configs"), version_base=None):
-    cfg = compose("config", overrides=[f"method={method}", "trainer.progress=false", *overrides])
+cfg = composed()
 t, real, points, spent = cfg.trainer, loop.evaluate, [], [0.0]
 start = time.perf_counter()
 def on_validation_worlds(method, env):
@@ -103,36 +99,18 @@ print("RESULT", json.dumps({"points": points, "wall_s": time.perf_counter() - st
 """
 
 
-def cpu_name() -> str:
-    for line in Path("/proc/cpuinfo").read_text().splitlines() if Path("/proc/cpuinfo").exists() else []:
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor() or "unknown CPU"
-
-
 def measure(tree: Path, method: str, iterations: int, overrides: list[str]) -> dict:
     """Median training frames/s of one fresh training process in ``tree``."""
-    env = dict(os.environ, PYTHONPATH=str(tree))
-    proc = subprocess.run([sys.executable, "-c", CHILD, str(tree), method, str(iterations), json.dumps(overrides)],
-                          capture_output=True, text=True, env=env, cwd=tree)
-    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT ")]
-    if proc.returncode != 0 or not lines:
-        raise RuntimeError(f"benchmark of {method} in {tree} failed:\n{proc.stderr[-3000:]}")
-    return json.loads(lines[-1][len("RESULT "):])
+    proc = bench.start_python(["-c", CHILD, str(tree), method, str(iterations), json.dumps(overrides)], tree)
+    return json.loads(bench.result_of(proc, f"{method} in {tree}"))
 
 
 def start_quality(tree: Path, method: str, overrides: list[str]) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=str(tree))
-    return subprocess.Popen([sys.executable, "-c", QUALITY_CHILD, str(tree), method, json.dumps(overrides)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=tree)
+    return bench.start_python(["-c", QUALITY_CHILD, str(tree), method, json.dumps(overrides)], tree)
 
 
 def finish(proc: subprocess.Popen, what: str) -> dict:
-    out, err = proc.communicate()
-    lines = [ln for ln in out.splitlines() if ln.startswith("RESULT ")]
-    if proc.returncode != 0 or not lines:
-        raise RuntimeError(f"benchmark of {what} failed:\n{err[-3000:]}")
-    return json.loads(lines[-1][len("RESULT "):])
+    return json.loads(bench.result_of(proc, what))
 
 
 def first_reach(points: list, target: float) -> float | None:
@@ -202,15 +180,6 @@ def scaling(args) -> tuple[list[str], list[str]]:
     return head, rows
 
 
-def write_section(path: Path, start: str, end: str, section: str) -> None:
-    text = path.read_text() if path.exists() else "# Benchmarks\n"
-    if start in text:
-        text = text[: text.index(start)] + section + text[text.index(end) + len(end):]
-    else:
-        text = text.rstrip() + "\n\n" + section + "\n"
-    path.write_text(text)
-
-
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--methods", nargs="+", default=["proposed", "comp1", "comp2", "random"])
@@ -239,16 +208,14 @@ def main() -> None:
     if args.baseline_src is not None:
         variants.append((args.baseline_label, args.baseline_src.resolve(), common))
     when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    machine = (f"Machine: {cpu_name()}, {os.cpu_count()} cores, {args.threads} torch thread(s) per run, torch {torch.__version__}; "
+    machine = (f"Machine: {bench.machine()}; {args.threads} torch thread(s) per run; "
                f"{when}; 1-minute load average {load_before:.2f} before, {{after:.2f}} after.  ")
     if args.agents:
         args.overrides = [f"num_envs={args.num_envs}", *args.overrides]
         head, rows = scaling(args)
         print("\n".join(head + rows))
-        cmd = " ".join(["python scripts/benchmark_train.py --agents", *map(str, args.agents), "--ues", *map(str, args.ues),
-                        f"--methods {args.methods[0]}", f"--iterations {args.iterations}", f"--threads {args.threads}",
-                        f"--num-envs {args.num_envs}", *args.overrides[1:]])
-        write_section(args.out, S_START, S_END, "\n".join([
+        cmd = bench.command("scripts/benchmark_train.py")
+        bench.write_section(args.out, S_START, S_END, "\n".join([
             S_START, "## Cost as the world grows", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
             "Env steps/s: the world alone, uniform random actions, three episodes through `step_and_maybe_reset` after one of "
             "warm-up; training "
@@ -260,12 +227,8 @@ def main() -> None:
         variants.append(("this tree", ROOT, common))
         head, rows = quality(args, variants)
         print("\n".join(head + rows))
-        cmd = " ".join(["python scripts/benchmark_train.py --to-quality", *(f"{q:g}" for q in args.to_quality),
-                        f"--methods {' '.join(args.methods)}", f"--repeats {args.repeats}", f"--threads {args.threads}",
-                        *(["--parallel"] if args.parallel else []),
-                        *([f"--baseline-src {args.baseline_src} --baseline-label {args.baseline_label}"] if args.baseline_src else []),
-                        *args.overrides])
-        write_section(args.out, Q_START, Q_END, "\n".join([
+        cmd = bench.command("scripts/benchmark_train.py")
+        bench.write_section(args.out, Q_START, Q_END, "\n".join([
             Q_START, "## Time to quality", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
             "Wall time of training with the benchmark's evaluations (the validation worlds at every `eval_every`) taken out; "
             "a target counts at the first evaluation at or above it.", "", *head, *rows, Q_END]))
@@ -291,11 +254,7 @@ def main() -> None:
     head = ["| method | variant | training frames/s (median) | vs first variant | projected `trainer=paper` (50 000 episodes) |",
             "|---|---|---|---|---|"]
     print("\n".join(head + rows))
-    cmd = " ".join(["python scripts/benchmark_train.py", f"--methods {' '.join(args.methods)}",
-                    f"--iterations {args.iterations}", f"--repeats {args.repeats}", f"--threads {args.threads}",
-                    *(["--no-compile"] if args.no_compile else []),
-                    *([f"--baseline-src {args.baseline_src} --baseline-label {args.baseline_label}"] if args.baseline_src else []),
-                    *args.overrides])
+    cmd = bench.command("scripts/benchmark_train.py")
     section = "\n".join([
         START, "## Training throughput", "",
         f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
@@ -303,7 +262,7 @@ def main() -> None:
         "the projection is 50 000 x 40 frames at that rate (evaluation not included).", "",
         *head, *rows, END,
     ])
-    write_section(args.out, START, END, section)
+    bench.write_section(args.out, START, END, section)
 
 
 if __name__ == "__main__":

@@ -6,12 +6,11 @@
 from __future__ import annotations
 
 import argparse
-import shlex
-import sys
 from pathlib import Path
 
 import torch
 
+from uavmarl import bench
 from uavmarl.envs.config import load_env_config
 from uavmarl.evaluation.flops import format_table, measure, render_doc
 
@@ -30,9 +29,8 @@ def main(argv: list[str] | None = None) -> None:
           f"(forward FLOPs, batch size 1, matmuls only at 2 per multiply-add; paper column: the paper's own setting)")
     print(format_table(report))
     if args.output is not None:
-        command = "python scripts/flops.py " + shlex.join(sys.argv[1:] if argv is None else argv)
         args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text(render_doc(report, command.strip()))
+        args.output.write_text(render_doc(report, bench.command("scripts/flops.py", argv)))
         print(f"wrote {args.output}")
 
 
