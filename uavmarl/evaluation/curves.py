@@ -1,7 +1,8 @@
 """Learning-curve figures of a sweep, from each run's ``metrics.csv`` (the paper's Figs. 3-5 and 8).
 
 Per env (``pomdp``, ``fomdp``), one PNG per quantity with one line per method: the mean over
-seeds and its 95 % confidence band (Student t, :func:`uavmarl.evaluation.runs.mean_ci95`).
+seeds and its 95 % confidence band (Student t, :func:`uavmarl.evaluation.views.ci95`), pandas frames
+of step by seed.
 
 - ``<env>_return.png``, ``<env>_support_rate.png``, ``<env>_qos_total.png``, ``<env>_overlap.png``:
   two panels, the greedy evaluations (``eval/``, step 0 = the untrained policy) and the
@@ -25,15 +26,17 @@ from __future__ import annotations
 
 import math
 import re
-import statistics
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 from matplotlib.figure import Figure
 
 from uavmarl.evaluation.plots_episode import DPI, save_png
-from uavmarl.evaluation.runs import Run, mean_ci95
+from uavmarl.evaluation.runs import Run
+from uavmarl.evaluation.views import ci95
 
 FIGSIZE = (11.0, 4.5)  # inches: 1100 x 450 px, two panels
 GRID_FIGSIZE = (11.0, 7.0)  # 1100 x 700 px, one panel per agent
@@ -78,50 +81,45 @@ class Curve:
 def seed_curve(runs: list[Run], name: str) -> Curve | None:
     """Mean and 95 % CI half-width over ``runs`` (seeds) of metric ``name`` at each step the
     seeds share; ``None`` if no run logged it."""
-    series = [r.metrics[name] for r in runs if r.metrics.get(name)]
-    if not series:
+    seeds = pd.DataFrame({i: pd.Series(r.metrics[name], dtype=float) for i, r in enumerate(runs) if r.metrics.get(name)})
+    if seeds.empty:
         return None
-    common = set.intersection(*(set(s) for s in series))
-    union = set().union(*(set(s) for s in series))
+    seeds = seeds.sort_index()  # index: step, one column per seed
+    common = seeds.index[seeds.notna().all(axis=1)]
     note = None
-    if common:
-        steps = sorted(common)
-        if len(common) < len(union):
+    if len(common):
+        if len(common) < len(seeds):
             note = (f"{name}: seeds logged different steps; aligned on the {len(common)} steps all "
-                    f"{len(series)} share (to episode {steps[-1]}; {len(union) - len(common)} more left out)")
+                    f"{seeds.shape[1]} share (to episode {common[-1]}; {len(seeds) - len(common)} more left out)")
+        seeds = seeds.loc[common]
     else:
-        steps = sorted(union)
         note = f"{name}: seeds share no step; each step averages the seeds that logged it"
-    stats = [mean_ci95([s.get(step, math.nan) for s in series]) for step in steps]
-    return Curve(steps, [m for m, _ in stats], [h for _, h in stats], len(series), note)
+    ci = seeds.apply(ci95, axis=1)
+    return Curve([int(s) for s in seeds.index], seeds.mean(axis=1).tolist(), ci.tolist(), seeds.shape[1], note)
 
 
-def slice_index(step: int, total: int, n_bins: int = N_BINS) -> int:
-    """Slice of step ``step`` in a run of ``total`` episodes: ``k`` for steps in
-    ``(k total/n, (k+1) total/n]``, clamped to ``[0, n-1]``."""
-    k = -(-n_bins * step // total) - 1  # ceil(n step / total) - 1
-    return min(max(k, 0), n_bins - 1)
+def slice_index(step, total: int, n_bins: int = N_BINS):
+    """Slice of step ``step`` (an int or an array of them) in a run of ``total`` episodes: ``k`` for
+    steps in ``(k total/n, (k+1) total/n]``, clamped to ``[0, n-1]``."""
+    return np.clip(-(-n_bins * np.asarray(step) // total) - 1, 0, n_bins - 1)  # ceil(n step / total) - 1
 
 
 def bin_tenths(run: Run, name: str, total: int | None = None, n_bins: int = N_BINS) -> list[float]:
     """``run``'s metric ``name`` averaged within each of ``n_bins`` equal slices of its
     ``total`` episodes (default: its configured ``trainer.episodes``, else its last step);
     NaN for a slice without values."""
-    series = {s: v for s, v in run.metrics.get(name, {}).items() if not math.isnan(v)}
-    total = total or run.episodes or max(series, default=0)
-    if not series or total <= 0:
+    series = pd.Series(run.metrics.get(name, {}), dtype=float).dropna()
+    total = total or run.episodes or int(series.index.max() if len(series) else 0)
+    if series.empty or total <= 0:
         return [math.nan] * n_bins
-    bins: list[list[float]] = [[] for _ in range(n_bins)]
-    for step, v in series.items():
-        bins[slice_index(step, total, n_bins)].append(v)
-    return [statistics.fmean(b) if b else math.nan for b in bins]
+    means = series.groupby(slice_index(series.index.to_numpy(), total, n_bins)).mean()
+    return means.reindex(range(n_bins)).tolist()
 
 
 def binned_curve(runs: list[Run], name: str, n_bins: int = N_BINS) -> tuple[list[float], list[float], int]:
     """Per slice, the mean over seeds of each seed's slice average, and its 95 % CI; seeds count."""
-    per_run = [bin_tenths(r, name, n_bins=n_bins) for r in runs if r.metrics.get(name)]
-    stats = [mean_ci95([b[k] for b in per_run]) for k in range(n_bins)]
-    return [m for m, _ in stats], [h for _, h in stats], len(per_run)
+    per_run = pd.DataFrame([bin_tenths(r, name, n_bins=n_bins) for r in runs if r.metrics.get(name)], columns=range(n_bins))
+    return per_run.mean().tolist(), per_run.apply(ci95).tolist(), len(per_run)
 
 
 # ---------------------------------------------------------------- grouping
@@ -155,8 +153,8 @@ def _n_agents(groups: dict[str, list[Run]]) -> int:
 
 def reference_level(runs: list[Run], name: str) -> float:
     """The mean of metric ``name`` over every logged step of ``runs`` (NaN if none logged it)."""
-    values = [v for r in runs for v in r.metrics.get(name, {}).values() if not math.isnan(v)]
-    return statistics.fmean(values) if values else math.nan
+    values = pd.Series([v for r in runs for v in r.metrics.get(name, {}).values()], dtype=float).dropna()
+    return float(values.mean()) if len(values) else math.nan
 
 
 def _reference_line(ax, method: str, runs: list[Run], name: str) -> bool:
