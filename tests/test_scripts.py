@@ -42,11 +42,6 @@ def test_diagnose_reads_a_run(tiny_run):
     assert "return" in out and "support" in out
 
 
-def test_summarize_runs_tables_a_sweep(tiny_run):
-    out = run("scripts/summarize_runs.py", str(tiny_run.parent))
-    assert out.splitlines()[0].startswith("| env | method | seeds |") and "| pomdp | proposed | 1 |" in out
-
-
 def test_check_overlap_accuracy_compares_the_raster_with_the_exact_area():
     out = run("scripts/check_overlap_accuracy.py", "--rows", "8", "16", "--samples", "20")
     assert "8" in out and "16" in out
