@@ -238,9 +238,11 @@ def test_loss_rejects_unknown_objective():
         make_method("method=proposed", "method.value_target=max")
 
 
-def test_dqn_td_target_by_hand():
-    """Independent Q-learning: target = r + gamma (1 - terminated) max_a Qt_m(a)."""
-    cfg, env, method = make_method("method=comp1", "method.gamma=0.7")
+@pytest.mark.parametrize("double", [False, True])
+def test_dqn_td_target_by_hand(double):
+    """Independent Q-learning: target = r + gamma (1 - terminated) max_a Qt_m(a); double DQN:
+    r + gamma (1 - terminated) Qt_m(argmax_a Q_m(a)), the online network choosing, the target valuing."""
+    cfg, env, method = make_method("method=comp1", "method.gamma=0.7", f"method.double_dqn={str(double).lower()}")
     loss, M = method.loss, env.n_agents
     online = torch.tensor([[0.0, 1, 2, 3, 4, 5, 6], [-1.0, 4, 0, 2, 2, 7, 1]])  # [M, A]
     target = torch.tensor([[3.0, 1, 9, 0, 0, 0, 2], [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.25]])
@@ -250,7 +252,8 @@ def test_dqn_td_target_by_hand():
     want = 0.0
     for b in range(3):
         for m in range(M):
-            y = REWARD[b, m, 0] + 0.7 * (1.0 - float(TERMINATED[b, m, 0])) * target[m].max()
+            next_value = target[m, online[m].argmax()] if double else target[m].max()  # agent 0: 2 against 9
+            y = REWARD[b, m, 0] + 0.7 * (1.0 - float(TERMINATED[b, m, 0])) * next_value
             want += (online[m, ACTION[b, m]] - y) ** 2
     assert out["loss"].item() == pytest.approx(float(want) / (3 * M), rel=1e-5)
 

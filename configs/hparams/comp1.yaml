@@ -21,6 +21,7 @@ hydra:
       n_startup_trials: 8
     params:
       method.gamma: choice(0.5, 0.7, 0.8, 0.9)
+      method.double_dqn: choice(false, true)
       method.reward: choice(team, individual)
       method.reward_scale: tag(log, interval(0.01, 1.0))
       method.lr: tag(log, interval(1e-4, 3e-3))

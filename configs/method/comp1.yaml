@@ -23,3 +23,4 @@ eps_anneal_fraction: 0.5
 target_update: soft
 target_update_episodes: 20
 tau: 0.01
+double_dqn: false           # true: the next action by the online network, its value by the target network

@@ -1,5 +1,7 @@
 """Comp1: independent Q-learning with TorchRL's ``DQNLoss``: one DNN per agent on its own
-observation, a target network and epsilon-greedy exploration."""
+observation, a target network and epsilon-greedy exploration; with ``method.double_dqn`` the TD
+target's next action is the online network's argmax, valued by the target network (van Hasselt
+et al., 2016), instead of the target network's max."""
 from __future__ import annotations
 
 from tensordict.nn import TensorDictModule
@@ -21,7 +23,7 @@ class IndependentQLearning(OffPolicyMethod):
             QValueModule(action_value_key=ACTION_VALUE, spec=env.full_action_spec_unbatched,
                          out_keys=[env.action_key, ACTION_VALUE, CHOSEN]),
         )
-        self.loss = DQNLoss(qnet, delay_value=True, action_space=env.full_action_spec_unbatched["agents", "action"])
+        self.loss = DQNLoss(qnet, delay_value=True, double_dqn=cfg.double_dqn, action_space=env.full_action_spec_unbatched["agents", "action"])
         self.loss.set_keys(
             action_value=ACTION_VALUE, action=env.action_key, value=CHOSEN, reward=env.reward_key,
             done=("agents", "done"), terminated=("agents", "terminated"),

@@ -71,8 +71,9 @@ class PlannerConfig(MethodConfig):
 
 
 @dataclasses.dataclass(kw_only=True)
-class IQLConfig(MethodConfig):
-    """Independent Q-learning (Comp1); also the exploration, targets and optimiser of :class:`CTDESACConfig`."""
+class OffPolicyConfig(MethodConfig):
+    """What the replay-based learners share: the actor, the reward, the optimiser, the exploration
+    and the target networks."""
 
     actor: ActorConfig
     reward: str = choice("team", "individual")
@@ -94,7 +95,14 @@ class IQLConfig(MethodConfig):
 
 
 @dataclasses.dataclass(kw_only=True)
-class CTDESACConfig(IQLConfig):
+class IQLConfig(OffPolicyConfig):
+    """Independent Q-learning (Comp1)."""
+
+    double_dqn: bool  # the TD target's next action chosen by the online network, valued by the target one
+
+
+@dataclasses.dataclass(kw_only=True)
+class CTDESACConfig(OffPolicyConfig):
     """The CTDE discrete-SAC actor-critic (Proposed, Comp2)."""
 
     critic: CriticConfig

@@ -129,18 +129,22 @@ def resolve_checkpoint(resume: str) -> Path:
         raise FileNotFoundError(f"resume: {err}") from None
 
 
-# fields added since older checkpoints were written, with the value those runs had in effect,
-# and fields removed since (read by nothing then either)
-ADDED_FIELDS = {"method.actor.share_params": False, "method.critic.advantage": "own"}
+# fields added since older checkpoints were written: the value those runs had in effect, and the
+# method.algorithm values the field belongs to (None: every one that has its parent node); and
+# fields removed since (read by nothing then either)
+ADDED_FIELDS = {"method.actor.share_params": (False, None), "method.critic.advantage": ("own", None),
+                "method.double_dqn": (False, ("iql",))}
 REMOVED_FIELDS = ("env.interferer_boresight",)
 
 
 def upgrade_config(cfg: DictConfig) -> DictConfig:
     """An older checkpoint's config in today's schema: each of :data:`ADDED_FIELDS` its node has
     not got set to the old value, each of :data:`REMOVED_FIELDS` dropped; in place."""
-    for key, value in ADDED_FIELDS.items():
+    for key, (value, algorithms) in ADDED_FIELDS.items():
         parent, _, leaf = key.rpartition(".")
         node = OmegaConf.select(cfg, parent)
+        if algorithms is not None and OmegaConf.select(cfg, "method.algorithm") not in algorithms:
+            continue
         if isinstance(node, DictConfig) and leaf not in node:
             node[leaf] = value
     for key in REMOVED_FIELDS:
