@@ -19,9 +19,9 @@ import argparse
 import torch
 
 from uavmarl.envs import UAVBSEnv
+from uavmarl.envs.metrics import episode_values
 from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.evaluation.loading import load_trained
-from uavmarl.envs.metrics import episode_values
 
 
 def action_values(method, td):

@@ -9,13 +9,12 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 from tensordict import TensorDict
+from test_resume import TINY as RESUME_TINY
 
 import uavmarl.training.loop as loop
 from uavmarl.envs import UAVBSEnv
 from uavmarl.training import train
 from uavmarl.training.buffer_codec import pack, unpack
-
-from test_resume import TINY as RESUME_TINY
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
 REPO = Path(__file__).resolve().parents[1]

@@ -3,12 +3,11 @@ from __future__ import annotations
 
 import pytest
 import torch
+from conftest import SPEC, ObsLayout
 from tensordict import TensorDict
 from torchrl.envs.utils import check_env_specs
 
 from uavmarl.envs import UAVBSEnv
-
-from conftest import SPEC, ObsLayout
 
 L, H = SPEC["map_size"], SPEC["max_alt"]
 SCALE = torch.tensor([L, L, H])

@@ -25,6 +25,7 @@ from PIL import Image
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 import uavmarl.training.loop as loop
+from uavmarl.envs.metrics import episode_metrics
 from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation import views
 from uavmarl.evaluation.episodes import served_counts, states
@@ -33,7 +34,6 @@ from uavmarl.evaluation.loading import load_trained, untrained_like
 from uavmarl.evaluation.records import evaluate, play
 from uavmarl.evaluation.views import METRICS, energy_gain_pct
 from uavmarl.training import train
-from uavmarl.envs.metrics import episode_metrics
 
 REPO = Path(__file__).resolve().parents[1]
 M, K, T = 3, 1, 8

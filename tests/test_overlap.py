@@ -5,10 +5,9 @@ import math
 
 import pytest
 import torch
+from conftest import grid_areas
 
 from uavmarl.physics import coverage_areas, overlap_ratio
-
-from conftest import grid_areas
 
 L = 6000.0
 ROWS = 256  # fine raster for the area tests; omega accuracy at the default 32 rows: scripts/check_overlap_accuracy.py

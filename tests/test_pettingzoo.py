@@ -14,12 +14,11 @@ from tensordict import TensorDict
 
 pytest.importorskip("pettingzoo")
 
+from conftest import SPEC  # noqa: E402
 from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
 from uavmarl.envs import UAVBSEnv  # noqa: E402
 from uavmarl.envs.pettingzoo import UAVBSParallelEnv  # noqa: E402
-
-from conftest import SPEC  # noqa: E402
 
 FAST = {"overlap_raster_rows": 32}
 INFO_KEYS = {"ue_pos", "uav_pos", "energy", "uav_active", "ue_service", "serving_uav", "rate_mbps", "qos",

@@ -5,12 +5,11 @@ import math
 
 import pytest
 import torch
-
+from conftest import SPEC, spec_gain, spec_mcs, spec_pathloss, spec_power, spec_qos
 from db_forms import antenna_gain_dbi, pathloss_db, sinr_and_interference
+
 from uavmarl import physics
 from uavmarl.physics.qos import VIDEO
-
-from conftest import SPEC, spec_gain, spec_mcs, spec_pathloss, spec_power, spec_qos
 
 POWER_KW = dict(
     profile_drag_coef=0.012, air_density=1.225, rotor_solidity=0.05, rotor_disc_area_m2=0.503,

@@ -5,8 +5,8 @@ import math
 
 import pytest
 import torch
-
 from db_forms import antenna_gain_dbi, pathloss_db
+
 from uavmarl import physics
 from uavmarl.physics.channel import antenna_gain_linear, pathgain_linear, sinr_mw
 from uavmarl.physics.coverage import associate_mw

@@ -511,8 +511,8 @@ def test_final_results_numbers_are_a_raw_recount_of_greedy_episodes(tiny_sweep, 
     """The report's "return per episode" for Proposed: each seed's checkpoint played greedily in
     the report's 2 evaluation worlds (seed 12345), rewards summed from the raw rollout by hand,
     pooled over seeds and episodes; the table shows that number."""
-    from uavmarl.evaluation.records import play
     from uavmarl.evaluation.loading import load_trained
+    from uavmarl.evaluation.records import play
 
     _, text, _ = tiny_report
     episodes = []

@@ -17,9 +17,8 @@ from uavmarl.envs.config import load_env_config
 from uavmarl.methods import ALGORITHMS
 from uavmarl.methods.losses import ACTOR_LOSSES
 from uavmarl.models.nets import ACTIVATIONS as NET_ACTIVATIONS
+from uavmarl.schema import CONFIG_DIR, METHODS, CTDESACConfig, EnvConfig, IQLConfig, MethodConfig, TrainerConfig, build, method_config
 from uavmarl.schema.method import NetConfig
-from uavmarl.schema import (CONFIG_DIR, METHODS, CTDESACConfig, EnvConfig, IQLConfig, MethodConfig, TrainerConfig,
-                            build, method_config)
 from uavmarl.training.config import validate_train_config
 
 REPO = Path(__file__).resolve().parents[1]

@@ -20,10 +20,9 @@ from hydra import compose, initialize_config_dir
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
-
-import uavmarl.training.loop as loop
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+import uavmarl.training.loop as loop
 from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation.loading import load_trained
 from uavmarl.methods import build_method

@@ -6,10 +6,9 @@ import math
 import numpy as np
 import pytest
 import torch
+from conftest import HOVER_DROP, MOVE_DROP, SPEC, grid_areas, ref_links, spec_noise_dbm, spec_pathloss
 
 from uavmarl.envs import UAVBSEnv
-
-from conftest import HOVER_DROP, MOVE_DROP, SPEC, grid_areas, ref_links, spec_noise_dbm, spec_pathloss
 
 L = SPEC["map_size"]
 LEVELS = SPEC["levels"]

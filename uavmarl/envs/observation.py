@@ -9,7 +9,6 @@ nearest`` (default) the UE entries are sorted per agent by horizontal distance, 
 """
 from __future__ import annotations
 
-
 import torch
 from torch import Tensor
 

@@ -17,12 +17,12 @@ import pandas as pd
 import scipy.stats
 
 from uavmarl.evaluation import paper
-from uavmarl.evaluation.views import agent_columns, per_run, select
 from uavmarl.evaluation.claims import judge
 from uavmarl.evaluation.curves import METHOD_LABELS, METHODS
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.records import TEST_SEED
 from uavmarl.evaluation.runs import mean_ci95
+from uavmarl.evaluation.views import agent_columns, per_run, select
 
 RECORDS = "episodes.csv"  # a run's results table in a results folder
 ORDER, LABELS = METHODS, METHOD_LABELS  # the report's order and names

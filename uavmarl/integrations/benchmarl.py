@@ -28,13 +28,12 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import torch
+from benchmarl.environments.common import Task, TaskClass
+from benchmarl.experiment import Callback
 from omegaconf import OmegaConf
 from tensordict import TensorDictBase
 from torchrl.data import Composite
 from torchrl.envs import EnvBase, ExcludeTransform, Transform
-
-from benchmarl.environments.common import Task, TaskClass
-from benchmarl.experiment import Callback
 
 from uavmarl.envs import UAVBSEnv, load_env_config
 from uavmarl.envs.metrics import episode_means as project_means

@@ -15,8 +15,8 @@ Both read the world's state from the ``("info", ...)`` keys every ``UAVBSEnv`` s
 from __future__ import annotations
 
 import torch
-from torch import Tensor, nn
 from tensordict.nn import TensorDictModule
+from torch import Tensor, nn
 
 from uavmarl.envs.world import N_ACTIONS, World
 from uavmarl.methods.base import Method

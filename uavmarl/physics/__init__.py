@@ -3,7 +3,6 @@
 Every function takes and returns tensors with any leading batch dims and does no I/O,
 no randomness and no Python loop over envs, UAVs or UEs.
 """
-from uavmarl.physics.energy import rotary_wing_power
 from uavmarl.physics.channel import (
     antenna_gain_linear,
     mcs_rate_mbps,
@@ -14,8 +13,9 @@ from uavmarl.physics.channel import (
     sinr_mw,
 )
 from uavmarl.physics.coverage import associate, associate_mw, circle_xy_m, coverage_radius_m, tan_half_beam
-from uavmarl.physics.qos import qos
+from uavmarl.physics.energy import rotary_wing_power
 from uavmarl.physics.overlap import coverage_areas, overlap_ratio
+from uavmarl.physics.qos import qos
 
 __all__ = [
     "rotary_wing_power",

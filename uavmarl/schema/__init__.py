@@ -14,8 +14,17 @@ from hydra.core.config_store import ConfigStore
 
 from uavmarl.schema.base import CONFIG_DIR, Schema, build
 from uavmarl.schema.env import EnvConfig, default_env_dict
-from uavmarl.schema.method import (METHODS, ActorConfig, CriticConfig, CTDESACConfig, IQLConfig, MethodConfig,
-                                   PlannerConfig, SpreadConfig, method_config)
+from uavmarl.schema.method import (
+    METHODS,
+    ActorConfig,
+    CriticConfig,
+    CTDESACConfig,
+    IQLConfig,
+    MethodConfig,
+    PlannerConfig,
+    SpreadConfig,
+    method_config,
+)
 from uavmarl.schema.run import RunConfig, TrainerConfig
 
 _store = ConfigStore.instance()

@@ -30,21 +30,30 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from torch.profiler import record_function
-from tqdm import tqdm
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs.utils import ExplorationType
 from torchrl.record.loggers import TensorboardLogger
+from tqdm import tqdm
 
 from uavmarl.envs import UAVBSEnv
+from uavmarl.envs.metrics import episode_metrics
+from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.methods import Method, build_method, expand_done_to_agents
-from uavmarl.training.checkpoint import (dump_buffer, load_buffer, load_checkpoint, prune_buffers, resolve_checkpoint, upgrade_config,
-                                         run_dir_of, save_checkpoint, seed_from_state)
+from uavmarl.training.checkpoint import (
+    dump_buffer,
+    load_buffer,
+    load_checkpoint,
+    prune_buffers,
+    resolve_checkpoint,
+    run_dir_of,
+    save_checkpoint,
+    seed_from_state,
+    upgrade_config,
+)
 from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
 from uavmarl.training.logger import RunLogger
-from uavmarl.envs.metrics import episode_metrics
-from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.training.provenance import write_provenance
 from uavmarl.training.threads import resolve_num_threads
 

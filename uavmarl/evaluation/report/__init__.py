@@ -17,8 +17,19 @@ from pathlib import Path
 from uavmarl.evaluation import aggregates, curves
 from uavmarl.evaluation.figures import Figures, write_figures
 from uavmarl.evaluation.records import VIEWS, Records, evaluate
-from uavmarl.evaluation.report import (communication, energy, episode, final_results, flops_table, learning_curves,
-                                       over_seeds, paper_claims, per_agent, runs_found, table_iv)
+from uavmarl.evaluation.report import (
+    communication,
+    energy,
+    episode,
+    final_results,
+    flops_table,
+    learning_curves,
+    over_seeds,
+    paper_claims,
+    per_agent,
+    runs_found,
+    table_iv,
+)
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import Paths
 from uavmarl.evaluation.runs import scan_runs

@@ -9,8 +9,8 @@ from pathlib import Path
 
 from uavmarl.evaluation import figures
 from uavmarl.evaluation.curves import Figures
-from uavmarl.evaluation.report.format import Paths
 from uavmarl.evaluation.records import Records
+from uavmarl.evaluation.report.format import Paths
 from uavmarl.evaluation.runs import Run
 
 

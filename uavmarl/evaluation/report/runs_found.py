@@ -6,10 +6,10 @@ from collections import defaultdict
 from pathlib import Path
 
 from uavmarl.evaluation.loading import read_checkpoint
-from uavmarl.training.checkpoint import CHECKPOINT
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import label, table
 from uavmarl.evaluation.runs import Run
+from uavmarl.training.checkpoint import CHECKPOINT
 
 TITLE = "## Runs found"
 
