@@ -63,7 +63,8 @@ def sweep(configs: Path, out: Path, *launcher: str) -> Path:
     cmd = [sys.executable, str(REPO / "scripts" / "train.py"), "-m", "-cd", str(configs), *launcher,
            f"hydra.sweep.dir={out}", f"method={','.join(METHODS)}", "trainer=tiny", "env=tiny", "num_envs=2"]
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=out.parent, env=env)
+    # a generous limit: starting a local Ray instance beside a busy machine's other work takes minutes
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900, cwd=out.parent, env=env)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return out
 
