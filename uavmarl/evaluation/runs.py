@@ -3,20 +3,26 @@ from __future__ import annotations
 
 import csv
 import math
+import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import pandas as pd
+import scipy.stats
 from omegaconf import OmegaConf
-
-from uavmarl.evaluation.views import ci95
 
 
 def mean_ci95(values) -> tuple[float, float]:
-    """Mean and the half-width of its 95 % Student-t confidence interval
-    (:func:`uavmarl.evaluation.views.ci95`: 0 for one value); NaNs (missing values) are left out."""
-    values = pd.Series(values, dtype=float).dropna()
-    return (float(values.mean()) if len(values) else math.nan), ci95(values)
+    """Mean and the half-width of its 95 % Student-t confidence interval (``scipy.stats.t``;
+    0 for one value); NaNs (missing values) are left out. The one home of the CI (the pandas views
+    call it too); it needs no pandas, so that reading runs works in BenchMARL's venv."""
+    values = [float(v) for v in values if not math.isnan(v)]
+    n = len(values)
+    if n == 0:
+        return math.nan, math.nan
+    mean = statistics.fmean(values)
+    if n == 1:
+        return mean, 0.0
+    return mean, float(scipy.stats.t.ppf(0.975, n - 1)) * statistics.stdev(values) / math.sqrt(n)
 
 
 @dataclass(frozen=True)

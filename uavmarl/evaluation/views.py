@@ -13,7 +13,8 @@ import math
 
 import numpy as np
 import pandas as pd
-import scipy.stats
+
+from uavmarl.evaluation.runs import mean_ci95
 
 GROUP = ["env", "method"]
 # the metrics of a group's table, in its order
@@ -22,12 +23,8 @@ METRICS = ("return", "support_rate", "qos_total", "overlap", "energy_mean", "ene
 
 def ci95(values: pd.Series) -> float:
     """The half-width of the 95 % Student-t CI of the mean of ``values`` (NaNs left out): 0 for one
-    value, NaN for none."""
-    values = values.dropna()
-    n = len(values)
-    if n < 2:
-        return 0.0 if n else math.nan
-    return float(scipy.stats.t.ppf(0.975, n - 1) * values.std() / math.sqrt(n))
+    value, NaN for none (:func:`uavmarl.evaluation.runs.mean_ci95`)."""
+    return mean_ci95(values.tolist())[1]
 
 
 def select(table: pd.DataFrame, *, policy: str = "trained", view: str = "real") -> pd.DataFrame:
