@@ -53,7 +53,7 @@ from uavmarl.envs.metrics import episode_values
 from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, energy_curves, episode_record, served_counts
 from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
-from uavmarl.methods import Method
+from uavmarl.methods import ALGORITHMS, Method
 from uavmarl.training.checkpoint import CHECKPOINT, run_dir_of, upgrade_config
 
 log = logging.getLogger(__name__)
@@ -236,11 +236,11 @@ def _load(path: Path, device: str) -> tuple[DictConfig, Method, int]:
     if path.is_dir() and not (path / CHECKPOINT).exists() and (path / "config.yaml").exists():
         try:
             cfg = upgrade_config(OmegaConf.load(path / "config.yaml"))
-            method = untrained_like(cfg, device=device)
+            learns = ALGORITHMS[str(cfg.method.algorithm)].learns
         except Exception:  # an unreadable config: the checkpoint's absence is the error to report
-            method = None
-        if method is not None and not method.learns:
-            return cfg, method, 0
+            learns = True
+        if not learns:  # built only when it is the method to evaluate
+            return cfg, untrained_like(cfg, device=device), 0
     cfg, method, ckpt = load_trained_checkpoint(path, device=device)
     return cfg, method, int(ckpt.get("episodes", 0))
 
