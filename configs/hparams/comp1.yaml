@@ -29,5 +29,7 @@ hydra:
       method.eps_init: interval(0.1, 1.0)
       method.eps_end: interval(0.0, 0.1)
       method.actor.num_cells: choice(64, 128)
-      trainer.updates_per_batch: choice(16, 32, 64, 128)
-      trainer.batch_size: choice(128, 256, 512)
+      # gradient work per trial at most 2x the defaults' (32 x 256), 0.9x on average, so that
+      # trials of one budget cost about the same wall time in every study
+      trainer.updates_per_batch: choice(16, 32, 64)
+      trainer.batch_size: choice(128, 256)

@@ -35,5 +35,7 @@ hydra:
       method.critic.trunk: choice(dueling, shared)
       method.critic.advantage: choice(actor, own)
       method.actor_loss: choice(sac, kl)
-      trainer.updates_per_batch: choice(16, 32, 64, 128)
-      trainer.batch_size: choice(128, 256, 512)
+      # gradient work per trial at most 2x the defaults' (32 x 256), 0.9x on average, so that
+      # trials of one budget cost about the same wall time in every study
+      trainer.updates_per_batch: choice(16, 32, 64)
+      trainer.batch_size: choice(128, 256)
