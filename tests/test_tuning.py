@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+optuna = pytest.importorskip("optuna")
 REPO = Path(__file__).resolve().parents[1]
 TINY = ["trainer.episodes=8", "num_envs=4", "trainer.warmup_episodes=4",
         "trainer.eval_envs=2", "trainer.final_eval_envs=6", "env.episode_steps=5", "trainer.progress=false",
@@ -25,7 +26,8 @@ def final_return(run_dir: Path) -> float:
 @pytest.mark.parametrize("method", ["proposed", "comp1"])
 def test_optuna_study_maximises_the_held_out_return(tmp_path, method):
     cmd = [sys.executable, "scripts/train.py", "-m", f"method={method}", f"+hparams={method}",
-           "hydra.sweeper.n_trials=2", "hydra.sweeper.sampler.n_startup_trials=2", f"hydra.sweep.dir={tmp_path}", *TINY]
+           "hydra.sweeper.n_trials=2", "hydra.sweeper.sampler.n_startup_trials=2", f"hydra.sweep.dir={tmp_path}",
+           f"hydra.sweeper.storage=sqlite:///{tmp_path}/optuna.db", *TINY]
     proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     results = yaml.safe_load((tmp_path / "optimization_results.yaml").read_text())
@@ -37,3 +39,6 @@ def test_optuna_study_maximises_the_held_out_return(tmp_path, method):
     best = yaml.safe_load((tmp_path / str(trials.index(max(trials))) / "config.yaml").read_text())
     assert best["method"]["gamma"] == results["best_params"]["method.gamma"]
     assert best["trainer"]["batch_size"] == results["best_params"]["trainer.batch_size"]
+    # the study is kept in its storage file, under the method's name, trial for trial
+    study = optuna.load_study(study_name=method, storage=f"sqlite:///{tmp_path}/optuna.db")
+    assert [t.value for t in study.trials] == pytest.approx(trials, rel=1e-4)
