@@ -2,6 +2,7 @@
 
     python scripts/results.py collect SWEEP_DIR results/NAME   # evaluate each run on the test worlds, keep its small files
     python scripts/results.py tables results/NAME              # the headline tables, from those files alone
+    python scripts/results.py studies results/tuning/optuna.db # the tuning studies' trials, a table per method
 
 ``collect`` evaluates every run directory under ``SWEEP_DIR`` (one holding a ``config.yaml`` and a
 ``metrics.csv``) greedily on the test worlds (``uavmarl.evaluation.records``: seed 20261218, 200
@@ -9,7 +10,8 @@ worlds, never used to choose anything), with the leader-view probe, and writes
 ``results/NAME/<run>/`` with its ``config.yaml``, ``metrics.csv``, ``provenance.yaml`` and
 ``episodes.csv`` (no checkpoint); a run that has not trained to its end is named and left out.
 ``tables`` prints the Markdown tables of ``uavmarl.evaluation.tables`` and the commits the runs
-were made from.
+were made from. ``studies`` prints the trials of every study in an Optuna storage file
+(``uavmarl.evaluation.studies``).
 """
 from __future__ import annotations
 
@@ -21,7 +23,7 @@ from pathlib import Path
 
 import yaml
 
-from uavmarl.evaluation import tables
+from uavmarl.evaluation import studies, tables
 from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, VIEWS, evaluate
 from uavmarl.evaluation.runs import scan_runs
 
@@ -90,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("folder", type=Path)
     t.add_argument("--only", nargs="+", default=(), choices=[view.__name__ for _, view in tables.SECTIONS],
                    help="print these sections alone")
+    s = sub.add_parser("studies", help="print the trials of the tuning studies in an Optuna storage file")
+    s.add_argument("db", type=Path)
     args = p.parse_args(argv)
     if args.command == "collect":
         if args.episodes < 2:
@@ -98,6 +102,9 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"{args.sweep}: no such directory")
         return collect(args.sweep, args.dest, episodes=args.episodes, seed=args.seed, device=args.device, new_only=args.new_only)
     try:
+        if args.command == "studies":
+            print(studies.render(args.db), end="")
+            return 0
         print(tables.render(args.folder, tuple(args.only)), end="")
     except FileNotFoundError as err:
         print(f"results: error: {err}", file=sys.stderr)

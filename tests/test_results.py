@@ -210,13 +210,13 @@ DOC_BLOCK = re.compile(r"<!-- results: ([^>]+?) -->\n(.*?)<!-- /results -->", re
 
 
 def test_docs_quote_what_the_results_folders_print():
-    """Every ``<!-- results: results/NAME [--only ...] -->`` block in docs/ is exactly what
-    ``scripts/results.py tables results/NAME [--only ...]`` prints."""
+    """Every ``<!-- results: ARGS -->`` block in docs/ (``tables results/NAME [--only ...]``,
+    ``studies results/tuning/optuna.db``) is exactly what ``scripts/results.py ARGS`` prints."""
     blocks = [(doc, *m.groups()) for doc in sorted((REPO / "docs").glob("*.md")) for m in DOC_BLOCK.finditer(doc.read_text())]
     if not blocks:
         pytest.skip("no doc quotes a results folder")
     for doc, args, text in blocks:
-        out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", *args.split()],
+        out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), *args.split()],
                              capture_output=True, text=True, cwd=REPO)
         assert out.returncode == 0, out.stderr
         assert text.strip() == out.stdout.strip(), f"{doc.name}: the block of {args} is not what it prints now"

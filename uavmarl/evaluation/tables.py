@@ -22,7 +22,7 @@ from uavmarl.evaluation.curves import METHOD_LABELS, METHODS
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.records import TEST_SEED
 from uavmarl.evaluation.runs import mean_ci95
-from uavmarl.evaluation.views import agent_columns, per_run, select
+from uavmarl.evaluation.views import agent_columns, markdown, per_run, select
 
 RECORDS = "episodes.csv"  # a run's results table in a results folder
 ORDER, LABELS = METHODS, METHOD_LABELS  # the report's order and names
@@ -58,10 +58,6 @@ def _pm(values, fmt: str = ".0f") -> str:
     return f"{m:{fmt}}" if len(values) < 2 else f"{m:{fmt}} ± {h:{fmt}}"
 
 
-def _table(header: list[str], rows: list[list[str]]) -> list[str]:
-    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |" for r in rows]
-
-
 def seeds_for_gap(a: list[float], b: list[float], gap: float = GAP) -> str:
     """The seeds per method at which a ``gap`` would separate two 95 % t-CIs of the pooled spread."""
     if min(len(a), len(b)) < 2:
@@ -83,7 +79,7 @@ def headline(df: pd.DataFrame) -> list[str]:
             r = by_env[by_env["method"] == method].sort_values("seed")
             rows.append([LABELS.get(method, method), str(len(r)), " / ".join(f"{v:.0f}" for v in r["return"]),
                          _pm(r["return"]), _pm(r["support_rate"], ".3f"), _pm(r["overlap"], ".2f")])
-        out += [f"**{env.upper()}**", ""] + _table(["method", "seeds", "return per seed", "return", "τ", "ω"], rows) + [""]
+        out += [f"**{env.upper()}**", ""] + markdown(["method", "seeds", "return per seed", "return", "τ", "ω"], rows) + [""]
     return out
 
 
@@ -103,7 +99,7 @@ def per_agent(df: pd.DataFrame) -> list[str]:
             if env == "pomdp" and given and len(given) == len(cols) and any(given):
                 rows.append([f"{LABELS.get(method, method)}, paper"] + [g or "—" for g in given])
         header = ["method"] + [f"b{i + 1}" + (" (leader)" if i == len(cols) - 1 else "") for i in range(len(cols))]
-        out += [f"**{env.upper()}**", ""] + _table(header, rows) + [""]
+        out += [f"**{env.upper()}**", ""] + markdown(header, rows) + [""]
     return out
 
 
@@ -133,7 +129,7 @@ def communication(df: pd.DataFrame) -> list[str]:
         header = ["method", "seeds", "return", "leader's return"]
         for v in probes:
             header += [f"team drop, {v}", f"leader drop, {v}", f"leader's actions changed, {v} (%)"]
-        out += [f"**{env.upper()}**", ""] + _table(header, rows) + [""]
+        out += [f"**{env.upper()}**", ""] + markdown(header, rows) + [""]
     return out
 
 
@@ -154,7 +150,7 @@ def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAI
                      seeds_for_gap(a, b) if c.metric == "return" else "—"])
     if not rows:
         return ["(no claimed pair of methods in this sweep)", ""]
-    return _table(["env", "claim", "source", "higher", "lower", "P(higher > lower)", "verdict", "seeds for 20"], rows) + [""]
+    return markdown(["env", "claim", "source", "higher", "lower", "P(higher > lower)", "verdict", "seeds for 20"], rows) + [""]
 
 
 def runs(df: pd.DataFrame) -> list[str]:
@@ -173,7 +169,7 @@ def runs(df: pd.DataFrame) -> list[str]:
                if entropy and real[entropy].notna().all().all() else "—")
         rows.append([f"`{run}`", str(real["method"].iloc[0]), str(real["seed"].iloc[0]), f"{real['return'].mean():.1f}",
                      f"{real['support_rate'].mean():.3f}", f"{real[leader].mean():.1f}", f"b{top + 1}", ent] + probe)
-    return _table(["run", "method", "seed", "return", "τ", "leader's return", "top earner",
+    return markdown(["run", "method", "seed", "return", "τ", "leader's return", "top earner",
                    "entropy, leader / followers (nats)", "team drop, shuffled",
                    "leader's actions changed, shuffled (%)"], rows) + [""]
 

@@ -103,3 +103,8 @@ def energy(episodes: pd.DataFrame) -> pd.DataFrame:
     for kind in ("final", "mean"):
         out[f"gain_{kind}_pct"] = [energy_gain_pct(t, u) for t, u in zip(out[f"trained_{kind}"], out[f"untrained_{kind}"])]
     return out
+
+
+def markdown(header: list[str], rows: list[list[str]]) -> list[str]:
+    """A Markdown table's lines: the header, its rule, one line per row of cells."""
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header), *("| " + " | ".join(r) + " |" for r in rows)]

@@ -6,7 +6,8 @@ import math
 
 from uavmarl.evaluation import paper, views
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import by_env, figure_lines, label, num, pct, table
+from uavmarl.evaluation.report.format import by_env, figure_lines, label, num, pct
+from uavmarl.evaluation.views import markdown
 
 TITLE = "## Residual energy: trained vs untrained"
 PAPER_GAINS = f"+{paper.ENERGY_GAIN_FINAL_PCT} % / +{paper.ENERGY_GAIN_MEAN_PCT} %"
@@ -27,6 +28,6 @@ def lines(ctx: Context) -> list[str]:
                 num(e["trained_final"], ".3f"), num(e["untrained_final"], ".3f"), pct(e["gain_final_pct"]),
                 num(e["trained_mean"], ".3f"), num(e["untrained_mean"], ".3f"), pct(e["gain_mean_pct"])]
             rows.append([env, label(method), *cells, PAPER_GAINS if method == "proposed" else "—"])
-    out += table(["env", "method", "trained, end", "untrained, end", "gain, end", "trained, mean", "untrained, mean",
+    out += markdown(["env", "method", "trained, end", "untrained, end", "gain, end", "trained, mean", "untrained, mean",
                   "gain, mean", "paper gain end / mean"], rows) if rows else ["No evaluation result."]
     return out + [""] + figure_lines(ctx.figures, ("energy",), ctx.paths)

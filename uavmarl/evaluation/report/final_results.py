@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from uavmarl.evaluation import paper, views
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import by_env, env_title, label, pm, stat, table
+from uavmarl.evaluation.report.format import by_env, env_title, label, pm, stat
 from uavmarl.evaluation.runs import Stat
+from uavmarl.evaluation.views import markdown
 
 TITLE = "## Final results"
 METRICS = {  # metric -> (label, format)
@@ -46,7 +47,7 @@ def evaluated(ctx: Context) -> list[str]:
                 header.append("paper")
                 for row, metric in zip(rows, METRICS):
                     row.append(PAPER.get(metric, {}).get(env, {}).get(method) or "—")
-        out += [f"### {env_title(env)}", ""] + table(header, rows) + [""]
+        out += [f"### {env_title(env)}", ""] + markdown(header, rows) + [""]
     return out
 
 
@@ -65,5 +66,5 @@ def logged(ctx: Context) -> list[str]:
                 header.append(f"{label(m)} untrained")
                 for row, metric in zip(rows, LOGGED):
                     row.append(pm(Stat.of([r.at(f"eval/{metric}", 0) for r in rs]), METRICS[metric][1]))
-        out += [f"**{env_title(env)}**", ""] + table(header, rows) + [""]
+        out += [f"**{env_title(env)}**", ""] + markdown(header, rows) + [""]
     return out

@@ -40,9 +40,6 @@ def env_title(env: str) -> str:
     return ENV_LABELS.get(env, env)
 
 
-def table(header: list[str], rows: list[list[str]]) -> list[str]:
-    return ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|",
-            *("| " + " | ".join(r) + " |" for r in rows)]
 
 
 def by_env(groups: list[tuple[str, str]]) -> list[tuple[str, list[str]]]:

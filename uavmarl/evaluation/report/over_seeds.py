@@ -7,8 +7,9 @@ from uavmarl.evaluation import aggregates, views
 from uavmarl.evaluation.aggregates import Aggregates, Estimate
 from uavmarl.evaluation.curves import COLORS
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import by_env, env_title, image, label, pm, table
+from uavmarl.evaluation.report.format import by_env, env_title, image, label, pm
 from uavmarl.evaluation.runs import Stat
+from uavmarl.evaluation.views import markdown
 
 TITLE = "## Aggregates over seeds (rliable)"
 
@@ -44,10 +45,10 @@ def lines(ctx: Context) -> list[str]:
         rows = [[labels[m], str(len(v)), pm(Stat.of(v), ".1f"), interval(agg.mean[m], ".1f"), interval(agg.iqm[m], ".1f")]
                 for m, v in scores.items()]
         out += [f"### {env_title(env)}", ""]
-        out += table(["method", "runs", "mean ± 95 % t-CI", "mean [95 % bootstrap CI]", "IQM [95 % bootstrap CI]"], rows)
+        out += markdown(["method", "runs", "mean ± 95 % t-CI", "mean [95 % bootstrap CI]", "IQM [95 % bootstrap CI]"], rows)
         if agg.improvement:
             out += ["", "P(row > column), 95 % bootstrap CI:", ""]
-            out += table(["X \\ Y", *labels.values()], [[labels[x]] + [improvement(agg, x, y) for y in scores] for x in scores])
+            out += markdown(["X \\ Y", *labels.values()], [[labels[x]] + [improvement(agg, x, y) for y in scores] for x in scores])
         out.append("")
         what = f"{env_title(env)}: greedy return per run"
         kw = dict(labels=labels, colors=COLORS, score="return per episode")

@@ -5,7 +5,8 @@ from __future__ import annotations
 from uavmarl.evaluation import claims, paper, views
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.final_results import METRICS
-from uavmarl.evaluation.report.format import env_title, label, pm, table
+from uavmarl.evaluation.report.format import env_title, label, pm
+from uavmarl.evaluation.views import markdown
 
 TITLE = "## The paper's claims, tested"
 
@@ -26,7 +27,7 @@ def lines(ctx: Context) -> list[str]:
                      c.source, f"{pm(v.higher, fmt)} ({v.runs[0]})", f"{pm(v.lower, fmt)} ({v.runs[1]})",
                      f"{v.p_higher:.2f}", f"**{v.outcome}**"])
     if rows:
-        out += table(["env", "metric", "claim", "paper", "X here (runs)", "Y here (runs)", "P(X > Y)", "verdict"], rows)
+        out += markdown(["env", "metric", "claim", "paper", "X here (runs)", "Y here (runs)", "P(X > Y)", "verdict"], rows)
     else:
         out.append("No claim can be tested: the sweep lacks the two methods of every claim in the same env.")
     return out + [""]

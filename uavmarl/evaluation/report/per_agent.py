@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from uavmarl.evaluation import paper, views
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import by_env, env_title, figure_lines, label, pm, stat, table
+from uavmarl.evaluation.report.format import by_env, env_title, figure_lines, label, pm, stat
+from uavmarl.evaluation.views import markdown
 
 TITLE = "## Per-agent return and QoS"
 
@@ -29,5 +30,5 @@ def lines(ctx: Context) -> list[str]:
                 header.append("paper return")
                 for i, row in enumerate(rows):
                     row.append((values[i] if n == len(values) else None) or "—")
-        out += [f"### {env_title(env)}", ""] + table(header, rows) + [""]
+        out += [f"### {env_title(env)}", ""] + markdown(header, rows) + [""]
     return out + figure_lines(ctx.figures, ("per_agent",), ctx.paths)

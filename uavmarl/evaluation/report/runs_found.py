@@ -7,8 +7,9 @@ from pathlib import Path
 
 from uavmarl.evaluation.loading import read_checkpoint
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import label, table
+from uavmarl.evaluation.report.format import label
 from uavmarl.evaluation.runs import Run
+from uavmarl.evaluation.views import markdown
 from uavmarl.training.checkpoint import CHECKPOINT
 
 TITLE = "## Runs found"
@@ -60,7 +61,7 @@ def lines(ctx: Context) -> list[str]:
             rows.append([env, label(m), ", ".join(str(r.seed) for r in rs), f"{done} (of {configured})",
                          str(evaluated.get((env, m), 0))])
     out = [TITLE, ""]
-    out += table(["env", "method", "seeds", "episodes trained (configured)", "runs evaluated"], rows) if rows else ["No readable run."]
+    out += markdown(["env", "method", "seeds", "episodes trained (configured)", "runs evaluated"], rows) if rows else ["No readable run."]
     out += ["", "### Skipped or partial runs", ""]
     items = [(p, [r]) for p, r in ctx.unreadable] + sorted(ctx.problems.items())
     items += [(Path(p), [f"evaluation skipped {p}: {reason}"]) for p, reason in zip(ctx.records.skipped["run"], ctx.records.skipped["reason"])]

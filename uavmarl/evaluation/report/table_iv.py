@@ -6,7 +6,8 @@ import math
 from uavmarl.evaluation import paper, views
 from uavmarl.evaluation.plots_episode import map_grid_times
 from uavmarl.evaluation.report.context import Context
-from uavmarl.evaluation.report.format import by_env, env_title, figure_lines, label, table
+from uavmarl.evaluation.report.format import by_env, env_title, figure_lines, label
+from uavmarl.evaluation.views import markdown
 
 TITLE = "## Table IV: UEs served per time step"
 
@@ -51,7 +52,7 @@ def lines(ctx: Context) -> list[str]:
                     row.append(paper_cell(method, t))
                 rows[-2].append(f"{p['sum_agents']} + {p['sum_nonagents']} = {p['sum_total']}" if ts == paper.TABLE_IV_T else "—")
                 rows[-1].append("—")
-        out += [f"### {env_title(env)}", ""] + table(header, rows) + [""]
+        out += [f"### {env_title(env)}", ""] + markdown(header, rows) + [""]
     if not envs:
         out += ["No evaluation result (see the notes under Final results).", ""]
     return out + figure_lines(ctx.figures, ("served",), ctx.paths)
