@@ -42,3 +42,37 @@ def test_optuna_study_maximises_the_held_out_return(tmp_path, method):
     # the study is kept in its storage file, under the method's name, trial for trial
     study = optuna.load_study(study_name=method, storage=f"sqlite:///{tmp_path}/optuna.db")
     assert [t.value for t in study.trials] == pytest.approx(trials, rel=1e-4)
+
+
+def test_studies_table_lists_each_study_trial_by_trial(tmp_path):
+    """``scripts/results.py studies`` prints a table per study: its finished trials in order, with their
+    values and parameters, the best in bold; a failed trial is left out."""
+    from uavmarl.evaluation import studies
+
+    storage = f"sqlite:///{tmp_path}/optuna.db"
+    values = {"proposed": [900.0, 950.0, None, 925.0], "comp1": [800.0, 780.0]}
+    for name, vals in values.items():
+        study = optuna.create_study(study_name=name, storage=storage, direction="maximize")
+        for v in vals:
+            trial = study.ask({"method.gamma": optuna.distributions.CategoricalDistribution([0.5, 0.8]),
+                               "trainer.batch_size": optuna.distributions.CategoricalDistribution([128, 256])})
+            assert trial.params  # drawn
+            if v is None:
+                study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            else:
+                study.tell(trial, v)
+    found = studies.trials(tmp_path / "optuna.db")
+    assert list(found) == ["comp1", "proposed"]
+    assert found["proposed"]["number"].tolist() == [0, 1, 3]
+    assert found["proposed"]["value"].tolist() == [900.0, 950.0, 925.0]
+    best = optuna.load_study(study_name="proposed", storage=storage).best_trial.params
+    assert studies.best_params(tmp_path / "optuna.db", "proposed") == best
+    out = subprocess.run([sys.executable, "scripts/results.py", "studies", str(tmp_path / "optuna.db")],
+                         cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "#### proposed: 3 trials, best 950.0 (trial 1)" in out.stdout
+    assert "| trial | validation return | gamma | batch_size |" in out.stdout
+    assert f"| **1** | **950.0** | **{best['method.gamma']}** | **{best['trainer.batch_size']}** |" in out.stdout
+    missing = subprocess.run([sys.executable, "scripts/results.py", "studies", str(tmp_path / "none.db")],
+                             cwd=REPO, capture_output=True, text=True)
+    assert missing.returncode == 2 and "no such Optuna storage file" in missing.stderr
