@@ -3,6 +3,7 @@
     python scripts/results.py collect SWEEP_DIR results/NAME   # evaluate each run on the test worlds, keep its small files
     python scripts/results.py tables results/NAME              # the headline tables, from those files alone
     python scripts/results.py studies results/tuning/optuna.db # the tuning studies' trials, a table per method
+    python scripts/results.py start-study DB METHOD            # a study whose first trial is METHOD's defaults
 
 ``collect`` evaluates every run directory under ``SWEEP_DIR`` (one holding a ``config.yaml`` and a
 ``metrics.csv``) greedily on the test worlds (``uavmarl.evaluation.records``: seed 20261218, 200
@@ -94,7 +95,20 @@ def main(argv: list[str] | None = None) -> int:
                    help="print these sections alone")
     s = sub.add_parser("studies", help="print the trials of the tuning studies in an Optuna storage file")
     s.add_argument("db", type=Path)
+    st = sub.add_parser("start-study", help="create METHOD's study in DB, its first trial the shipped defaults; "
+                        "then run it with: scripts/train.py -m method=METHOD +hparams=METHOD hydra.sweeper.storage=sqlite:///DB")
+    st.add_argument("db", type=Path)
+    st.add_argument("method")
+    st.add_argument("--hparams", help="the search space in configs/hparams/ (default: METHOD)")
     args = p.parse_args(argv)
+    if args.command == "start-study":
+        try:
+            defaults = studies.start(args.db, args.method, args.hparams)
+        except ValueError as err:
+            print(f"results: error: {err}", file=sys.stderr)
+            return 2
+        print(f"{args.db}: study {args.method}, first trial: " + " ".join(f"{k}={v}" for k, v in defaults.items()))
+        return 0
     if args.command == "collect":
         if args.episodes < 2:
             p.error("--episodes must be at least 2 (the shuffled view takes the others' rows from another world)")

@@ -68,6 +68,21 @@ def test_every_tuning_search_space_lies_inside_the_schema(study):
             validate_train_config(trial)
 
 
+@pytest.mark.parametrize("study", HPARAMS)
+def test_every_search_space_holds_its_methods_defaults(study):
+    """A study can start from the shipped config (``scripts/results.py start-study``): each default is
+    one of a choice's values or inside an interval."""
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    cfg = compose_cfg(f"method={study}", f"+hparams={study}", hydra=True)
+    params = cfg.hydra.sweeper.params
+    for o in OverridesParser.create().parse_overrides([f"{k}={v}" for k, v in params.items()]):
+        default, sweep = OmegaConf.select(cfg, o.key_or_group), o.value()
+        if hasattr(sweep, "list"):
+            assert default in list(sweep.list), (o.key_or_group, default, sweep.list)
+        else:
+            assert sweep.start <= default <= sweep.end, (o.key_or_group, default, sweep.start, sweep.end)
+
+
 def test_schema_and_implementations_agree():
     assert set(METHODS) == set(ALGORITHMS)
     actor_loss = next(f for f in CTDESACConfig.__dataclass_fields__.values() if f.name == "actor_loss")

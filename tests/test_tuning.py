@@ -76,3 +76,37 @@ def test_studies_table_lists_each_study_trial_by_trial(tmp_path):
     missing = subprocess.run([sys.executable, "scripts/results.py", "studies", str(tmp_path / "none.db")],
                              cwd=REPO, capture_output=True, text=True)
     assert missing.returncode == 2 and "no such Optuna storage file" in missing.stderr
+
+
+STUDIES = REPO / "results" / "tuning" / "optuna.db"
+FROZEN = sorted((REPO / "configs" / "experiment").glob("tuned_*.yaml"))
+
+
+@pytest.mark.parametrize("path", FROZEN, ids=[p.stem for p in FROZEN])
+def test_frozen_config_is_its_studys_best_trial(path):
+    """``+experiment=tuned_<method>`` composes the method with the parameters of the best trial of its
+    study in ``results/tuning/optuna.db``, every one of them, and validates like any run's config."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from uavmarl.evaluation import studies
+    from uavmarl.training.config import validate_train_config
+
+    method = path.stem.removeprefix("tuned_")
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
+        cfg = compose("config", overrides=[f"+experiment={path.stem}"])
+    validate_train_config(cfg)
+    assert cfg.method.name == method
+    best = studies.best_params(STUDIES, method)
+    assert best, f"no finished trial in the {method} study"
+    for key, value in best.items():
+        expected = pytest.approx(value, rel=1e-6) if isinstance(value, float) else value
+        assert OmegaConf.select(cfg, key) == expected, key
+
+
+def test_every_study_has_a_frozen_config():
+    if not STUDIES.exists():
+        pytest.skip("no tuning study kept")
+    from uavmarl.evaluation import studies
+
+    assert sorted(studies.trials(STUDIES)) == sorted(p.stem.removeprefix("tuned_") for p in FROZEN)

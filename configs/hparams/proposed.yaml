@@ -30,7 +30,7 @@ hydra:
       method.tau: tag(log, interval(0.002, 0.05))
       method.alpha_init: tag(log, interval(0.005, 0.5))
       method.target_entropy_weight: interval(0.05, 0.5)
-      method.eps_init: interval(0.0, 0.3)
+      method.eps_init: interval(0.0, 0.6)   # the space holds every default, so a study can start from them
       method.critic.num_cells: choice(64, 128)
       method.critic.trunk: choice(dueling, shared)
       method.critic.advantage: choice(actor, own)

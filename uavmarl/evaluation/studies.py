@@ -2,12 +2,16 @@
 method, made by ``python scripts/train.py -m +hparams=<method> hydra.sweeper.storage=sqlite:///...``):
 one Markdown table per study, one row per trial, a view of Optuna's trials frame.
 
+``start`` makes a study whose first trial is the method's shipped config (every searched key at its
+default), so that a study's best is never worse on its objective than the defaults it started from.
+
 A trial's value is its objective, ``final/return``: the greedy return on the validation worlds
 (``trainer.final_eval_seed``), never the test worlds. The best trial's parameters are what a
 frozen config (``configs/experiment/tuned_<method>.yaml``) holds.
 """
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import pandas as pd
@@ -40,6 +44,35 @@ def best_params(db: Path, study: str) -> dict[str, object]:
     """The parameters of ``study``'s best finished trial, by Hydra override name."""
     frame = trials(db)[study]
     return frame.drop(columns=["number", "value"]).loc[frame["value"].idxmax()].to_dict()
+
+
+def start(db: Path, method: str, hparams: str | None = None, overrides: tuple[str, ...] = ()) -> dict[str, object]:
+    """Create the study ``method`` (maximised) in ``db`` with one trial enqueued: the defaults of
+    ``configs/method/<method>.yaml`` (with ``overrides``) for every key that ``configs/hparams/<hparams>``
+    (``method`` by default) searches. Returns those values; ``ValueError`` if the study exists."""
+    import optuna
+    from hydra import compose, initialize_config_dir
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from omegaconf import OmegaConf
+
+    from uavmarl.schema import CONFIG_DIR
+
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
+        cfg = compose("config", overrides=[f"method={method}", f"+hparams={hparams or method}", *overrides],
+                      return_hydra_config=True)
+    name = cfg.hydra.sweeper.study_name
+    swept = OverridesParser.create().parse_overrides([f"{k}={v}" for k, v in cfg.hydra.sweeper.params.items()])
+    defaults = {o.key_or_group: OmegaConf.select(cfg, o.key_or_group) for o in swept}
+    storage = f"sqlite:///{Path(db).resolve()}"
+    Path(db).parent.mkdir(parents=True, exist_ok=True)
+    try:
+        study = optuna.create_study(study_name=name, storage=storage, direction="maximize")
+    except optuna.exceptions.DuplicatedStudyError:
+        raise ValueError(f"{db}: a study named {name!r} exists already") from None
+    with warnings.catch_warnings():  # enqueue_trial is marked experimental in optuna 2.10
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        study.enqueue_trial(defaults)
+    return defaults
 
 
 def _cell(v) -> str:
