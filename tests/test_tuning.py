@@ -25,6 +25,13 @@ def final_return(run_dir: Path) -> float:
 
 @pytest.mark.parametrize("method", ["proposed", "comp1"])
 def test_optuna_study_maximises_the_held_out_return(tmp_path, method):
+    """A study started from the method's defaults (``scripts/results.py start-study``) runs them as its
+    first trial, then the sampler's; the best is the trial of the highest held-out return, and the
+    study is kept in its storage file."""
+    start = subprocess.run([sys.executable, "scripts/results.py", "start-study", str(tmp_path / "optuna.db"), method],
+                           cwd=REPO, capture_output=True, text=True)
+    assert start.returncode == 0, start.stderr
+    defaults = dict(kv.split("=", 1) for kv in start.stdout.split("first trial: ")[1].split())
     cmd = [sys.executable, "scripts/train.py", "-m", f"method={method}", f"+hparams={method}",
            "hydra.sweeper.n_trials=2", "hydra.sweeper.sampler.n_startup_trials=2", f"hydra.sweep.dir={tmp_path}",
            f"hydra.sweeper.storage=sqlite:///{tmp_path}/optuna.db", *TINY]
@@ -39,6 +46,13 @@ def test_optuna_study_maximises_the_held_out_return(tmp_path, method):
     best = yaml.safe_load((tmp_path / str(trials.index(max(trials))) / "config.yaml").read_text())
     assert best["method"]["gamma"] == results["best_params"]["method.gamma"]
     assert best["trainer"]["batch_size"] == results["best_params"]["trainer.batch_size"]
+    first = yaml.safe_load((tmp_path / "0" / "config.yaml").read_text())
+    for key, value in defaults.items():
+        group, name = key.split(".", 1)
+        node = first[group]
+        for part in name.split("."):
+            node = node[part]
+        assert str(node) == value, key
     # the study is kept in its storage file, under the method's name, trial for trial
     study = optuna.load_study(study_name=method, storage=f"sqlite:///{tmp_path}/optuna.db")
     assert [t.value for t in study.trials] == pytest.approx(trials, rel=1e-4)
