@@ -258,6 +258,32 @@ def test_dqn_td_target_by_hand(double):
     assert out["loss"].item() == pytest.approx(float(want) / (3 * M), rel=1e-5)
 
 
+def test_dueling_dqn_td_target_by_hand():
+    """A dueling Q-network: each agent's network outputs ``[V, A_1..A_7]`` and
+    ``Q(a) = V + A_a - mean A``; the TD loss on those Q-values, by hand, for online and target."""
+    cfg, env, method = make_method("method=comp1", "method.gamma=0.7", "method.dueling=true")
+    loss, M = method.loss, env.n_agents
+    online = torch.tensor([[2.0, 0, 1, 2, 3, 4, 5, 6], [-3.0, -1, 4, 0, 2, 2, 7, 1]])  # [M, 1 + A]: V, then A
+    target = torch.tensor([[0.5, 3, 1, 9, 0, 0, 0, 2], [1.0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.25]])
+    set_constant_output(loss.value_network_params, online)
+    set_constant_output(loss.target_value_network_params, target)
+
+    def q(raw, m, a):  # V + A_a - mean A, in plain Python
+        adv = [float(x) for x in raw[m, 1:]]
+        return float(raw[m, 0]) + adv[a] - sum(adv) / len(adv)
+
+    out = loss(hand_batch(env, 3, REWARD, TERMINATED, ACTION))
+    want = 0.0
+    for b in range(3):
+        for m in range(M):
+            y = REWARD[b, m, 0] + 0.7 * (1.0 - float(TERMINATED[b, m, 0])) * max(q(target, m, a) for a in range(7))
+            want += (q(online, m, int(ACTION[b, m])) - y) ** 2
+    assert out["loss"].item() == pytest.approx(float(want) / (3 * M), rel=1e-5)
+    td = hand_batch(env, 3, REWARD, TERMINATED, ACTION)
+    values = method.eval_policy(td)["agents", "action_value"]  # [3, M, 7], the greedy policy's Q-values
+    assert torch.allclose(values.mean(-1), online[:, 0].expand(3, M), atol=1e-5)  # the mean of Q is V
+
+
 @pytest.mark.parametrize("reward,scale", [("team", 0.1), ("individual", 2.0)])
 def test_transitions_team_or_individual_reward(reward, scale):
     cfg, env, method = make_method("method=proposed", f"method.reward={reward}", f"method.reward_scale={scale}", num_envs=2)

@@ -160,10 +160,10 @@ def test_a_plain_dict_is_checked_strictly(data, named, allowed):
 
 def test_missing_and_unknown_keys_name_the_field_and_the_algorithm():
     comp1 = OmegaConf.to_container(compose_cfg("method=comp1").method)
-    shared = {k: v for k, v in comp1.items() if k != "double_dqn"}  # the fields both learners have
+    shared = {k: v for k, v in comp1.items() if k not in ("double_dqn", "dueling")}  # the fields both learners have
     with pytest.raises(ValueError, match=r"^method\.critic: missing for method\.algorithm='ctde_sac'"):
         method_config({**shared, "algorithm": "ctde_sac"})
-    with pytest.raises(ValueError, match=r"^method: unknown key\(s\) \['double_dqn'\] for method\.algorithm='ctde_sac'"):
+    with pytest.raises(ValueError, match=r"^method: unknown key\(s\) \['double_dqn', 'dueling'\] for method\.algorithm='ctde_sac'"):
         method_config({**comp1, "algorithm": "ctde_sac"})
     with pytest.raises(ValueError, match=r"^method: unknown key\(s\) \['actor',.*for method\.algorithm='planner'"):
         method_config({**comp1, "algorithm": "planner", "max_sweeps": 2})

@@ -382,11 +382,12 @@ def test_an_older_checkpoints_config_is_upgraded_to_a_valid_one():
     assert new.method.critic.advantage == "own" and new.method.actor.share_params is False
     assert "interferer_boresight" not in new.env
     validate_train_config(new)
-    assert "double_dqn" not in new.method  # an independent-Q-learning field: not given to the actor-critic
+    assert "double_dqn" not in new.method and "dueling" not in new.method  # independent-Q-learning fields: not given to the actor-critic
 
 
 def test_an_older_comp1_config_gets_plain_dqn():
-    """A Comp1 config from before ``method.double_dqn``: upgraded to the plain DQN target those runs had."""
+    """A Comp1 config from before ``method.double_dqn`` and ``method.dueling``: upgraded to the plain
+    DQN target and Q-network those runs had."""
     from omegaconf import open_dict
 
     from uavmarl.training.checkpoint import upgrade_config
@@ -394,8 +395,9 @@ def test_an_older_comp1_config_gets_plain_dqn():
 
     old = OmegaConf.create(OmegaConf.to_yaml(compose_cfg("method=comp1")))
     with open_dict(old):
-        del old.method["double_dqn"]
+        del old.method["double_dqn"], old.method["dueling"]
     with pytest.raises(ValueError, match="double_dqn"):
         validate_train_config(old)
-    assert upgrade_config(old).method.double_dqn is False
+    new = upgrade_config(old)
+    assert new.method.double_dqn is False and new.method.dueling is False
     validate_train_config(old)

@@ -1,15 +1,18 @@
 """Comp1: independent Q-learning with TorchRL's ``DQNLoss``: one DNN per agent on its own
 observation, a target network and epsilon-greedy exploration; with ``method.double_dqn`` the TD
 target's next action is the online network's argmax, valued by the target network (van Hasselt
-et al., 2016), instead of the target network's max."""
+et al., 2016), instead of the target network's max; with ``method.dueling`` each agent's network
+gives a state value and the advantages, ``Q = V + A - mean A`` (Wang et al., 2016)."""
 from __future__ import annotations
 
 from tensordict.nn import TensorDictModule
+from torch import nn
 from torchrl.modules import QValueModule, SafeSequential
 from torchrl.objectives import DQNLoss, ValueEstimators
 
 from uavmarl.methods.base import OffPolicyMethod
 from uavmarl.models import build_actor_net
+from uavmarl.models.nets import DuelingHead
 
 OBS, ACTION_VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"), ("agents", "chosen_action_value")
 
@@ -17,7 +20,9 @@ OBS, ACTION_VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"
 class IndependentQLearning(OffPolicyMethod):
     def __init__(self, cfg, env, **kwargs):
         super().__init__(cfg, env, **kwargs)
-        net = build_actor_net(cfg.actor, self.obs_dim, self.n_actions, self.n_agents, device=env.device)
+        net = build_actor_net(cfg.actor, self.obs_dim, self.n_actions + cfg.dueling, self.n_agents, device=env.device)
+        if cfg.dueling:
+            net = nn.Sequential(net, DuelingHead())
         qnet = SafeSequential(
             TensorDictModule(net, in_keys=[OBS], out_keys=[ACTION_VALUE]),
             QValueModule(action_value_key=ACTION_VALUE, spec=env.full_action_spec_unbatched,

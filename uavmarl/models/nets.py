@@ -125,6 +125,21 @@ def reads_all(actor: str, n_agents: int) -> list[bool]:
     return [False] * n_agents
 
 
+def dueling_q(value: torch.Tensor, advantage: torch.Tensor) -> torch.Tensor:
+    """``Q(a) = V + A(a) - mean_a' A(a')`` (Wang et al., 2016): ``value [..., 1]`` and
+    ``advantage [..., A]`` -> ``[..., A]``; the mean of ``Q`` over actions is ``V``."""
+    return value + advantage - advantage.mean(-1, keepdim=True)
+
+
+class DuelingHead(nn.Module):
+    """A dueling output on a network with ``1 + A`` outputs per agent: the first is the state value,
+    the rest the advantages; ``[..., 1 + A] -> [..., A]`` by :func:`dueling_q` (Comp1's
+    ``method.dueling``)."""
+
+    def forward(self, out: torch.Tensor) -> torch.Tensor:
+        return dueling_q(out[..., :1], out[..., 1:])
+
+
 class DuelingCritic(nn.Module):
     """``Q_m(o_1..o_M, a) = V_m(o_1..o_M) + A_m(x_m, a) - mean_a' A_m(x_m, a')``: a centralised state
     value (a :class:`CentralCritic` with one output per agent) plus an advantage of the agent's
@@ -155,8 +170,7 @@ class DuelingCritic(nn.Module):
             parts.append(self.advantage(obs[..., :self.n_own, :]))
         if self.central is not None:
             parts.append(self.central(obs))
-        adv = torch.cat(parts, -2)
-        return self.value(obs) + adv - adv.mean(-1, keepdim=True)
+        return dueling_q(self.value(obs), torch.cat(parts, -2))
 
 
 def build_critic_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device, actor: str = "dnn") -> nn.Module:

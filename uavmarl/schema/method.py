@@ -99,6 +99,7 @@ class IQLConfig(OffPolicyConfig):
     """Independent Q-learning (Comp1)."""
 
     double_dqn: bool  # the TD target's next action chosen by the online network, valued by the target one
+    dueling: bool  # each agent's network outputs a state value and advantages: Q = V + A - mean A
 
 
 @dataclasses.dataclass(kw_only=True)
