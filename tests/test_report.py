@@ -46,7 +46,8 @@ def px(figsize) -> tuple[int, int]:
 
 ALGORITHM_OF = {"proposed": "ctde_sac", "comp1": "iql", "comp2": "ctde_sac", "random": "random", "spread": "spread",
                 "planner": "planner", "proposed_own": "ctde_sac", "proposed_shared": "ctde_sac", "comp2_own": "ctde_sac",
-                "ctde_dnn": "ctde_sac", "comp1_individual": "iql", "comp1_double": "iql", "formation": "spread"}
+                "ctde_dnn": "ctde_sac", "comp1_individual": "iql", "comp1_double": "iql", "comp1_dueling": "iql",
+                "formation": "spread"}
 
 
 def fake_run(root: Path, env: str, method: str, seed: int, *, episodes: int = 40, steps=(8, 16, 24, 32, 40),
