@@ -242,7 +242,8 @@ def test_loss_rejects_unknown_objective():
 def test_dqn_td_target_by_hand(double):
     """Independent Q-learning: target = r + gamma (1 - terminated) max_a Qt_m(a); double DQN:
     r + gamma (1 - terminated) Qt_m(argmax_a Q_m(a)), the online network choosing, the target valuing."""
-    cfg, env, method = make_method("method=comp1", "method.gamma=0.7", f"method.double_dqn={str(double).lower()}")
+    cfg, env, method = make_method("method=comp1", "method.gamma=0.7", "method.dueling=false",
+                                     f"method.double_dqn={str(double).lower()}")
     loss, M = method.loss, env.n_agents
     online = torch.tensor([[0.0, 1, 2, 3, 4, 5, 6], [-1.0, 4, 0, 2, 2, 7, 1]])  # [M, A]
     target = torch.tensor([[3.0, 1, 9, 0, 0, 0, 2], [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.25]])
