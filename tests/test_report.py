@@ -47,6 +47,7 @@ def px(figsize) -> tuple[int, int]:
 ALGORITHM_OF = {"proposed": "ctde_sac", "comp1": "iql", "comp2": "ctde_sac", "random": "random", "spread": "spread",
                 "planner": "planner", "proposed_own": "ctde_sac", "proposed_shared": "ctde_sac", "comp2_own": "ctde_sac",
                 "ctde_dnn": "ctde_sac", "comp1_individual": "iql", "comp1_double": "iql", "comp1_dueling": "iql",
+                "proposed_tuned": "ctde_sac", "comp1_tuned": "iql", "comp2_tuned": "ctde_sac",
                 "formation": "spread"}
 
 

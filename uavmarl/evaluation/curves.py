@@ -45,21 +45,24 @@ N_BINS = 10
 
 ENVS = ("pomdp", "fomdp")
 ENV_LABELS = {"pomdp": "POMDP (partial observation)", "fomdp": "FOMDP (full observation)"}
-METHODS = ("proposed", "proposed_own", "proposed_shared", "comp1", "comp1_individual", "comp1_double", "comp1_dueling",
-           "comp2", "comp2_own", "ctde_dnn", "random", "spread", "formation", "planner")
+METHODS = ("proposed", "proposed_tuned", "proposed_own", "proposed_shared", "comp1", "comp1_individual", "comp1_double", "comp1_dueling",
+           "comp1_tuned", "comp2", "comp2_tuned", "comp2_own", "ctde_dnn", "random", "spread", "formation", "planner")
 METHOD_LABELS = {"proposed": "Proposed", "proposed_own": "Proposed-own", "proposed_shared": "Proposed-shared", "comp1": "Comp1",
                  "comp1_individual": "Comp1-individual", "comp1_double": "Comp1-double",
-                 "comp1_dueling": "Comp1-dueling", "comp2": "Comp2", "comp2_own": "Comp2-own",
+                 "comp1_dueling": "Comp1-dueling", "comp2": "Comp2", "proposed_tuned": "Proposed-tuned",
+                 "comp1_tuned": "Comp1-tuned", "comp2_tuned": "Comp2-tuned", "comp2_own": "Comp2-own",
                  "ctde_dnn": "CTDE-DNN", "random": "Random", "spread": "Spread (reference)", "formation": "best fixed formation (reference)",
                  "planner": "full-state one-step oracle (reference)"}
 # the variants: -own, every critic advantage on the agent's own observation (critic.advantage: own); -shared, one set of
 # weights per kind of agent (actor.share_params); -individual, each agent learns its own reward; -double, double DQN
-# (method.double_dqn); -dueling, a dueling Q-network (method.dueling); CTDE-DNN, Proposed
+# (method.double_dqn); -dueling, a dueling Q-network (method.dueling); -tuned, the best trial of the method's
+# equal-budget study (configs/experiment/tuned_*.yaml); CTDE-DNN, Proposed
 # without communication (every actor a DNN)
 COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "random": "tab:gray",
           "spread": "black", "planner": "tab:purple", "proposed_own": "tab:orange", "proposed_shared": "tab:pink",
           "comp1_individual": "tab:cyan", "comp1_double": "navy", "comp1_dueling": "slateblue", "comp2_own": "tab:olive",
-          "ctde_dnn": "tab:brown", "formation": "dimgray"}
+          "ctde_dnn": "tab:brown", "formation": "dimgray", "proposed_tuned": "darkred", "comp1_tuned": "darkblue",
+          "comp2_tuned": "darkgreen"}
 QUANTITIES = {
     "return": "episode return (reward summed over agents and steps)",
     "support_rate": "support rate τ (fraction of UEs served)",

@@ -40,6 +40,15 @@ COMM_CLAIMS = (
           for c in paper.CLAIMS if c.metric == "return" and c.env == "pomdp")
 
 
+# the paper's orderings of the return and support rate at equal tuning (``*_tuned``: each method's study best,
+# configs/experiment/), and what tuning and Comp1's dueling Q-network (its default) add
+TUNED_CLAIMS = tuple(Claim(c.metric, c.env, c.higher + "_tuned", c.lower + "_tuned", c.relation, c.source + ", both tuned")
+                     for c in paper.CLAIMS if c.env == "pomdp") + (
+    Claim("return", "pomdp", "proposed_tuned", "comp1", ">", "Proposed tuned beats Comp1 with its dueling Q-network"),
+    Claim("return", "pomdp", "comp1", "comp1_tuned", ">", "a dueling Q-network beats tuning plain DQN"),
+)
+
+
 def load(folder: Path) -> pd.DataFrame:
     """Every run's :data:`RECORDS` under ``folder`` in one frame, with a ``run`` column (its folder
     name); ``FileNotFoundError`` when there is none."""
@@ -133,7 +142,7 @@ def communication(df: pd.DataFrame) -> list[str]:
     return out
 
 
-def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAIMS) -> list[str]:
+def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAIMS + TUNED_CLAIMS) -> list[str]:
     """Each ordering whose two methods the sweep holds: the means ± t-CI over seeds, the verdict and
     the seeds per method that would separate a 20-point gap."""
     seeds = per_run(df)
