@@ -104,13 +104,13 @@ def test_frozen_config_is_its_studys_best_trial(path):
     from omegaconf import OmegaConf
 
     from uavmarl.evaluation import studies
-    from uavmarl.training.config import validate_train_config
+    from uavmarl.training.config import validate_train_config  # registers the schema the configs name
 
     method = path.stem.removeprefix("tuned_")
     with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
         cfg = compose("config", overrides=[f"+experiment={path.stem}"])
     validate_train_config(cfg)
-    assert cfg.method.name == method
+    assert cfg.method.name == f"{method}_tuned"
     best = studies.best_params(STUDIES, method)
     assert best, f"no finished trial in the {method} study"
     for key, value in best.items():
