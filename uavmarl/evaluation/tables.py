@@ -45,6 +45,7 @@ COMM_CLAIMS = (
 TUNED_CLAIMS = tuple(Claim(c.metric, c.env, c.higher + "_tuned", c.lower + "_tuned", c.relation, c.source + ", both tuned")
                      for c in paper.CLAIMS if c.env == "pomdp") + (
     Claim("return", "pomdp", "proposed_tuned", "comp1", ">", "Proposed tuned beats Comp1 with its dueling Q-network"),
+    Claim("return", "pomdp", "comp1", "comp2_tuned", ">", "Fig. 3(a): Comp1 ≈ 900, Comp2 ≈ 800; Comp1 with its dueling Q-network"),
     Claim("return", "pomdp", "comp1", "comp1_tuned", ">", "a dueling Q-network beats tuning plain DQN"),
 )
 

@@ -1,0 +1,21 @@
+commit: 728b8c18cd10556a60e7bbe008402e89143ce392
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v3296-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- method=comp1
+- seed=1
+- method.dueling=true
+- trainer.num_threads=1
+- trainer.progress=false
+- trainer.checkpoint_buffer=false
+- hydra.run.dir=/work/main/outputs/tuned_quick_pomdp/comp1_seed1
+time: '2026-12-18T21:22:30+00:00'
