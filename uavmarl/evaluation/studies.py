@@ -19,8 +19,9 @@ import pandas as pd
 from uavmarl.evaluation.views import markdown
 
 
-def _storage(db: Path) -> str:
-    if not Path(db).is_file():
+def _storage(db: Path, *, exists: bool = True) -> str:
+    """The SQLite URL of ``db``; ``FileNotFoundError`` when it must exist and does not."""
+    if exists and not Path(db).is_file():
         raise FileNotFoundError(f"{db}: no such Optuna storage file")
     return f"sqlite:///{Path(db).resolve()}"
 
@@ -46,10 +47,10 @@ def best_params(db: Path, study: str) -> dict[str, object]:
     return frame.drop(columns=["number", "value"]).loc[frame["value"].idxmax()].to_dict()
 
 
-def start(db: Path, method: str, hparams: str | None = None, overrides: tuple[str, ...] = ()) -> dict[str, object]:
+def start(db: Path, method: str, hparams: str | None = None) -> dict[str, object]:
     """Create the study ``method`` (maximised) in ``db`` with one trial enqueued: the defaults of
-    ``configs/method/<method>.yaml`` (with ``overrides``) for every key that ``configs/hparams/<hparams>``
-    (``method`` by default) searches. Returns those values; ``ValueError`` if the study exists."""
+    ``configs/method/<method>.yaml`` for every key that ``configs/hparams/<hparams>`` (``method`` by
+    default) searches. Returns those values; ``ValueError`` if the study exists."""
     import optuna
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -58,12 +59,12 @@ def start(db: Path, method: str, hparams: str | None = None, overrides: tuple[st
     from uavmarl.schema import CONFIG_DIR
 
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
-        cfg = compose("config", overrides=[f"method={method}", f"+hparams={hparams or method}", *overrides],
+        cfg = compose("config", overrides=[f"method={method}", f"+hparams={hparams or method}"],
                       return_hydra_config=True)
     name = cfg.hydra.sweeper.study_name
     swept = OverridesParser.create().parse_overrides([f"{k}={v}" for k, v in cfg.hydra.sweeper.params.items()])
     defaults = {o.key_or_group: OmegaConf.select(cfg, o.key_or_group) for o in swept}
-    storage = f"sqlite:///{Path(db).resolve()}"
+    storage = _storage(db, exists=False)
     Path(db).parent.mkdir(parents=True, exist_ok=True)
     try:
         study = optuna.create_study(study_name=name, storage=storage, direction="maximize")

@@ -180,8 +180,8 @@ def runs(df: pd.DataFrame) -> list[str]:
         rows.append([f"`{run}`", str(real["method"].iloc[0]), str(real["seed"].iloc[0]), f"{real['return'].mean():.1f}",
                      f"{real['support_rate'].mean():.3f}", f"{real[leader].mean():.1f}", f"b{top + 1}", ent] + probe)
     return markdown(["run", "method", "seed", "return", "τ", "leader's return", "top earner",
-                   "entropy, leader / followers (nats)", "team drop, shuffled",
-                   "leader's actions changed, shuffled (%)"], rows) + [""]
+                     "entropy, leader / followers (nats)", "team drop, shuffled",
+                     "leader's actions changed, shuffled (%)"], rows) + [""]
 
 
 SECTIONS = (("Headline: team return on the test worlds", headline), ("Per-agent return", per_agent),

@@ -20,7 +20,7 @@ OBS, ACTION_VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"
 class IndependentQLearning(OffPolicyMethod):
     def __init__(self, cfg, env, **kwargs):
         super().__init__(cfg, env, **kwargs)
-        net = build_actor_net(cfg.actor, self.obs_dim, self.n_actions + cfg.dueling, self.n_agents, device=env.device)
+        net = build_actor_net(cfg.actor, self.obs_dim, self.n_actions + (1 if cfg.dueling else 0), self.n_agents, device=env.device)
         if cfg.dueling:
             net = nn.Sequential(net, DuelingHead())
         qnet = SafeSequential(

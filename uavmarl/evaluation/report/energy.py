@@ -29,5 +29,5 @@ def lines(ctx: Context) -> list[str]:
                 num(e["trained_mean"], ".3f"), num(e["untrained_mean"], ".3f"), pct(e["gain_mean_pct"])]
             rows.append([env, label(method), *cells, PAPER_GAINS if method == "proposed" else "—"])
     out += markdown(["env", "method", "trained, end", "untrained, end", "gain, end", "trained, mean", "untrained, mean",
-                  "gain, mean", "paper gain end / mean"], rows) if rows else ["No evaluation result."]
+                     "gain, mean", "paper gain end / mean"], rows) if rows else ["No evaluation result."]
     return out + [""] + figure_lines(ctx.figures, ("energy",), ctx.paths)

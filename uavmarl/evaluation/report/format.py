@@ -40,8 +40,6 @@ def env_title(env: str) -> str:
     return ENV_LABELS.get(env, env)
 
 
-
-
 def by_env(groups: list[tuple[str, str]]) -> list[tuple[str, list[str]]]:
     """``[(env, [method, ...]), ...]`` of the evaluated ``(env, method)`` groups, in the paper's env
     and method order."""
