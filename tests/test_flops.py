@@ -8,7 +8,7 @@ import torch
 from uavmarl.envs.config import load_env_config
 from uavmarl.envs.observation import obs_dim
 from uavmarl.evaluation import flops as F
-from uavmarl.models.nets import build_actor_net
+from uavmarl.models.nets import build_actor_net, build_q_net
 
 A = 7  # hover, +-x, +-y, +-z (SPEC 2)
 
@@ -53,7 +53,6 @@ def test_method_totals_are_per_agent_sums(report):
     for attr in ("flops", "params"):
         dnn, comm = getattr(r["DNN"], attr), getattr(r["CommNet"], attr)
         assert getattr(r["Proposed"], attr) == comm + (M - 1) * dnn
-        assert getattr(r["Comp1"], attr) == M * dnn
         assert getattr(r["Comp2"], attr) == M * comm
 
 
@@ -90,9 +89,30 @@ def test_commnet_equals_analytic_of_its_layers(report, actors):
 @pytest.mark.parametrize("name, method", [("Proposed", "proposed"), ("Comp1", "comp1"), ("Comp2", "comp2")])
 def test_method_rows_are_the_real_actor(report, actors, name, method):
     M, D = report.n_agents, report.obs_dim
-    net = build_actor_net(actors[method], D, A, M, device="cpu", use_td_params=False)
+    if method == "comp1":  # the Q-network it acts with, dueling by default
+        assert F.load_method_config("comp1").dueling
+        net = build_q_net(actors[method], D, A, M, dueling=True, device="cpu", use_td_params=False)
+    else:
+        net = build_actor_net(actors[method], D, A, M, device="cpu", use_td_params=False)
     assert F.count_flops(net, torch.zeros(1, M, D)) == report.rows[name].flops
     assert F.count_params(net) == report.rows[name].params
+
+
+def test_comp1_is_m_dueling_dnns(report):
+    # each agent's last layer has 64 x (7 advantages + 1 state value) weights instead of 64 x 7
+    M = report.n_agents
+    assert report.rows["Comp1"].flops == M * (report.rows["DNN"].flops + 2 * 64)
+    assert report.rows["Comp1"].params == M * (report.rows["DNN"].params + 64 + 1)
+
+
+def test_plain_comp1_is_m_dnns(tmp_path):
+    import shutil
+    shutil.copytree(F.METHOD_DIR, tmp_path, dirs_exist_ok=True)
+    comp1 = tmp_path / "comp1.yaml"
+    comp1.write_text(comp1.read_text().replace("dueling: true", "dueling: false"))
+    r = F.measure(method_dir=tmp_path)
+    assert r.rows["Comp1"].flops == r.n_agents * r.rows["DNN"].flops
+    assert r.rows["Comp1"].params == r.n_agents * r.rows["DNN"].params
 
 
 def test_scaling_with_agents_at_fixed_obs_size(actors):
@@ -121,7 +141,7 @@ def test_scaling_with_agents_through_the_env(report):
 def test_single_agent_proposed_is_one_commnet():
     r = F.measure(n_agents=1)
     assert r.rows["Proposed"].flops == r.rows["CommNet"].flops == r.rows["Comp2"].flops
-    assert r.rows["Comp1"].flops == r.rows["DNN"].flops
+    assert r.rows["Comp1"].flops == r.rows["DNN"].flops + 2 * 64  # the dueling Q-network's state value
 
 
 def test_mismatch_raises(monkeypatch):

@@ -10,8 +10,9 @@ with ``use_td_params=False`` (the FLOP counter's module tracker crashes on ``Ten
 - **CommNet**: one agent's CommNet over all ``M`` observations: the encoder ``D -> 64`` and the
   ``depth - 1`` communication layers ``128 -> 64`` run on each of the ``M`` rows, then the head
   ``M*64 -> 7`` once.
-- **Proposed** = 1 CommNet + (M-1) DNN; **Comp1** = M DNN; **Comp2** = M CommNet, each measured on
-  the method's whole actor and checked against the per-agent sum.
+- **Proposed** = 1 CommNet + (M-1) DNN; **Comp1** = M DNN, each with one more output (the state
+  value) where its Q-network is dueling (``method.dueling``); **Comp2** = M CommNet, each measured on
+  the method's whole actor (Comp1's whole Q-network) and checked against the per-agent sum.
 """
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ from uavmarl.envs.config import load_env_config
 from uavmarl.envs.observation import obs_dim
 from uavmarl.envs.world import N_ACTIONS
 from uavmarl.evaluation import paper
-from uavmarl.models.nets import build_actor_net, build_commnet, build_mlp
+from uavmarl.models.nets import build_actor_net, build_commnet, build_mlp, build_q_net
 from uavmarl.schema import CONFIG_DIR
 
 METHOD_DIR = CONFIG_DIR / "method"
@@ -126,6 +127,14 @@ def _single(kind: str, actor: DictConfig, D: int, A: int, M: int) -> tuple[nn.Mo
     return build_commnet(actor, D, A, 1, M, device="cpu", use_td_params=False), _obs(M, D)
 
 
+def _method_net(method: DictConfig, D: int, A: int, M: int) -> nn.Module:
+    """The net a method acts with: Comp1's (``iql``) Q-network, dueling where configured; otherwise
+    its actor."""
+    if method.algorithm == "iql":
+        return build_q_net(method.actor, D, A, M, dueling=method.dueling, device="cpu", use_td_params=False)
+    return build_actor_net(method.actor, D, A, M, device="cpu", use_td_params=False)
+
+
 def measure(n_ues: int | None = None, n_agents: int | None = None, n_nonagents: int | None = None,
             method_dir: Path | str = METHOD_DIR) -> FlopReport:
     """Measure every row of the table; raises ``RuntimeError`` if a method's measured total
@@ -133,13 +142,17 @@ def measure(n_ues: int | None = None, n_agents: int | None = None, n_nonagents: 
     overrides = {k: v for k, v in dict(n_ues=n_ues, n_agents=n_agents, n_nonagents=n_nonagents).items() if v is not None}
     env = load_env_config(overrides)
     M, D, A = env.n_agents, obs_dim(env), N_ACTIONS
-    actors = {m: load_method_config(m, method_dir).actor for m in ("proposed", "comp1", "comp2")}
+    methods = {m: load_method_config(m, method_dir) for m in ("proposed", "comp1", "comp2")}
+    actors = {m: c.actor for m, c in methods.items()}
     sizes = {(a.depth, a.num_cells) for a in actors.values()}
     depth, num_cells = sizes.pop() if len(sizes) == 1 else (0, 0)  # 0: the methods differ
     report = FlopReport(env.n_ues, M, env.n_nonagents, D, A, depth, num_cells)
 
-    def per_agent(kind: str, actor: DictConfig) -> tuple[int, int]:
-        net, x = _single(kind, actor, D, A, M)
+    def per_agent(kind: str, actor: DictConfig, method: DictConfig | None = None) -> tuple[int, int]:
+        if method is not None and method.algorithm == "iql":  # one agent's Q-network
+            net, x = _method_net(method, D, A, 1), _obs(1, D)
+        else:
+            net, x = _single(kind, actor, D, A, M)
         return count_flops(net, x), count_params(net)
 
     for name, kind in (("DNN", "dnn"), ("CommNet", "commnet")):
@@ -155,15 +168,16 @@ def measure(n_ues: int | None = None, n_agents: int | None = None, n_nonagents: 
 
     composition = {"leader_commnet": (1, M - 1), "dnn": (0, M), "commnet": (M, 0)}  # (CommNets, DNNs)
     for name in ("Proposed", "Comp1", "Comp2"):
-        actor = actors[ROW_METHOD[name]]
-        net = build_actor_net(actor, D, A, M, device="cpu", use_td_params=False)
+        method = methods[ROW_METHOD[name]]
+        actor = method.actor
+        net = _method_net(method, D, A, M)
         flops, params = count_flops(net, _obs(M, D)), count_params(net)
         n_comm, n_dnn = composition[actor.actor]
         # per-agent counts with this method's own layer sizes
         sums = [0, 0]
         for count, kind in ((n_comm, "commnet"), (n_dnn, "dnn")):
             if count:
-                f, p = per_agent(kind, actor)
+                f, p = per_agent(kind, actor, method)
                 sums[0] += count * f
                 sums[1] += count * p
         if (flops, params) != tuple(sums):
@@ -217,7 +231,9 @@ the other agents are not counted.
   communication layers {2 * H} → {H} applied to each of the {M} agent rows, then the head
   {M}·{H} → {A} once ({L + 1} dense layers).
 - **Proposed** = 1 CommNet + {M - 1} DNN, **Comp1** = {M} DNN, **Comp2** = {M} CommNet. These rows are
-  measured on each method's whole actor (`leader_commnet`, `dnn`, `commnet`) and the script
+  measured on each method's whole actor (`leader_commnet`, `dnn`, `commnet`; for Comp1 the whole
+  Q-network, whose dueling form (`method.dueling`, the default) gives each DNN one more output,
+  the state value, so 2·{H} more FLOPs per agent than the DNN row), and the script
   checks that they equal the per-agent sums, and that the DNN and CommNet counts equal the
   analytic 2·Σ (rows·in·out) over their dense layers; it raises otherwise.
 

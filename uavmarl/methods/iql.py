@@ -6,13 +6,11 @@ gives a state value and the advantages, ``Q = V + A - mean A`` (Wang et al., 201
 from __future__ import annotations
 
 from tensordict.nn import TensorDictModule
-from torch import nn
 from torchrl.modules import QValueModule, SafeSequential
 from torchrl.objectives import DQNLoss, ValueEstimators
 
 from uavmarl.methods.base import OffPolicyMethod
-from uavmarl.models import build_actor_net
-from uavmarl.models.nets import DuelingHead
+from uavmarl.models.nets import build_q_net
 
 OBS, ACTION_VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"), ("agents", "chosen_action_value")
 
@@ -20,9 +18,7 @@ OBS, ACTION_VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"
 class IndependentQLearning(OffPolicyMethod):
     def __init__(self, cfg, env, **kwargs):
         super().__init__(cfg, env, **kwargs)
-        net = build_actor_net(cfg.actor, self.obs_dim, self.n_actions + (1 if cfg.dueling else 0), self.n_agents, device=env.device)
-        if cfg.dueling:
-            net = nn.Sequential(net, DuelingHead())
+        net = build_q_net(cfg.actor, self.obs_dim, self.n_actions, self.n_agents, dueling=cfg.dueling, device=env.device)
         qnet = SafeSequential(
             TensorDictModule(net, in_keys=[OBS], out_keys=[ACTION_VALUE]),
             QValueModule(action_value_key=ACTION_VALUE, spec=env.full_action_spec_unbatched,

@@ -68,6 +68,15 @@ def build_actor_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, devi
     raise ValueError(f"method.model.actor must be one of ['dnn', 'commnet', 'leader_commnet'], got {model.actor!r}")
 
 
+def build_q_net(model, n_inputs: int, n_actions: int, n_agents: int, *, dueling: bool, device,
+                use_td_params: bool = True) -> nn.Module:
+    """Comp1's Q-network: the actor net of ``model`` with ``n_actions`` outputs per agent, or with
+    ``dueling`` one more (the state value) and a :class:`DuelingHead`; ``[*B, M, D] -> [*B, M, A]``."""
+    net = build_actor_net(model, n_inputs, n_actions + 1 if dueling else n_actions, n_agents, device=device,
+                          use_td_params=use_td_params)
+    return nn.Sequential(net, DuelingHead()) if dueling else net
+
+
 class CentralCritic(nn.Module):
     """Action values ``Q_m(o_1..o_M, .)`` of ``n_heads`` agents (default: every agent) from one trunk
     over all observations and one linear head per agent: ``obs [*B, M, D]`` -> ``[*B, n_heads, A]``.
