@@ -7,12 +7,22 @@ brute-force raster of disk areas and a parser of the observation layout.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import torch
 
 # 2 cores, often shared: one intra-op thread is several times faster than two here.
 torch.set_num_threads(1)
+
+
+def shared_scope(fixture_name: str, config) -> str:
+    """The scope of a fixture several tests read: one build per module, except in mutmut's stats
+    run (``MUTANT_UNDER_TEST=stats``). mutmut credits the package functions called while a test
+    runs to that test, and a module fixture's setup only to the first test that built it; so
+    there every test builds its own, and each is run against the mutants of what it reads."""
+    return "function" if os.environ.get("MUTANT_UNDER_TEST") == "stats" else "module"
+
 
 # --- SPEC.md constants, copied by hand (not read from the package's YAML) ---
 SPEC = dict(

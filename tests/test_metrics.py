@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 import torch
+from conftest import shared_scope
 from torchrl.envs.utils import ExplorationType, exploration_type
 
 from uavmarl.envs import UAVBSEnv
@@ -15,7 +16,7 @@ E, T, M, N = 3, 4, 2, 6
 CFG = {"n_ues": N, "n_agents": M, "n_nonagents": 1, "episode_steps": T, "nonagent_failure_prob": 0.5}
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope=shared_scope)
 def rollout():
     env = UAVBSEnv(CFG, num_envs=E, seed=5)
     torch.manual_seed(0)

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 import torch
-from conftest import HOVER_DROP, MOVE_DROP, SPEC, grid_areas, ref_links, spec_noise_dbm, spec_pathloss
+from conftest import HOVER_DROP, MOVE_DROP, SPEC, grid_areas, ref_links, shared_scope, spec_noise_dbm, spec_pathloss
 
 from uavmarl.envs import UAVBSEnv
 
@@ -46,7 +46,7 @@ def expected_agent_pos_batched(pos, action):
     return torch.cat([xy, levels[new_lvl].unsqueeze(-1)], dim=-1)
 
 
-@pytest.fixture(scope="module", params=[{}, {"battery_mah": 3000.0}], ids=["default_battery", "small_battery"])
+@pytest.fixture(scope=shared_scope, params=[{}, {"battery_mah": 3000.0}], ids=["default_battery", "small_battery"])
 def long_rollout(request):
     """E = 64 worlds, 200 random steps (5 episodes) with the automatic reset."""
     cfg = dict(request.param, overlap_raster_rows=64)

@@ -52,7 +52,7 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
         if action_key in self.qvalue_network.in_keys:  # the joint-action critic: a'_{-m} from the actors
             with torch.no_grad(), self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
                 next_action = self.actor_network.get_dist(tensordict.get("next").clone(False)).sample()
-            tensordict.set(("next", *action_key) if isinstance(action_key, tuple) else ("next", action_key), next_action)
+            tensordict.set(("next", action_key), next_action)  # a nested key: ("next", "agents", "action")
         if self.value_target == "actor":
             return super()._compute_target(tensordict)
         with torch.no_grad():
@@ -70,8 +70,7 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
         TorchRL's; each term is the mean over the batch (TorchRL's default ``reduction``; the
         replay buffer is uniform, so there are no priority weights to apply)."""
         target = self._compute_target(tensordict)  # [*B, M]
-        q = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
-                                  self.qvalue_network_params).get(self.tensor_keys.action_value)  # [K, *B, M, A]
+        q = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys), self.qvalue_network_params).get(self.tensor_keys.action_value)  # [K, *B, M, A]
         action = tensordict.get(self.tensor_keys.action)
         chosen = q.gather(-1, action.expand(q.shape[0], *action.shape).unsqueeze(-1)).squeeze(-1)  # [K, *B, M]
         loss_qvalue = distance_loss(chosen, target.expand_as(chosen), loss_function=self.loss_function).sum(0).mean()
@@ -87,7 +86,7 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
         neg_entropy = (pi * log_pi).sum(-1).detach()
         out = TensorDict({"loss_actor": loss_actor.mean(), "loss_qvalue": loss_qvalue,
                           "loss_alpha": self._alpha_loss(neg_entropy).mean(), "alpha": self._alpha,
-                          "entropy": -neg_entropy.mean()}, batch_size=[])
+                          "entropy": -neg_entropy.mean()})
         # TorchRL's release of the weak references its functional parameters leave behind: memory, not values
         self._clear_weakrefs(tensordict, out, "actor_network_params", "qvalue_network_params",  # pragma: no mutate
                              "target_actor_network_params", "target_qvalue_network_params",  # pragma: no mutate
