@@ -70,7 +70,8 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
         TorchRL's; each term is the mean over the batch (TorchRL's default ``reduction``; the
         replay buffer is uniform, so there are no priority weights to apply)."""
         target = self._compute_target(tensordict)  # [*B, M]
-        q = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys), self.qvalue_network_params).get(self.tensor_keys.action_value)  # [K, *B, M, A]
+        q = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys),
+                                  self.qvalue_network_params).get(self.tensor_keys.action_value)  # [K, *B, M, A]
         action = tensordict.get(self.tensor_keys.action)
         chosen = q.gather(-1, action.expand(q.shape[0], *action.shape).unsqueeze(-1)).squeeze(-1)  # [K, *B, M]
         loss_qvalue = distance_loss(chosen, target.expand_as(chosen), loss_function=self.loss_function).sum(0).mean()
