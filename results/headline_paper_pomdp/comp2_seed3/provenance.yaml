@@ -1,0 +1,21 @@
+commit: 8a3fc6bf092f9830d52eda713c13a760d24e286f
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v3296-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- trainer=paper
+- trainer.num_threads=1
+- trainer.progress=false
+- trainer.checkpoint_buffer=false
+- method=comp2
+- seed=3
+- hydra.run.dir=/work/main/outputs/headline_paper_pomdp/comp2_seed3
+time: '2026-12-18T23:43:08+00:00'
