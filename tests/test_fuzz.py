@@ -117,13 +117,13 @@ ENV_FIELDS = sorted(DEFAULTS)
 
 @st.composite
 def env_overrides(draw):
-    plausible = draw(st.booleans(), label="plausible values only")
+    plausible = draw(st.booleans())
     fields = draw(st.lists(st.sampled_from(ENV_FIELDS), max_size=8 if plausible else 5, unique=True))
-    cfg = {f: draw(field_strategy(f, DEFAULTS[f], plausible), label=f) for f in fields}
+    cfg = {f: draw(field_strategy(f, DEFAULTS[f], plausible)) for f in fields}
     # keep the world small enough to step 200 times quickly
     cfg.setdefault("n_ues", draw(st.integers(1, 12)))
     cfg.setdefault("overlap_raster_rows", 8)
-    if draw(st.integers(0, 19), label="unknown key if 0") == 0:
+    if draw(st.integers(0, 19)) == 0:
         cfg["no_such_field"] = 1
     return cfg
 
@@ -327,16 +327,16 @@ def train_value_strategy(key: str, default) -> st.SearchStrategy:
 def train_configs(draw):
     from omegaconf import OmegaConf, open_dict
 
-    method = draw(st.sampled_from(METHODS), label="method")
+    method = draw(st.sampled_from(METHODS))
     cfg = compose_train(method)
     keys = [("method." + k, v) for k, v in _leaves(cfg.method)] + [("trainer." + k, v) for k, v in _leaves(cfg.trainer)]
     keys += [("num_envs", cfg.num_envs), ("seed", cfg.seed), ("device", cfg.device)]
-    chosen = draw(st.lists(st.sampled_from(keys), max_size=4, unique_by=lambda kv: kv[0]), label="fields")
+    chosen = draw(st.lists(st.sampled_from(keys), max_size=4, unique_by=lambda kv: kv[0]))
     changes = {}
     for key, default in chosen:
         if any(key.startswith(k + ".") for k in changes):
             continue  # inside a node already replaced
-        changes[key] = draw(train_value_strategy(key, default), label=key)
+        changes[key] = draw(train_value_strategy(key, default))
     with open_dict(cfg):
         for key, value in changes.items():
             OmegaConf.update(cfg, key, value, merge=False, force_add=True)
