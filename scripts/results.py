@@ -1,7 +1,7 @@
 """The results a doc quotes, kept in the repository and regenerated from it.
 
     python scripts/results.py collect SWEEP_DIR results/NAME   # evaluate each run on the test worlds, keep its small files
-    python scripts/results.py tables results/NAME              # the headline tables, from those files alone
+    python scripts/results.py tables results/NAME [results/OTHER ...]  # the headline tables, from those files alone
     python scripts/results.py studies results/tuning/optuna.db # the tuning studies' trials, a table per method
     python scripts/results.py start-study DB METHOD            # a study whose first trial is METHOD's defaults
 
@@ -11,7 +11,9 @@ worlds, never used to choose anything), with the leader-view probe, and writes
 ``results/NAME/<run>/`` with its ``config.yaml``, ``metrics.csv``, ``provenance.yaml`` and
 ``episodes.csv`` (no checkpoint); a run that has not trained to its end is named and left out.
 ``tables`` prints the Markdown tables of ``uavmarl.evaluation.tables`` and the commits the runs
-were made from. ``studies`` prints the trials of every study in an Optuna storage file
+were made from; given several folders, it takes their runs together (each run named
+``NAME/run``), so that sweeps made from different commits can be compared while the commits
+stay named. ``studies`` prints the trials of every study in an Optuna storage file
 (``uavmarl.evaluation.studies``).
 """
 from __future__ import annotations
@@ -64,9 +66,9 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
     return 0
 
 
-def commits(folder: Path) -> list[str]:
+def commits(folder: Path, named: bool = False) -> list[str]:
     """One line per distinct (commit, dirty) the runs under ``folder`` were made from, and the runs
-    that recorded none."""
+    that recorded none; each after the folder's path when ``named``."""
     seen: dict[str, int] = {}
     for run in sorted(p.parent for p in Path(folder).glob(f"*/{tables.RECORDS}")):
         f = run / "provenance.yaml"
@@ -76,7 +78,7 @@ def commits(folder: Path) -> list[str]:
         else:
             key = "no provenance.yaml (a run made before provenance was recorded)"
         seen[key] = seen.get(key, 0) + 1
-    return [f"- {k}: {n} run(s)" for k, n in seen.items()]
+    return [f"- {f'{folder}: ' if named else ''}{k}: {n} run(s)" for k, n in seen.items()]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -89,8 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--seed", type=int, default=TEST_SEED)
     c.add_argument("--device", default="cpu")
     c.add_argument("--new-only", action="store_true", help="leave the runs already collected into DEST as they are")
-    t = sub.add_parser("tables", help="print the headline tables of a results folder")
-    t.add_argument("folder", type=Path)
+    t = sub.add_parser("tables", help="print the headline tables of one results folder, or of several together")
+    t.add_argument("folders", type=Path, nargs="+")
     t.add_argument("--only", nargs="+", default=(), choices=[view.__name__ for _, view in tables.SECTIONS],
                    help="print these sections alone")
     s = sub.add_parser("studies", help="print the trials of the tuning studies in an Optuna storage file")
@@ -119,11 +121,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "studies":
             print(studies.render(args.db), end="")
             return 0
-        print(tables.render(args.folder, tuple(args.only)), end="")
-    except FileNotFoundError as err:
+        print(tables.render(tuple(args.folders), tuple(args.only)), end="")
+    except (FileNotFoundError, ValueError) as err:
         print(f"results: error: {err}", file=sys.stderr)
         return 2
-    print("\nMade from:\n" + "\n".join(commits(args.folder)))
+    print("\nMade from:\n" + "\n".join(line for folder in args.folders for line in commits(folder, len(args.folders) > 1)))
     return 0
 
 

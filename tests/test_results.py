@@ -176,6 +176,29 @@ def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
     assert "Made from:" in out.stdout
 
 
+def test_tables_of_several_folders_are_the_tables_of_their_runs_together(collected, tmp_path):
+    """Proposed's runs in one folder and Comp1's in another print the sections of the folder that
+    holds all four, the runs named after their folders, and each folder's commits; a method in two
+    folders is refused (its seeds would be pooled across sweeps)."""
+    _, dest = collected
+    for m, folder in (("proposed", "a"), ("comp1", "b")):
+        for s in (0, 1):
+            shutil.copytree(dest / f"{m}_{s}", tmp_path / folder / f"{m}_{s}")
+
+    def tables_of(*folders):
+        return subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", *map(str, folders)],
+                              capture_output=True, text=True, cwd=REPO)
+    one, two = tables_of(dest), tables_of(tmp_path / "a", tmp_path / "b")
+    assert one.returncode == 0 and two.returncode == 0, one.stderr + two.stderr
+    cut = "#### Every run"
+    assert two.stdout[:two.stdout.index(cut)] == one.stdout[:one.stdout.index(cut)]
+    assert "| `a/proposed_0` |" in two.stdout and "| `b/comp1_1` |" in two.stdout
+    made = two.stdout[two.stdout.index("Made from:"):].splitlines()[1:]
+    assert [line.split(":")[0] for line in made] == [f"- {tmp_path / 'a'}", f"- {tmp_path / 'b'}"]
+    clash = tables_of(tmp_path / "a", dest)
+    assert clash.returncode == 2 and f"proposed in pomdp is in both {tmp_path / 'a'} and {dest}" in clash.stderr
+
+
 def test_tables_of_an_empty_folder_fail_clearly(tmp_path):
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(tmp_path)],
                          capture_output=True, text=True, cwd=REPO)

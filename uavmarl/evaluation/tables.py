@@ -50,13 +50,23 @@ TUNED_CLAIMS = tuple(Claim(c.metric, c.env, c.higher + "_tuned", c.lower + "_tun
 )
 
 
-def load(folder: Path) -> pd.DataFrame:
-    """Every run's :data:`RECORDS` under ``folder`` in one frame, with a ``run`` column (its folder
-    name); ``FileNotFoundError`` when there is none."""
-    files = sorted(Path(folder).glob(f"*/{RECORDS}"))
-    if not files:
-        raise FileNotFoundError(f"{folder}: no run folder holds an {RECORDS} (made by scripts/results.py collect)")
-    return pd.concat([pd.read_csv(f).assign(run=f.parent.name) for f in files], ignore_index=True)
+def load(*folders: Path) -> pd.DataFrame:
+    """Every run's :data:`RECORDS` under ``folders`` in one frame, with a ``run`` column: the run's
+    folder name, after its results folder's name (``NAME/run``) when there are several;
+    ``FileNotFoundError`` when a folder holds none, ``ValueError`` when two folders hold one method
+    in one env (its seeds would be pooled across sweeps)."""
+    frames, home = [], {}
+    for folder in map(Path, folders):
+        files = sorted(folder.glob(f"*/{RECORDS}"))
+        if not files:
+            raise FileNotFoundError(f"{folder}: no run folder holds an {RECORDS} (made by scripts/results.py collect)")
+        prefix = f"{folder.name}/" if len(folders) > 1 else ""
+        frames.append(pd.concat([pd.read_csv(f).assign(run=prefix + f.parent.name) for f in files], ignore_index=True))
+        for env, method in frames[-1][["env", "method"]].drop_duplicates().itertuples(index=False):
+            if home.setdefault((env, method), folder) != folder:
+                raise ValueError(f"{method} in {env} is in both {home[env, method]} and {folder}: "
+                                 "a method's seeds must come from one folder")
+    return pd.concat(frames, ignore_index=True)
 
 
 def _order(methods) -> list[str]:
@@ -189,11 +199,11 @@ SECTIONS = (("Headline: team return on the test worlds", headline), ("Per-agent 
             ("The orderings, tested", claims), ("Every run", runs))
 
 
-def render(folder: Path, only: tuple[str, ...] = ()) -> str:
+def render(folders: tuple[Path, ...], only: tuple[str, ...] = ()) -> str:
     """The sections of :data:`SECTIONS` (those whose view function is named in ``only``, or every one)
-    for the results under ``folder``, as Markdown, after a line naming the worlds the runs were
-    evaluated on."""
-    df = load(folder)
+    for the results under ``folders`` taken together, as Markdown, after a line naming the worlds
+    the runs were evaluated on."""
+    df = load(*folders)
     worlds = ", ".join(f"{n} episodes of seed {s}" for s, n in df[df["view"] == "real"].groupby(["worlds_seed", "run"])
                        .size().groupby("worlds_seed").max().items())
     test = set(df["worlds_seed"]) == {TEST_SEED}
