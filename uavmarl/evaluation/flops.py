@@ -149,7 +149,7 @@ def measure(n_ues: int | None = None, n_agents: int | None = None, n_nonagents: 
     report = FlopReport(env.n_ues, M, env.n_nonagents, D, A, depth, num_cells)
 
     def per_agent(kind: str, actor: DictConfig, method: DictConfig | None = None) -> tuple[int, int]:
-        if method is not None and method.algorithm == "iql":  # one agent's Q-network
+        if method is not None and actor.actor == "dnn":  # an all-DNN method's own net for one agent (Comp1's Q-network)
             net, x = _method_net(method, D, A, 1), _obs(1, D)
         else:
             net, x = _single(kind, actor, D, A, M)
