@@ -13,12 +13,14 @@ from uavmarl.envs.metrics import episode_means, episode_metrics, episode_values,
 from uavmarl.envs.rollout import greedy_episodes
 
 E, T, M, N = 3, 4, 2, 6
-CFG = {"n_ues": N, "n_agents": M, "n_nonagents": 1, "episode_steps": T, "nonagent_failure_prob": 0.5}
+# a battery of 500 mAh empties within the episode, and a non-agent fails at p = 0.5 per step: the
+# counts at t = T are exercised (at seed 7 each changes after the second step)
+CFG = {"n_ues": N, "n_agents": M, "n_nonagents": 1, "episode_steps": T, "nonagent_failure_prob": 0.5, "battery_mah": 500.0}
 
 
 @pytest.fixture(scope=shared_scope)
 def rollout():
-    env = UAVBSEnv(CFG, num_envs=E, seed=5)
+    env = UAVBSEnv(CFG, num_envs=E, seed=7)
     torch.manual_seed(0)
     return env.rollout(T, break_when_any_done=False)  # uniform random actions
 
@@ -46,7 +48,12 @@ def test_every_episode_value_by_hand(rollout):
         assert v["discharged"][e].item() == sum(energy[T - 1, m].item() <= 0 for m in range(M))
         failed = sum(not info["uav_active"][e, T - 1, j].item() for j in range(M, M + 1))
         assert v["nonagent_failures"][e].item() == failed
-    assert v["nonagent_failures"].sum() > 0  # failures at p = 0.5 per step: the count is exercised
+    # each count is exercised: UEs served by the non-agent, agents that run empty and a non-agent
+    # that fails during the episode, so that a count taken at another step than t = T differs
+    active = info["uav_active"]
+    assert v["served_by_nonagents"].sum() > 0
+    assert (info["energy"][:, 1] <= 0).sum() < v["discharged"].sum() < E * M
+    assert (~active[:, 1, M:]).sum() < v["nonagent_failures"].sum()
 
 
 def test_means_and_the_whole_episode_check(rollout):
@@ -58,8 +65,12 @@ def test_means_and_the_whole_episode_check(rollout):
     for m in range(M):
         assert means[f"return_agent{m}"] == pytest.approx(v["return_agent"][:, m].mean().item())
     assert episode_metrics(rollout, M) == means
-    with pytest.raises(ValueError, match="one whole episode per row"):
+    with pytest.raises(ValueError, match="^episode_metrics needs one whole episode per row"):
         episode_metrics(rollout[:, :-1], M)  # rows cut before their end
+    twice = rollout.clone()
+    twice["next", "done"][:, 1] = True  # every row ends with done but holds another
+    with pytest.raises(ValueError, match="^episode_metrics needs one whole episode per row"):
+        episode_metrics(twice, M)
 
 
 def test_served_by_splits_agents_nonagents_and_none():

@@ -113,6 +113,8 @@ def test_ues_walk_slowly_inside_the_map(long_rollout):
     assert step.max() > 0.95 * UE_STEP_MAX
     # speed ~ U[0, 3 km/h]: mean step 18.75 m (reflection at the edge only shortens it a little)
     assert step.mean().item() == pytest.approx(UE_STEP_MAX / 2, abs=0.5)
+    # every world draws its own steps: UE n's step lengths in two worlds differ (reflection aside)
+    assert ((step[0] - step[1]).abs() > 0.01).float().mean() > 0.9
     assert (u1[..., 2] == u0[..., 2]).all()
     assert ((u1[..., :2] >= 0) & (u1[..., :2] <= L)).all()
     assert (td["info", "ue_service"] == td["next", "info", "ue_service"]).all()
