@@ -297,7 +297,7 @@ def test_action_out_of_range(env4, value):
     env, td = env4
     a = torch.zeros(4, 4, dtype=torch.int64)
     a[2, 1] = value
-    with pytest.raises(ValueError, match="action"):
+    with pytest.raises(ValueError, match=r"action'\) must lie in 0\.\.6 \(0 hover"):
         env.step(td.set(("agents", "action"), a))
 
 
@@ -320,6 +320,12 @@ def test_action_wrong_shape(env4):
     bad = TensorDict({"agents": TensorDict({"action": torch.zeros(4, 3, dtype=torch.int64)}, batch_size=[4])}, batch_size=[4])
     with pytest.raises(ValueError, match="action"):
         env.step(bad)
+
+
+def test_action_that_is_not_a_tensor(env4):
+    env, td = env4
+    with pytest.raises(ValueError, match=r"must be an integer tensor of shape \[4, 4\], got NonTensorData$"):
+        env.step(td.set(("agents", "action"), "hover"))
 
 
 def test_action_int32_is_accepted(env4):

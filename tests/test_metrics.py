@@ -14,13 +14,13 @@ from uavmarl.envs.rollout import greedy_episodes
 
 E, T, M, N = 3, 4, 2, 6
 # a battery of 500 mAh empties within the episode, and a non-agent fails at p = 0.5 per step: the
-# counts at t = T are exercised (at seed 7 each changes after the second step)
+# counts at t = T are exercised (at seed 12 each changes after the second step and on the last)
 CFG = {"n_ues": N, "n_agents": M, "n_nonagents": 1, "episode_steps": T, "nonagent_failure_prob": 0.5, "battery_mah": 500.0}
 
 
 @pytest.fixture(scope=shared_scope)
 def rollout():
-    env = UAVBSEnv(CFG, num_envs=E, seed=7)
+    env = UAVBSEnv(CFG, num_envs=E, seed=12)
     torch.manual_seed(0)
     return env.rollout(T, break_when_any_done=False)  # uniform random actions
 
@@ -54,6 +54,8 @@ def test_every_episode_value_by_hand(rollout):
     assert v["served_by_nonagents"].sum() > 0
     assert (info["energy"][:, 1] <= 0).sum() < v["discharged"].sum() < E * M
     assert (~active[:, 1, M:]).sum() < v["nonagent_failures"].sum()
+    assert (info["energy"][:, T - 2] <= 0).sum() < v["discharged"].sum()
+    assert (~active[:, T - 2, M:]).sum() < v["nonagent_failures"].sum()
 
 
 def test_means_and_the_whole_episode_check(rollout):

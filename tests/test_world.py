@@ -120,6 +120,22 @@ def test_ues_walk_slowly_inside_the_map(long_rollout):
     assert (td["info", "ue_service"] == td["next", "info", "ue_service"]).all()
 
 
+def test_ue_headings_are_uniform(long_rollout):
+    """SPEC: a UE walks in a direction drawn uniformly on [0, 2 pi): away from the edges (no
+    reflection) each quadrant takes a quarter of the steps and the mean step is about 0."""
+    env, td, _ = long_rollout
+    u0, u1 = td["info", "ue_pos"][..., :2], td["next", "info", "ue_pos"][..., :2]
+    inside = ((u0 > UE_STEP_MAX) & (u0 < L - UE_STEP_MAX)).all(-1) & ((u1 - u0).norm(dim=-1) > 0)
+    d = (u1 - u0)[inside]  # [S, 2] metres
+    n = d.shape[0]
+    assert n > 100_000
+    quarter = torch.stack([(d[:, 0] > 0) & (d[:, 1] > 0), (d[:, 0] < 0) & (d[:, 1] > 0),
+                           (d[:, 0] < 0) & (d[:, 1] < 0), (d[:, 0] > 0) & (d[:, 1] < 0)]).float().mean(1)
+    assert (quarter - 0.25).abs().max() <= 4 * math.sqrt(0.25 * 0.75 / n)
+    # a uniform heading with speed ~ U[0, v]: each coordinate has mean 0 and sd v dt / sqrt(6)
+    assert d.mean(0).abs().max() <= 4 * (UE_STEP_MAX / math.sqrt(6)) / math.sqrt(n)
+
+
 def test_nonagents_fixed_and_fail_at_three_percent(long_rollout):
     env, td, _ = long_rollout
     want = torch.tensor([[x, y, 2500.0] for x, y in NONAGENT_XY])

@@ -107,7 +107,7 @@ class UAVBSEnv(EnvBase):
     def _check_action(self, action: torch.Tensor) -> None:
         expected = (*self.batch_size, self.world.M)
         if not isinstance(action, torch.Tensor):
-            raise ValueError(f"('agents','action') must be an int64 tensor of shape {list(expected)}, got {type(action).__name__}")
+            raise ValueError(f"('agents','action') must be an integer tensor of shape {list(expected)}, got {type(action).__name__}")
         if tuple(action.shape) != expected or action.dtype.is_floating_point or action.dtype == torch.bool:
             raise ValueError(f"('agents','action') must be an integer tensor of shape {list(expected)}, got {action.dtype} {list(action.shape)}")
         if ((action < 0) | (action >= N_ACTIONS)).any():
