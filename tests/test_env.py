@@ -43,6 +43,12 @@ def test_check_env_specs(cfg, E):
     M = cfg.get("n_agents", 4)
     assert td["agents", "observation"].shape[:2] == (E, M)
     assert env.action_spec["agents", "action"].shape == (E, M)
+    # the MARL layout: one "agents" group of batch [E, M] in every spec, the info of batch [E]
+    for spec in (env.full_observation_spec, env.full_action_spec, env.full_reward_spec):
+        assert spec["agents"].shape == (E, M)
+    assert env.full_observation_spec["info"].shape == (E,)
+    assert set(env.done_keys) == {"done", "terminated", "truncated"}
+    assert env.full_observation_spec["info", "ue_service"].space.n == 4  # SPEC: video, gaming, web, voip
 
 
 @pytest.mark.parametrize("cfg,D", [

@@ -434,3 +434,11 @@ def test_nonagent_failure_prob_extremes():
 def test_nonagent_radius_off_map_is_rejected():
     with pytest.raises(ValueError, match="nonagent_radius_m"):
         UAVBSEnv(dict(nonagent_radius_m=4000.0), num_envs=1)
+
+
+def test_nonagent_posts_within_the_tolerance_are_snapped_onto_the_map():
+    # posts at 0 and 180 degrees on a circle 0.9 mm wider than the map: inside the schema's 1 mm
+    # rounding tolerance, they sit on the map's edges x = L and x = 0
+    env = UAVBSEnv(dict(n_nonagents=2, nonagent_radius_m=L / 2 + 9e-4, nonagent_first_angle_deg=0.0), num_envs=1)
+    x = env.reset()["info", "uav_pos"][0, M:, 0]
+    assert x.tolist() == [L, 0.0]
