@@ -1,9 +1,12 @@
 """The TorchRL env: specs, observations, resets, termination, seeding and input errors."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 import torch
 from conftest import SPEC, ObsLayout
+from omegaconf import OmegaConf
 from tensordict import TensorDict
 from torchrl.envs.utils import check_env_specs
 
@@ -344,6 +347,23 @@ def test_missing_action(env4):
     env, td = env4
     with pytest.raises((KeyError, ValueError), match="action"):
         env.step(td.exclude(("agents", "action")))
+
+
+def test_the_default_is_one_world_and_a_seedless_reseed_draws_new_worlds():
+    assert UAVBSEnv().batch_size == (1,)
+    env = UAVBSEnv(FAST, num_envs=2, seed=0)
+    worlds = []
+    for _ in range(2):
+        env.set_seed(None)
+        worlds.append(env.reset()["info", "ue_pos"])
+    assert not torch.equal(*worlds)
+
+
+def test_an_env_yaml_as_loaded_and_interpolations_are_taken():
+    # a file of configs/env/ read without Hydra still holds its defaults list
+    raw = OmegaConf.load(Path(__file__).parents[1] / "configs" / "env" / "fomdp.yaml")
+    assert "defaults" in raw and UAVBSEnv(raw).cfg.observability == "full"
+    assert UAVBSEnv(OmegaConf.create({"n_agents": 3, "n_nonagents": "${n_agents}"})).cfg.n_nonagents == 3
 
 
 @pytest.mark.parametrize("num_envs", [0, -3, 2.0, True])
