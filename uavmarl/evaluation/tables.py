@@ -31,7 +31,7 @@ GAP = 20.0  # the gap the "seeds for 20" column is for
 # the critic whose every advantage reads the own observation (``critic.advantage: own``: ``*_own``)
 COMM_CLAIMS = (
     Claim("return", "pomdp", "proposed_own", "ctde_dnn", ">", "a CommNet leader beats no communication (own-observation critic)"),
-    Claim("return", "pomdp", "proposed", "ctde_dnn", ">", "a CommNet leader, credited for what it hears, beats no communication"),
+    Claim("return", "pomdp", "proposed", "ctde_dnn", ">", "a CommNet leader beats no communication (the sweep's Proposed critic)"),
     Claim("return", "pomdp", "comp2_own", "ctde_dnn", ">", "all-CommNet beats no communication (own-observation critic)"),
     Claim("return", "pomdp", "comp2", "ctde_dnn", ">", "all-CommNet, credited for what it hears, beats no communication"),
     Claim("return", "pomdp", "proposed", "proposed_own", ">", "a critic that credits what the leader hears helps"),
@@ -47,6 +47,10 @@ TUNED_CLAIMS = tuple(Claim(c.metric, c.env, c.higher + "_tuned", c.lower + "_tun
     Claim("return", "pomdp", "proposed_tuned", "comp1", ">", "Proposed tuned beats Comp1 with its dueling Q-network"),
     Claim("return", "pomdp", "comp1", "comp2_tuned", ">", "Fig. 3(a): Comp1 ≈ 900, Comp2 ≈ 800; Comp1 with its dueling Q-network"),
     Claim("return", "pomdp", "comp1", "comp1_tuned", ">", "a dueling Q-network beats tuning plain DQN"),
+    # the same at the paper's scale, where the dueling runs are named apart from the headline's plain DQN
+    Claim("return", "pomdp", "proposed", "comp1_dueling", ">", "Fig. 3(a): Proposed ≈ 1,000, Comp1 ≈ 900; Comp1 with its dueling Q-network"),
+    Claim("return", "pomdp", "comp1_dueling", "comp2", ">", "Fig. 3(a): Comp1 ≈ 900, Comp2 ≈ 800; Comp1 with its dueling Q-network"),
+    Claim("return", "pomdp", "comp1_dueling", "comp1", ">", "a dueling Q-network beats plain DQN"),
 )
 
 
