@@ -33,7 +33,7 @@ COMM_CLAIMS = (
     Claim("return", "pomdp", "proposed_own", "ctde_dnn", ">", "a CommNet leader beats no communication (own-observation critic)"),
     Claim("return", "pomdp", "proposed", "ctde_dnn", ">", "a CommNet leader beats no communication (the sweep's Proposed critic)"),
     Claim("return", "pomdp", "comp2_own", "ctde_dnn", ">", "all-CommNet beats no communication (own-observation critic)"),
-    Claim("return", "pomdp", "comp2", "ctde_dnn", ">", "all-CommNet, credited for what it hears, beats no communication"),
+    Claim("return", "pomdp", "comp2", "ctde_dnn", ">", "all-CommNet beats no communication (the sweep's Comp2 critic)"),
     Claim("return", "pomdp", "proposed", "proposed_own", ">", "a critic that credits what the leader hears helps"),
     Claim("return", "pomdp", "comp2", "comp2_own", ">", "a critic that credits what the CommNets hear helps"),
 ) + tuple(Claim(c.metric, c.env, *(m + "_own" if m in ("proposed", "comp2") else m for m in (c.higher, c.lower)), c.relation, c.source)

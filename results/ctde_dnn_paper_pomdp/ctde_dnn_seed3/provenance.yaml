@@ -1,0 +1,21 @@
+commit: 2b80ee24b6497cc8d4b4df48599711ff690ce3d9
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v3296-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- trainer=paper
+- trainer.num_threads=1
+- trainer.progress=false
+- method=ctde_dnn
+- trainer.checkpoint_buffer=false
+- seed=3
+- hydra.run.dir=/work/main/outputs/ctde_dnn_paper_pomdp/ctde_dnn_seed3
+time: '2026-12-20T12:54:52+00:00'
