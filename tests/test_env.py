@@ -1,8 +1,6 @@
 """The TorchRL env: specs, observations, resets, termination, seeding and input errors."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 import torch
 from conftest import SPEC, ObsLayout
@@ -11,6 +9,7 @@ from tensordict import TensorDict
 from torchrl.envs.utils import check_env_specs
 
 from uavmarl.envs import UAVBSEnv
+from uavmarl.schema import CONFIG_DIR
 
 L, H = SPEC["map_size"], SPEC["max_alt"]
 SCALE = torch.tensor([L, L, H])
@@ -361,7 +360,7 @@ def test_the_default_is_one_world_and_a_seedless_reseed_draws_new_worlds():
 
 def test_an_env_yaml_as_loaded_and_interpolations_are_taken():
     # a file of configs/env/ read without Hydra still holds its defaults list
-    raw = OmegaConf.load(Path(__file__).parents[1] / "configs" / "env" / "fomdp.yaml")
+    raw = OmegaConf.load(CONFIG_DIR / "env" / "fomdp.yaml")
     assert "defaults" in raw and UAVBSEnv(raw).cfg.observability == "full"
     assert UAVBSEnv(OmegaConf.create({"n_agents": 3, "n_nonagents": "${n_agents}"})).cfg.n_nonagents == 3
 
