@@ -3,11 +3,10 @@ training run (collection, replay buffer, updates, evaluation, checkpoint) eager 
 its exact resume on the same device, and the checkpoint's buffer codec on the device."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from repo import REPO
 from tensordict import TensorDict
 from test_resume import TINY as RESUME_TINY
 
@@ -17,7 +16,7 @@ from uavmarl.training import train
 from uavmarl.training.buffer_codec import pack, unpack
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
-REPO = Path(__file__).resolve().parents[1]
+
 TINY = ["device=cuda", *RESUME_TINY]  # the exact-resume tests' tiny run, on the GPU
 
 

@@ -13,7 +13,6 @@ import copy
 import importlib.util
 import math
 import shutil
-from pathlib import Path
 from types import SimpleNamespace
 
 import matplotlib.image as mpimg
@@ -22,6 +21,7 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 from PIL import Image
+from repo import REPO
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 import uavmarl.training.loop as loop
@@ -35,7 +35,6 @@ from uavmarl.evaluation.records import evaluate, play
 from uavmarl.evaluation.views import METRICS, energy_gain_pct
 from uavmarl.training import train
 
-REPO = Path(__file__).resolve().parents[1]
 M, K, T = 3, 1, 8
 EPISODES, SEED = 6, 4321
 TINY = [

@@ -16,12 +16,12 @@ import dataclasses
 import math
 import os
 import re
-from pathlib import Path
 
 import pytest
 import torch
 from hypothesis import HealthCheck, event, given, note, settings
 from hypothesis import strategies as st
+from repo import REPO
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.schema import EnvConfig, default_env_dict
@@ -31,7 +31,7 @@ SCALE = int(os.environ.get("UAVMARL_FUZZ_SCALE", "1"))
 FUZZ = dict(deadline=None, derandomize=SCALE == 1, database=None, print_blob=True,
             suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
-REPO = Path(__file__).resolve().parents[1]
+
 DEFAULTS = default_env_dict()
 CHOICES = {f.name: f.metadata["choices"] for f in dataclasses.fields(EnvConfig) if "choices" in f.metadata}
 STEPS = 200

@@ -17,10 +17,10 @@ from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
+from repo import REPO
 
 from uavmarl.evaluation import report
 
-REPO = Path(__file__).resolve().parents[1]
 METHODS = ("random", "comp1")
 TINY_TRAINER = """defaults: [quick, _self_]
 name: tiny

@@ -8,11 +8,11 @@ from SPEC-free arithmetic (uniform policy, ``max`` / ``min`` over known numbers)
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from repo import REPO
 from tensordict import TensorDict
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
@@ -22,7 +22,6 @@ from uavmarl.methods.reference import PlannerNet
 from uavmarl.training import train
 from uavmarl.training.loop import evaluate
 
-REPO = Path(__file__).resolve().parents[1]
 A = 7
 # the hand-computed loss tests set the critic's outputs through its output biases (set_critic_output), on the
 # shipped critic (dueling, its advantage reading what each actor reads) and on the one-trunk shared critic

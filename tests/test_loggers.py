@@ -12,13 +12,13 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from repo import REPO
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from uavmarl.evaluation.runs import load_run
 from uavmarl.training import train
 from uavmarl.training.logger import BACKENDS, RunLogger, cut_csv
 
-REPO = Path(__file__).resolve().parents[1]
 NAMES = ("train/return", "eval/support_rate")
 FIRST, RESUMED = (0, 8, 16, 24), (16, 24, 32)  # the crash came after step 24, the checkpoint was at 8
 CHECKPOINT_STEP = 8

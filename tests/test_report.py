@@ -19,12 +19,12 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
+from repo import REPO
 
 from uavmarl.evaluation import aggregates, claims, curves, paper, report
 from uavmarl.evaluation.runs import Run, load_run, mean_ci95, scan_runs
 from uavmarl.training import train
 
-REPO = Path(__file__).resolve().parents[1]
 TINY = [
     "num_envs=4", "trainer.episodes=8", "trainer.updates_per_batch=1", "trainer.batch_size=16",
     "trainer.buffer_size=1000", "trainer.warmup_episodes=4", "trainer.eval_every=1", "trainer.eval_envs=2",

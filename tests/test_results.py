@@ -17,6 +17,7 @@ import pytest
 import torch
 import yaml
 from hydra import compose, initialize_config_dir
+from repo import REPO
 from tensordict import TensorDict
 
 from uavmarl.envs import UAVBSEnv
@@ -26,7 +27,6 @@ from uavmarl.training import train
 from uavmarl.training.factory import build_training
 from uavmarl.training.provenance import provenance
 
-REPO = Path(__file__).resolve().parents[1]
 M, T = 3, 8
 TINY = [
     "num_envs=4", "trainer.episodes=8", "trainer.updates_per_batch=2", "trainer.batch_size=16",

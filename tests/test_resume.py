@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from repo import REPO
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 from tensordict import TensorDict
 
@@ -26,7 +27,6 @@ import uavmarl.training.loop as loop
 from uavmarl.training import train
 from uavmarl.training.buffer_codec import unpack
 
-REPO = Path(__file__).resolve().parents[1]
 NUM_ENVS, EPISODES, ITERATIONS = 4, 24, 6
 TINY = [
     f"num_envs={NUM_ENVS}", f"trainer.episodes={EPISODES}", "trainer.updates_per_batch=2", "trainer.batch_size=16",

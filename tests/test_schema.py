@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
@@ -12,6 +11,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 from omegaconf.errors import ValidationError
+from repo import REPO
 
 from uavmarl.envs.config import load_env_config
 from uavmarl.methods import ALGORITHMS
@@ -21,7 +21,6 @@ from uavmarl.schema import CONFIG_DIR, METHODS, CTDESACConfig, EnvConfig, IQLCon
 from uavmarl.schema.method import NetConfig
 from uavmarl.training.config import validate_train_config
 
-REPO = Path(__file__).resolve().parents[1]
 ENVS = sorted(p.stem for p in (CONFIG_DIR / "env").glob("*.yaml"))
 METHOD_NAMES = sorted(p.stem for p in (CONFIG_DIR / "method").glob("*.yaml"))
 TRAINERS = sorted(p.stem for p in (CONFIG_DIR / "trainer").glob("*.yaml"))

@@ -9,8 +9,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from repo import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 TINY_ENV = ["env.n_ues=5", "env.n_agents=2", "env.n_nonagents=1", "env.episode_steps=4"]
 TINY_TRAIN = ["num_envs=4", "trainer.batch_size=16", "trainer.updates_per_batch=2", "trainer.warmup_episodes=4",
               "trainer.final_eval_envs=3", *TINY_ENV]

@@ -3,19 +3,17 @@ from __future__ import annotations
 
 import os
 import warnings
-from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import OmegaConf, open_dict
+from repo import REPO
 
 import uavmarl.training.threads as threads
 from uavmarl.training.config import validate_train_config
 from uavmarl.training.threads import cores_taken, launcher_jobs, resolve_num_threads
-
-REPO = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture

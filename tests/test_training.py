@@ -19,6 +19,7 @@ import torch
 from hydra import compose, initialize_config_dir
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
+from repo import REPO
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
@@ -28,7 +29,6 @@ from uavmarl.evaluation.loading import load_trained
 from uavmarl.methods import build_method
 from uavmarl.training import train
 
-REPO = Path(__file__).resolve().parents[1]
 METHODS = ("proposed", "comp1", "comp2", "random")
 LEARNING = ("proposed", "comp1", "comp2")
 NUM_ENVS, EPISODES = 4, 12

@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from repo import REPO
 
 import uavmarl.training.loop as loop
 from uavmarl.training import train
 
-REPO = Path(__file__).resolve().parents[1]
 TINY = [  # 3 iterations of 2 worlds; updates from iteration 2 on; a checkpoint every iteration
     "num_envs=2", "trainer.episodes=6", "trainer.updates_per_batch=2", "trainer.batch_size=8",
     "trainer.buffer_size=200", "trainer.warmup_episodes=2", "trainer.eval_every=1", "trainer.eval_envs=2",

@@ -9,10 +9,11 @@ from pathlib import Path
 
 import pytest
 import yaml
+from repo import REPO
 
 pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
 optuna = pytest.importorskip("optuna")
-REPO = Path(__file__).resolve().parents[1]
+
 TINY = ["trainer.episodes=8", "num_envs=4", "trainer.warmup_episodes=4",
         "trainer.eval_envs=2", "trainer.final_eval_envs=6", "env.episode_steps=5", "trainer.progress=false",
         "trainer.num_threads=1"]
