@@ -199,6 +199,22 @@ def test_tables_of_several_folders_are_the_tables_of_their_runs_together(collect
     assert clash.returncode == 2 and f"proposed in pomdp is in both {tmp_path / 'a'} and {dest}" in clash.stderr
 
 
+def test_the_papers_orderings_are_tested_against_the_dueling_comp1_in_both_envs():
+    """Runs of Comp1 with its dueling Q-network are named ``comp1_dueling``, apart from a plain DQN's:
+    each of the paper's orderings of the return with Comp1 in it is tested against them too, in
+    POMDP and in FOMDP, and the rest of a claim's row is the plain Comp1's claim."""
+    rows = [dict(env=env, method=m, seed=s, run=f"{env}_{m}_{s}", view="real", episode=0, support_rate=0.9, **{"return": r + s})
+            for env in ("pomdp", "fomdp") for m, r in (("proposed", 1000.0), ("comp1_dueling", 950.0), ("comp2", 990.0))
+            for s in range(3)]
+    out = "\n".join(tables.claims(pd.DataFrame(rows)))
+    for env in ("POMDP", "FOMDP"):
+        claimed = [c for c in tables.paper.CLAIMS if c.env == env.lower() and c.metric == "return" and "comp1" in (c.higher, c.lower)]
+        assert claimed
+        for c in claimed:
+            names = [tables.LABELS["comp1_dueling"] if m == "comp1" else tables.LABELS[m] for m in (c.higher, c.lower)]
+            assert f"| {env} | {names[0]} {c.relation} {names[1]} (return) | {c.source}; Comp1 with its dueling Q-network |" in out
+
+
 def test_tables_of_an_empty_folder_fail_clearly(tmp_path):
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(tmp_path)],
                          capture_output=True, text=True, cwd=REPO)

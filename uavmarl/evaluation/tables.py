@@ -47,10 +47,10 @@ TUNED_CLAIMS = tuple(Claim(c.metric, c.env, c.higher + "_tuned", c.lower + "_tun
     Claim("return", "pomdp", "proposed_tuned", "comp1", ">", "Proposed tuned beats Comp1 with its dueling Q-network"),
     Claim("return", "pomdp", "comp1", "comp2_tuned", ">", "Fig. 3(a): Comp1 ≈ 900, Comp2 ≈ 800; Comp1 with its dueling Q-network"),
     Claim("return", "pomdp", "comp1", "comp1_tuned", ">", "a dueling Q-network beats tuning plain DQN"),
-) + tuple(  # the same at the paper's scale, where the dueling runs are named apart from the headline's plain DQN
+) + tuple(  # the same at the paper's scale (POMDP and FOMDP), where the dueling runs are named apart from the headline's plain DQN
     Claim(c.metric, c.env, *("comp1_dueling" if m == "comp1" else m for m in (c.higher, c.lower)), c.relation,
           c.source + "; Comp1 with its dueling Q-network")
-    for c in paper.CLAIMS if c.metric == "return" and c.env == "pomdp" and "comp1" in (c.higher, c.lower)
+    for c in paper.CLAIMS if c.metric == "return" and "comp1" in (c.higher, c.lower)
 ) + (Claim("return", "pomdp", "comp1_dueling", "comp1", ">", "a dueling Q-network beats plain DQN"),)
 
 
