@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 import torch
+from repo import REPO
 
 from uavmarl.envs.config import load_env_config
 from uavmarl.envs.observation import obs_dim
@@ -160,8 +161,7 @@ def test_paper_values_compose():
 
 def test_script_writes_doc(tmp_path, capsys):
     import importlib.util
-    from pathlib import Path
-    spec = importlib.util.spec_from_file_location("flops_script", Path(__file__).parents[1] / "scripts" / "flops.py")
+    spec = importlib.util.spec_from_file_location("flops_script", REPO / "scripts" / "flops.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     out = tmp_path / "flops.md"

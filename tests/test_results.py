@@ -21,7 +21,7 @@ from repo import REPO
 from tensordict import TensorDict
 
 from uavmarl.envs import UAVBSEnv
-from uavmarl.evaluation import tables
+from uavmarl.evaluation import paper, tables
 from uavmarl.evaluation.records import VIEWS, LeaderViewPolicy, episode_rows, evaluate, leader_view, play
 from uavmarl.training import train
 from uavmarl.training.factory import build_training
@@ -208,7 +208,7 @@ def test_the_papers_orderings_are_tested_against_the_dueling_comp1_in_both_envs(
             for s in range(3)]
     out = "\n".join(tables.claims(pd.DataFrame(rows)))
     for env in ("POMDP", "FOMDP"):
-        claimed = [c for c in tables.paper.CLAIMS if c.env == env.lower() and c.metric == "return" and "comp1" in (c.higher, c.lower)]
+        claimed = [c for c in paper.CLAIMS if c.env == env.lower() and c.metric == "return" and "comp1" in (c.higher, c.lower)]
         assert claimed
         for c in claimed:
             names = [tables.LABELS["comp1_dueling"] if m == "comp1" else tables.LABELS[m] for m in (c.higher, c.lower)]
