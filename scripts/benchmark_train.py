@@ -6,13 +6,16 @@ validation worlds first reaches each target.
     python scripts/benchmark_train.py --methods proposed --baseline-src /tmp/uavmarl-296353a
     python scripts/benchmark_train.py --methods proposed comp1 comp2 --repeats 3 trainer.updates_per_batch=32
     python scripts/benchmark_train.py --to-quality 950 1000 --methods proposed --baseline-src /tmp/main --parallel --threads 1
+    python scripts/benchmark_train.py --to-quality 950 1000 --methods proposed --variant eps02 method.eps_anneal_fraction=0.2
 
 Time to quality: each variant trains the whole run its overrides give (the quick defaults unless
 told otherwise) in a fresh process; every greedy evaluation of the run (each ``eval_every``
 iterations, and the final one) is made on the validation worlds (``trainer.final_eval_envs``
 worlds of ``final_eval_seed``, rebuilt for each, so always the same worlds), and the clock is the
 run's wall time with those evaluations taken out. ``--parallel`` runs a repeat's variants at
-once (equal load for all; give ``--threads 1`` on 2 cores). The table goes between its own markers.
+once (equal load for all; give ``--threads 1`` on 2 cores). ``--variant LABEL OVERRIDE...`` adds
+this tree with more overrides as another variant (repeatable), so that two settings are timed side
+by side. The table goes between its own markers.
 
 Each measurement is a fresh process that trains one method for ``--iterations`` iterations after
 a warm-up iteration (updates on from the first; compilation happens there) and reports the
@@ -193,6 +196,8 @@ def main() -> None:
     p.add_argument("--to-quality", type=float, nargs="+", metavar="RETURN",
                    help="time to these greedy returns on the validation worlds instead of throughput")
     p.add_argument("--parallel", action="store_true", help="run a repeat's variants at once (--to-quality)")
+    p.add_argument("--variant", nargs="+", action="append", default=[], metavar=("LABEL", "OVERRIDE"),
+                   help="--to-quality: also this tree with these Hydra overrides, labelled LABEL (repeatable)")
     p.add_argument("--agents", type=int, nargs="+", help="the cost over these M and --ues N instead (this tree, the first method)")
     p.add_argument("--ues", type=int, nargs="+", default=[25, 50, 100, 200])
     p.add_argument("--num-envs", type=int, default=64, help="worlds per batch in --agents mode")
@@ -202,6 +207,11 @@ def main() -> None:
         p.error("--iterations and --repeats must be at least 1")
     if args.baseline_src is not None and not (args.baseline_src / "uavmarl").is_dir():
         p.error(f"--baseline-src {args.baseline_src} holds no uavmarl package")
+    if args.variant and not args.to_quality:
+        p.error("--variant is for --to-quality runs")
+    labels = [v[0] for v in args.variant]
+    if any(len(v) < 2 for v in args.variant) or len(set(labels)) < len(labels) or {"this tree", args.baseline_label} & set(labels):
+        p.error("each --variant needs a label of its own and at least one override: --variant LABEL KEY=VALUE ...")
     common = [f"trainer.num_threads={args.threads}", *args.overrides]
     load_before = os.getloadavg()[0]
     variants = []  # (label, tree, overrides)
@@ -225,6 +235,7 @@ def main() -> None:
         return
     if args.to_quality:
         variants.append(("this tree", ROOT, common))
+        variants += [(label, ROOT, [*common, *overrides]) for label, *overrides in args.variant]
         head, rows = quality(args, variants)
         print("\n".join(head + rows))
         cmd = bench.command("scripts/benchmark_train.py")
