@@ -166,11 +166,15 @@ def test_learning_methods_update_parameters_after_warmup(runs, method):
     rows = as_dict(read_csv(run_dir))
     losses = {s for (s, n) in rows if n.startswith("loss/")}
     assert losses == {8, 12}  # warmup_episodes=4: the first update comes after episode 4
-    # exploration anneals from eps_init to eps_end over the first half of the run's frames
-    m = OmegaConf.create(load_ckpt(run_dir)["config"]).method
-    eps = [float(rows[(s, "train/epsilon")]) for s in STEPS]
-    assert m.eps_init > eps[0] > eps[1] >= eps[2]
-    assert math.isclose(eps[2], m.eps_end, abs_tol=1e-9)
+    # exploration anneals linearly from eps_init to eps_end over eps_anneal_fraction of the run's
+    # frames, then stays at eps_end
+    cfg = OmegaConf.create(load_ckpt(run_dir)["config"])
+    m, steps_per_episode = cfg.method, cfg.env.episode_steps
+    anneal = max(1, int(m.eps_anneal_fraction * EPISODES * steps_per_episode))
+    for s in STEPS:
+        done = min(1.0, s * steps_per_episode / anneal)
+        assert math.isclose(float(rows[(s, "train/epsilon")]), m.eps_init + (m.eps_end - m.eps_init) * done, abs_tol=1e-6)
+    assert math.isclose(float(rows[(STEPS[-1], "train/epsilon")]), m.eps_end, abs_tol=1e-6)
 
 
 def test_random_method_has_no_learning_state(runs):

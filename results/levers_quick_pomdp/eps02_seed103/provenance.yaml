@@ -1,0 +1,20 @@
+commit: 7c5058f589a18a97141ac529fdf1db6562a6b19d
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v4990-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- seed=103
+- trainer.num_threads=1
+- trainer.progress=false
+- trainer.checkpoint_buffer=false
+- hydra.run.dir=/work/main/outputs/ttq/eps02_seed103
+- method.eps_anneal_fraction=0.2
+time: '2026-12-22T03:31:39+00:00'
