@@ -15,7 +15,8 @@ worlds of ``final_eval_seed``, rebuilt for each, so always the same worlds), and
 run's wall time with those evaluations taken out. ``--parallel`` runs a repeat's variants at
 once (equal load for all; give ``--threads 1`` on 2 cores). ``--variant LABEL OVERRIDE...`` adds
 this tree with more overrides as another variant (repeatable), so that two settings are timed side
-by side. The table goes between its own markers.
+by side; the overrides of every variant come before the first ``--variant``. The table goes
+between its own markers.
 
 Each measurement is a fresh process that trains one method for ``--iterations`` iterations after
 a warm-up iteration (updates on from the first; compilation happens there) and reports the
@@ -197,7 +198,8 @@ def main() -> None:
                    help="time to these greedy returns on the validation worlds instead of throughput")
     p.add_argument("--parallel", action="store_true", help="run a repeat's variants at once (--to-quality)")
     p.add_argument("--variant", nargs="+", action="append", default=[], metavar=("LABEL", "OVERRIDE"),
-                   help="--to-quality: also this tree with these Hydra overrides, labelled LABEL (repeatable)")
+                   help="--to-quality: also this tree with these Hydra overrides, labelled LABEL (repeatable; "
+                        "the overrides of every variant go before the first --variant)")
     p.add_argument("--agents", type=int, nargs="+", help="the cost over these M and --ues N instead (this tree, the first method)")
     p.add_argument("--ues", type=int, nargs="+", default=[25, 50, 100, 200])
     p.add_argument("--num-envs", type=int, default=64, help="worlds per batch in --agents mode")
