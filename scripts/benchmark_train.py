@@ -211,9 +211,8 @@ def main() -> None:
         p.error(f"--baseline-src {args.baseline_src} holds no uavmarl package")
     if args.variant and not args.to_quality:
         p.error("--variant is for --to-quality runs")
-    labels = [v[0] for v in args.variant]
-    if any(len(v) < 2 for v in args.variant) or len(set(labels)) < len(labels) or {"this tree", args.baseline_label} & set(labels):
-        p.error("each --variant needs a label of its own and at least one override: --variant LABEL KEY=VALUE ...")
+    if any(len(v) < 2 for v in args.variant):
+        p.error("each --variant needs a label and at least one override: --variant LABEL KEY=VALUE ...")
     common = [f"trainer.num_threads={args.threads}", *args.overrides]
     load_before = os.getloadavg()[0]
     variants = []  # (label, tree, overrides)
@@ -238,6 +237,8 @@ def main() -> None:
     if args.to_quality:
         variants.append(("this tree", ROOT, common))
         variants += [(label, ROOT, [*common, *overrides]) for label, *overrides in args.variant]
+        if len({label for label, _, _ in variants}) < len(variants):
+            p.error("the variants need labels of their own: \"this tree\", --baseline-label and each --variant")
         head, rows = quality(args, variants)
         print("\n".join(head + rows))
         cmd = bench.command("scripts/benchmark_train.py")
