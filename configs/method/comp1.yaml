@@ -4,6 +4,7 @@ defaults:
   - _self_
 
 name: comp1
+label: "Comp1 (dueling)"
 algorithm: iql
 actor:
   actor: dnn

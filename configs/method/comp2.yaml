@@ -4,5 +4,6 @@ defaults:
   - _self_
 
 name: comp2
+label: "Comp2"
 actor:
   actor: commnet

@@ -5,5 +5,6 @@ defaults:
   - _self_
 
 name: ctde_dnn
+label: "CTDE-DNN"
 actor:
   actor: dnn

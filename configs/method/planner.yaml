@@ -6,5 +6,6 @@ defaults:
   - _self_
 
 name: planner
+label: "Planner"
 algorithm: planner
 max_sweeps: 4

@@ -6,6 +6,7 @@ defaults:
   - _self_
 
 name: proposed
+label: "Proposed"
 algorithm: ctde_sac            # ctde_sac | iql | random | spread | planner
 actor:
   actor: leader_commnet        # dnn | commnet | leader_commnet

@@ -4,4 +4,5 @@ defaults:
   - _self_
 
 name: random
+label: "Random"
 algorithm: random

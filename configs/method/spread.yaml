@@ -6,6 +6,7 @@ defaults:
   - _self_
 
 name: spread
+label: "Spread"
 algorithm: spread
 radius_m: 1500.0
 first_angle_deg: 30.0

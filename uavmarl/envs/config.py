@@ -12,7 +12,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from uavmarl.schema import EnvConfig, build, default_env_dict
+from uavmarl.schema import CONFIG_DIR, EnvConfig, build, default_env_dict
 
 
 def load_env_config(cfg: Mapping[str, Any] | DictConfig | None = None) -> EnvConfig:
@@ -22,3 +22,33 @@ def load_env_config(cfg: Mapping[str, Any] | DictConfig | None = None) -> EnvCon
         merged.update(OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg)
         merged.pop("defaults", None)
     return build(EnvConfig, merged)
+
+
+def scenario_values(name: str) -> dict[str, Any]:
+    """The values of the named scenario ``configs/env/<name>.yaml``, its ``defaults`` chain
+    (other scenarios it extends) merged below it; ``KeyError`` if no such file."""
+    path = CONFIG_DIR / "env" / f"{name}.yaml"
+    if not path.is_file():
+        raise KeyError(name)
+    node = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    merged: dict[str, Any] = {}
+    for parent in node.pop("defaults", []):
+        if isinstance(parent, str) and not parent.startswith("/") and parent != "_self_":
+            merged.update(scenario_values(parent))
+    merged.update(node)
+    return merged
+
+
+def scenario_name(cfg: Mapping[str, Any] | DictConfig) -> str:
+    """The name a run's world is reported under: ``cfg.name`` where ``cfg`` holds the values of
+    ``configs/env/<name>.yaml``; else the name with the changed fields appended
+    (``pomdp+obs_radius_m=700.0``), so that an overridden world is never pooled with the named one.
+    A name with no file of its own is kept as it is."""
+    values = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+    base = str(values["name"]).split("+", 1)[0]
+    try:
+        named = scenario_values(base)
+    except KeyError:
+        return str(values["name"])
+    changed = [f"{k}={values[k]}" for k in sorted(values) if k not in ("name", "defaults") and values[k] != named.get(k)]
+    return "+".join([base, *changed])

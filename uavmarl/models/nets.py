@@ -53,7 +53,8 @@ def build_commnet(model, n_inputs: int, n_outputs: int, n_agents: int, n_input_a
 def build_actor_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, device, use_td_params: bool = True) -> nn.Module:
     """The actor of a method: ``dnn`` (every agent an MLP on its own observation), ``commnet``
     (every agent its own CommNet over all observations) or ``leader_commnet`` (agent M-1 a
-    CommNet, the others MLPs: the Proposed method). ``share_params`` (the paper's "the training
+    CommNet, the others MLPs: the Proposed method) or ``leader_broadcast`` (the same, and each follower
+    also reads the leader's message of ``message_dim`` values, :class:`LeaderFollowerNet`). ``share_params`` (the paper's "the training
     parameters ... are shared", Section IV) gives the agents of one kind one set of weights: all
     agents for ``dnn`` and ``commnet``, the followers for ``leader_commnet``. A shared MultiAgentMLP
     does not copy one output to every agent here: each agent's row reads its own observation."""
@@ -62,10 +63,13 @@ def build_actor_net(model, n_inputs: int, n_outputs: int, n_agents: int, *, devi
         return build_mlp(model, n_inputs, n_outputs, n_agents, centralised=False, **kw)
     if model.actor == "commnet":
         return build_commnet(model, n_inputs, n_outputs, n_agents, n_agents, **kw)
-    if model.actor == "leader_commnet":
-        followers = build_mlp(model, n_inputs, n_outputs, n_agents - 1, centralised=False, **kw) if n_agents > 1 else None
-        return LeaderFollowerNet(build_commnet(model, n_inputs, n_outputs, 1, n_agents, **{**kw, "share_params": False}), followers)
-    raise ValueError(f"method.model.actor must be one of ['dnn', 'commnet', 'leader_commnet'], got {model.actor!r}")
+    if model.actor in ("leader_commnet", "leader_broadcast"):
+        k = model.message_dim if model.actor == "leader_broadcast" else 0  # the leader's message to the followers
+        followers = build_mlp(model, n_inputs + k, n_outputs, n_agents - 1, centralised=False, **kw) if n_agents > 1 else None
+        leader = build_commnet(model, n_inputs, n_outputs + k, 1, n_agents, **{**kw, "share_params": False})
+        return LeaderFollowerNet(leader, followers, n_actions=n_outputs, message_dim=k)
+    raise ValueError("method.model.actor must be one of ['dnn', 'commnet', 'leader_commnet', 'leader_broadcast'], "
+                     f"got {model.actor!r}")
 
 
 def build_q_net(model, n_inputs: int, n_actions: int, n_agents: int, *, dueling: bool, device,
@@ -126,8 +130,9 @@ class JointActionCritic(nn.Module):
 
 def reads_all(actor: str, n_agents: int) -> list[bool]:
     """Which agents' actors read every agent's observation: all of them for ``commnet`` (Comp2),
-    the leader (agent ``M-1``) for ``leader_commnet`` (Proposed), none for ``dnn``."""
-    if actor == "commnet":
+    the leader (agent ``M-1``) for ``leader_commnet`` (Proposed), none for ``dnn``; all of them for
+    ``leader_broadcast``, whose followers read the leader's message of every observation."""
+    if actor in ("commnet", "leader_broadcast"):
         return [True] * n_agents
     if actor == "leader_commnet":
         return [False] * (n_agents - 1) + [True]

@@ -10,14 +10,28 @@ class LeaderFollowerNet(nn.Module):
     (the leader) acts with a CommNet over every agent's observation.
 
     ``obs [*B, M, D]`` -> ``[*B, M, A]``. ``followers`` is ``None`` when ``M = 1``.
+
+    With ``message_dim = K > 0`` (the ``leader_broadcast`` actor) the leader also broadcasts: its
+    CommNet gives ``A + K`` outputs, the logits and a message ``u = tanh(.) [*B, K]``, and each
+    follower's MLP reads ``[o_m, u]`` (``D + K`` inputs), so the followers hear what the leader
+    gathered, trained end to end through the followers' actor loss (docs/model.md, "Methods").
     """
 
-    def __init__(self, leader: nn.Module, followers: nn.Module | None):
+    def __init__(self, leader: nn.Module, followers: nn.Module | None, *, n_actions: int, message_dim: int = 0):
         super().__init__()
         self.leader, self.followers = leader, followers
+        self.n_actions, self.message_dim = n_actions, message_dim
+
+    def message(self, leader_out: Tensor) -> Tensor:
+        """The broadcast ``[*B, 1, K]`` in a leader output ``[*B, 1, A + K]``."""
+        return torch.tanh(leader_out[..., self.n_actions:])
 
     def forward(self, obs: Tensor) -> Tensor:
-        lead = self.leader(obs)  # [*B, 1, A]
+        out = self.leader(obs)  # [*B, 1, A + K]
+        lead = out[..., :self.n_actions]
         if self.followers is None:
             return lead
-        return torch.cat([self.followers(obs[..., :-1, :]), lead], dim=-2)
+        own = obs[..., :-1, :]
+        if self.message_dim:
+            own = torch.cat([own, self.message(out).expand(*own.shape[:-1], self.message_dim)], dim=-1)
+        return torch.cat([self.followers(own), lead], dim=-2)

@@ -11,6 +11,7 @@ import copy
 import dataclasses
 import functools
 import math
+import warnings
 from typing import Any
 
 from omegaconf import OmegaConf
@@ -116,6 +117,7 @@ class EnvConfig(Schema):
         super().__post_init__()
         self._check_magnitudes()
         self._check_geometry()
+        self._check_observation()
         self._check_power()
         self._check_link_budget()
 
@@ -174,6 +176,23 @@ class EnvConfig(Schema):
                       f"got {len(rates)}")
         if any(b <= a for a, b in zip(sens, sens[1:])):
             self.fail("mcs_sensitivity_dbm", f"must be strictly increasing, got {sens}")
+
+    def _check_observation(self) -> None:
+        """``obs_radius_m`` against the map and the coverage (docs/model.md, "Scenarios"): a partial view
+        that reaches every corner of the map is the fully observable world and is refused; one below
+        the smallest coverage radius (the lowest level over a UE on the ground) gets a one-line notice."""
+        if self.observability != "partial":
+            return
+        radius, diagonal = self.obs_radius_m, self.map_size_m * math.sqrt(2.0)
+        if radius >= diagonal:
+            self.fail(self._culprit(("obs_radius_m", "map_size_m")),
+                      f"obs_radius_m={radius:g} m sees the whole map (its diagonal is {diagonal:.0f} m): that is the "
+                      f"fully observable world; use env=fomdp (observability: full) or a radius below {diagonal:.0f} m")
+        tan_half = math.tan(math.radians(self.beamwidth_deg) / 2.0)
+        low, high = (level * tan_half for level in (self.altitude_levels_m[0], self.altitude_levels_m[-1]))
+        if radius < low:
+            warnings.warn(f"env.obs_radius_m={radius:g} m is below every coverage radius ({low:.0f}-{high:.0f} m over a "
+                          "UE on the ground): an agent does not see every UE it could serve", stacklevel=2)
 
     def _culprit(self, fields: tuple[str, ...]) -> str:
         """The first of ``fields`` changed from its default (the likely cause of a joint check failing)."""

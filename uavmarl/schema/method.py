@@ -36,8 +36,9 @@ class NetConfig(Schema):
 class ActorConfig(NetConfig):
     where = "method.actor"
 
-    actor: str = choice("dnn", "commnet", "leader_commnet")
+    actor: str = choice("dnn", "commnet", "leader_commnet", "leader_broadcast")
     share_params: bool  # one set of weights for the agents of one kind (models/nets.py: build_actor_net)
+    message_dim: int = number(ge=1, default=16)  # leader_broadcast: the length of the leader's message to the followers
 
 
 @dataclasses.dataclass(kw_only=True)
@@ -56,6 +57,7 @@ class MethodConfig(Schema):
 
     name: str
     algorithm: str
+    label: str = ""  # what tables and figures call the method (empty: its name)
 
 
 @dataclasses.dataclass(kw_only=True)

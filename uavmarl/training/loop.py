@@ -37,6 +37,7 @@ from torchrl.record.loggers import TensorboardLogger
 from tqdm import tqdm
 
 from uavmarl.envs import UAVBSEnv
+from uavmarl.envs.config import scenario_name
 from uavmarl.envs.metrics import episode_metrics
 from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.methods import Method, build_method, expand_done_to_agents
@@ -169,6 +170,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
     runs inside the ``@hydra.main`` job of ``run_dir``, else every difference from the
     checkpoint's config counts as an override."""
     validate_train_config(cfg)
+    cfg.env.name = scenario_name(cfg.env)  # an overridden world is reported apart from the named one
     ckpt = None
     if cfg.get("resume"):
         path = resolve_checkpoint(str(cfg.resume))

@@ -1,0 +1,10 @@
+# CTDE-DNN (no communication: every actor a DNN on its own observation) with the critic of
+# proposed_all (critic.advantage: all): the control of the communication ablation.
+defaults:
+  - ctde_dnn
+  - _self_
+
+name: ctde_dnn_all
+label: "CTDE-DNN (A: all)"
+critic:
+  advantage: all
