@@ -17,6 +17,7 @@ dt_s: 45.0                      # one step
 map_size_m: 6000.0              # the map is [0, map_size_m]^2
 max_altitude_m: 2500.0
 altitude_levels_m: [1500.0, 2000.0, 2500.0]   # agent levels, sorted ascending
+leader_altitude_levels_m: []                  # the leader's (agent n_agents-1) own levels, as many; [] = altitude_levels_m
 agent_start_xy_m: [3000.0, 3000.0]            # [D-1] map centre
 agent_start_level: 0                          # [D-1] index into altitude_levels_m
 nonagent_radius_m: 3000.0                     # [D-2] circle around the map centre

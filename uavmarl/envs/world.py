@@ -34,7 +34,10 @@ class World:
         self.M, self.K, self.N = cfg.n_agents, cfg.n_nonagents, cfg.n_ues
         self.J = self.M + self.K
         f32 = dict(device=device, dtype=torch.float32)
-        self.levels = torch.tensor(cfg.altitude_levels_m, **f32)
+        # [M, L] each agent's altitude levels: the leader (agent M-1) has its own with leader_altitude_levels_m
+        self.levels = torch.tensor(cfg.altitude_levels_m, **f32).repeat(self.M, 1)
+        if cfg.leader_altitude_levels_m:
+            self.levels[-1] = torch.tensor(cfg.leader_altitude_levels_m, **f32)
         self.deltas = torch.tensor(ACTION_DELTAS, device=device, dtype=torch.int64)
         self.step_m = cfg.uav_speed_mps * cfg.dt_s
         self.noise_dbm = physics.noise_dbm(
@@ -55,7 +58,8 @@ class World:
         self.nonagent_pos = torch.cat([xy, torch.full_like(xy[:, :1], cfg.nonagent_altitude_m)], dim=-1).to(**f32)  # [K, 3]
         xy = self.nonagent_pos[:, :2]
         self.nonagent_pos[:, :2] = xy.clamp(0.0, cfg.map_size_m)
-        self.agent_start = torch.tensor([*cfg.agent_start_xy_m, cfg.altitude_levels_m[cfg.agent_start_level]], **f32)
+        start_xy = torch.tensor(cfg.agent_start_xy_m, **f32).expand(self.M, 2)
+        self.agent_start = torch.cat([start_xy, self.levels[:, cfg.agent_start_level, None]], dim=-1)  # [M, 3]
         self.ue_pos = torch.zeros(self.E, self.N, 3, **f32)
         self.ue_service = torch.zeros(self.E, self.N, dtype=torch.int64, device=device)
         self.uav_pos = torch.zeros(self.E, self.J, 3, **f32)
@@ -113,8 +117,9 @@ class World:
         alive = energy > 0.0
         d = self.deltas[action]  # [*B, M, 3]
         xy = (agent_pos[..., :2] + d[..., :2] * self.step_m).clamp(0.0, cfg.map_size_m)
-        level = (agent_pos[..., 2:3] - self.levels).abs().argmin(-1, keepdim=True)
-        z = self.levels[(level + d[..., 2:3]).clamp(0, len(self.levels) - 1)]
+        levels = self.levels.expand(*agent_pos.shape[:-1], -1)  # [*B, M, L]: agent m's levels
+        level = (agent_pos[..., 2:3] - levels).abs().argmin(-1, keepdim=True)
+        z = levels.gather(-1, (level + d[..., 2:3]).clamp(0, levels.shape[-1] - 1))
         new = torch.where(alive.unsqueeze(-1), torch.cat([xy, z], dim=-1), agent_pos)
         moved = (new != agent_pos).any(-1)  # a clamped move is hovering
         power = torch.where(moved, self.move_w, self.hover_w)

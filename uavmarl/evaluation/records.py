@@ -29,7 +29,18 @@ view in which the other agents' rows ``o_0..o_{M-2}`` are
 Its own row is always real. An actor that reads only its own observation (a DNN leader,
 Comp1) is unchanged by construction: a control. ``leader_changed`` is the fraction of an
 episode's steps where the leader's greedy action under the view differs from the one it would
-take on the real observations in the same state.
+take on the real observations in the same state. In the broadcast method the followers hear the
+leader's message of what it reads, so under a view they act on that view's message
+(``followers_changed``: the fraction of the followers' actions that change).
+
+The **causal influence of communication** (Lowe et al. 2019, "On the pitfalls of measuring
+emergent communication") is measured on the real view, at every state of the episode: the
+leader hears the other agents' rows of :data:`INTERVENTIONS` other worlds of the batch; with
+``p_j`` an agent's action distribution under intervention ``j`` and ``p`` their mean (the
+marginal over what is heard), its influence is the mean over ``j`` of ``KL(p_j || p)`` in nats,
+averaged over the steps: ``leader_influence`` for the leader, ``follower_influence`` for the
+mean follower (zero unless the followers hear the leader). Methods without an actor net (Comp1,
+the references) have NaN.
 
 Progress (one line per run) goes to the ``logging`` logger ``uavmarl.evaluation.records`` at
 level INFO.
@@ -37,6 +48,7 @@ level INFO.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,6 +66,7 @@ from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, energy_curves, episode_record, served_counts
 from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
 from uavmarl.methods import ALGORITHMS, Method
+from uavmarl.models import LeaderFollowerNet
 from uavmarl.training.checkpoint import CHECKPOINT, run_dir_of, upgrade_config
 
 log = logging.getLogger(__name__)
@@ -61,6 +74,7 @@ log = logging.getLogger(__name__)
 TEST_SEED = 20261218  # the test worlds: reported, never tuned on
 TEST_EPISODES = 200
 VIEWS = ("real", "shuffled", "zeroed")
+INTERVENTIONS = 8  # other worlds whose rows the leader hears at each state, for the causal influence
 OBS, ACTION, LOGITS = ("agents", "observation"), ("agents", "action"), ("agents", "logits")
 # the per-episode metrics of a row (uavmarl.envs.metrics.episode_values), beside return_agent{m}, qos_agent{m}
 COLUMNS = ("return", "support_rate", "qos_total", "overlap", "energy_mean", "energy_final", "discharged",
@@ -77,15 +91,44 @@ def leader_view(obs: torch.Tensor, view: str) -> torch.Tensor:
     return torch.cat([others, obs[:, -1:]], dim=1)
 
 
+def heard_logits(net: torch.nn.Module, obs: torch.Tensor, heard: torch.Tensor) -> torch.Tensor:
+    """The logits ``[E, M, A]`` of an actor ``net`` when the leader (agent ``M - 1``) reads ``heard
+    [E, M, D]`` instead of ``obs``: a :class:`LeaderFollowerNet` routes it to its leader (whose
+    message the broadcast followers then hear); any other net gives the followers their rows of
+    ``net(obs)`` and the leader its row of ``net(heard)``."""
+    if isinstance(net, LeaderFollowerNet):
+        return net(obs, heard=heard)
+    return torch.cat([net(obs)[..., :-1, :], net(heard)[..., -1:, :]], dim=-2)
+
+
+def causal_influence(net: torch.nn.Module, obs: torch.Tensor, interventions: int = INTERVENTIONS) -> torch.Tensor:
+    """Each agent's causal influence of what the leader hears (module docstring), ``[E, M]`` nats, at
+    the states ``obs [E, M, D]``: intervention ``j = 1..k`` gives the leader world ``e - j``'s
+    other rows (``k = min(interventions, E - 1)``, so never its own world's), in one batched pass."""
+    E = obs.shape[0]
+    k = min(interventions, E - 1)
+    if k < 1:
+        raise ValueError(f"the causal influence needs at least 2 worlds, got {E}")
+    others, own = obs[:, :-1], obs[:, -1:]
+    heard = torch.cat([torch.cat([others.roll(j, dims=0), own], dim=1) for j in range(1, k + 1)])  # [k E, M, D]
+    logp = torch.log_softmax(heard_logits(net, obs.repeat(k, 1, 1), heard), -1).unflatten(0, (k, E))  # [k, E, M, A]
+    log_marginal = torch.logsumexp(logp, 0) - math.log(k)
+    return (logp.exp() * (logp - log_marginal)).sum(-1).mean(0)
+
+
 class LeaderViewPolicy:
     """``policy`` for the followers, ``policy`` on :func:`leader_view` for the leader (agent ``M - 1``);
-    records per step whether the leader's action differs from its action on the real view, and
-    each agent's policy entropy on the real view (nats; for a policy that outputs ``logits``)."""
+    records per step whether the leader's (and the followers') action differs from its action on the
+    real view, each agent's policy entropy on the real view (nats; for a policy that outputs
+    ``logits``) and, given the actor ``net``, each agent's :func:`causal_influence` on the real view.
+    With ``net`` a view is applied through :func:`heard_logits` (greedy: the arg max), so that the
+    broadcast followers hear the message of the leader's view."""
 
-    def __init__(self, policy, view: str):
+    def __init__(self, policy, view: str, net: torch.nn.Module | None = None):
         if view not in VIEWS:
             raise ValueError(f"view: must be one of {list(VIEWS)}, got {view!r}")
-        self.policy, self.view, self.changed, self.entropy = policy, view, [], []
+        self.policy, self.view, self.net = policy, view, net
+        self.changed, self.entropy, self.influence = [], [], []
 
     def __call__(self, td: TensorDictBase) -> TensorDictBase:
         out = self.policy(td.clone(False))
@@ -93,15 +136,19 @@ class LeaderViewPolicy:
         if LOGITS in out.keys(True):
             logp = torch.log_softmax(out.get(LOGITS), -1)
             self.entropy.append(-(logp.exp() * logp).sum(-1))  # [E, M]
-        if self.view != "real":
-            seen = td.clone(False)
-            seen.set(OBS, leader_view(td.get(OBS), self.view))
-            lead = self.policy(seen).get(ACTION)[..., -1]
-            self.changed.append(lead != action[..., -1])
-            action = torch.cat([action[..., :-1], lead.unsqueeze(-1)], dim=-1)
-        else:
-            self.changed.append(torch.zeros_like(action[..., -1], dtype=torch.bool))
-        td.set(ACTION, action)
+        obs, seen = td.get(OBS), action
+        if self.view != "real" and self.net is not None:
+            with torch.no_grad():
+                seen = heard_logits(self.net, obs, leader_view(obs, self.view)).argmax(-1)
+        elif self.view != "real":
+            viewed = td.clone(False)
+            viewed.set(OBS, leader_view(obs, self.view))
+            seen = torch.cat([action[..., :-1], self.policy(viewed).get(ACTION)[..., -1:]], dim=-1)
+        elif self.net is not None:
+            with torch.no_grad():
+                self.influence.append(causal_influence(self.net, obs))
+        self.changed.append(seen != action)  # [E, M]
+        td.set(ACTION, seen)
         return td
 
 
@@ -119,14 +166,15 @@ def play(cfg: DictConfig, method: Method, *, episodes: int, seed: int, view: str
         raise ValueError(f"view={view!r} needs at least 2 episodes (worlds to take the others' rows from)")
     env = UAVBSEnv(cfg.env, num_envs=episodes, device=device, seed=seed)
     base = method.eval_policy or UniformRandomPolicy(env.n_agents, seed=seed + RANDOM_SEED_OFFSET, device=env.device)
-    policy = LeaderViewPolicy(base, view)
+    policy = LeaderViewPolicy(base, view, net=method.actor_net)
     return greedy_episodes(env, policy).to("cpu"), policy
 
 
 def episode_rows(rollout: TensorDictBase, policy: LeaderViewPolicy, n_agents: int) -> pd.DataFrame:
     """One row per episode of ``rollout``: ``episode``, ``view``, :data:`COLUMNS`, ``return_agent{m}``,
     ``qos_agent{m}``, ``entropy_agent{m}`` (the policy's mean entropy over the steps, nats; NaN
-    without logits: Comp1, the references) and ``leader_changed``."""
+    without logits: Comp1, the references), ``leader_changed``, ``followers_changed``,
+    ``leader_influence`` and ``follower_influence`` (module docstring)."""
     values = episode_values(rollout, n_agents)
     E = rollout.batch_size[0]
     rows: dict[str, Any] = {"episode": range(E), "view": policy.view}
@@ -134,7 +182,12 @@ def episode_rows(rollout: TensorDictBase, policy: LeaderViewPolicy, n_agents: in
     entropy = torch.stack(policy.entropy, 1).mean(1).cpu() if policy.entropy else torch.full((E, n_agents), float("nan"))
     for name, per_agent in (("return_agent", values["return_agent"]), ("qos_agent", values["qos_agent"]), ("entropy_agent", entropy)):
         rows.update({f"{name}{m}": col.numpy() for m, col in enumerate(per_agent.T)})
-    rows["leader_changed"] = torch.stack(policy.changed, 1).float().mean(1).cpu().numpy()
+    changed = torch.stack(policy.changed, 1).float().mean(1).cpu()  # [E, M]
+    rows["leader_changed"] = changed[:, -1].numpy()
+    rows["followers_changed"] = changed[:, :-1].mean(-1).numpy()
+    influence = torch.stack(policy.influence, 1).mean(1).cpu() if policy.influence else torch.full((E, n_agents), float("nan"))
+    rows["leader_influence"] = influence[:, -1].numpy()
+    rows["follower_influence"] = influence[:, :-1].mean(-1).numpy()
     return pd.DataFrame(rows)
 
 

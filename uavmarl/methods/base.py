@@ -42,6 +42,7 @@ class Method:
         self.collect_policy: TensorDictModule | None = None  # None: uniform random actions
         self.eval_policy: TensorDictModule | None = None
         self.exploration: EGreedyModule | None = None
+        self.actor_net: torch.nn.Module | None = None  # the logits net of an actor-critic: obs [*B, M, D] -> [*B, M, A]
 
     @property
     def epsilon(self) -> float:

@@ -22,7 +22,7 @@ class CTDEActorCritic(OffPolicyMethod):
     def __init__(self, cfg, env, **kwargs):
         super().__init__(cfg, env, **kwargs)
         M, D, A, dev = self.n_agents, self.obs_dim, self.n_actions, env.device
-        actor_net = build_actor_net(cfg.actor, D, A, M, device=dev)
+        self.actor_net = actor_net = build_actor_net(cfg.actor, D, A, M, device=dev)
         self.actor = ProbabilisticActor(
             TensorDictModule(actor_net, in_keys=[OBS], out_keys=[LOGITS]),
             spec=env.full_action_spec_unbatched["agents", "action"], in_keys={"logits": LOGITS},

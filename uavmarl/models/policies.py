@@ -26,8 +26,10 @@ class LeaderFollowerNet(nn.Module):
         """The broadcast ``[*B, 1, K]`` in a leader output ``[*B, 1, A + K]``."""
         return torch.tanh(leader_out[..., self.n_actions:])
 
-    def forward(self, obs: Tensor) -> Tensor:
-        out = self.leader(obs)  # [*B, 1, A + K]
+    def forward(self, obs: Tensor, heard: Tensor | None = None) -> Tensor:
+        """``heard [*B, M, D]``: what the leader reads instead of ``obs`` (an intervention on what it
+        hears, uavmarl.evaluation.records); the followers still read their own rows of ``obs``."""
+        out = self.leader(obs if heard is None else heard)  # [*B, 1, A + K]
         lead = out[..., :self.n_actions]
         if self.followers is None:
             return lead

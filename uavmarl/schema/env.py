@@ -57,6 +57,7 @@ class EnvConfig(Schema):
     map_size_m: float = positive()
     max_altitude_m: float = positive()
     altitude_levels_m: list[float]
+    leader_altitude_levels_m: list[float]  # the leader's (agent M-1) own levels, as many; empty: altitude_levels_m
     agent_start_xy_m: list[float]
     agent_start_level: int = nonnegative()
     nonagent_radius_m: float = nonnegative()
@@ -144,6 +145,12 @@ class EnvConfig(Schema):
         if levels[0] <= 0 or levels[-1] > self.max_altitude_m:
             self.fail(self._culprit(("altitude_levels_m", "max_altitude_m")),
                       f"altitude_levels_m must lie in (0, max_altitude_m={self.max_altitude_m}], got {levels}")
+        lead = self.leader_altitude_levels_m
+        if lead and (len(lead) != len(levels) or any(b <= a for a, b in zip(lead, lead[1:]))
+                     or lead[0] <= 0 or lead[-1] > self.max_altitude_m):
+            self.fail(self._culprit(("leader_altitude_levels_m", "altitude_levels_m", "max_altitude_m")),
+                      f"leader_altitude_levels_m must be empty or {len(levels)} strictly increasing altitudes (as many as "
+                      f"altitude_levels_m) in (0, max_altitude_m={self.max_altitude_m}], got {lead}")
         if self.agent_start_level >= len(levels):
             self.fail(self._culprit(("agent_start_level", "altitude_levels_m")),
                       f"agent_start_level must index altitude_levels_m (0..{len(levels) - 1}), "
@@ -191,8 +198,8 @@ class EnvConfig(Schema):
         tan_half = math.tan(math.radians(self.beamwidth_deg) / 2.0)
         low, high = (level * tan_half for level in (self.altitude_levels_m[0], self.altitude_levels_m[-1]))
         if radius < low:
-            warnings.warn(f"env.obs_radius_m={radius:g} m is below every coverage radius ({low:.0f}-{high:.0f} m over a "
-                          "UE on the ground): an agent does not see every UE it could serve", stacklevel=2)
+            _notice_once(f"env.obs_radius_m={radius:g} m is below every coverage radius ({low:.0f}-{high:.0f} m over "
+                         "a UE on the ground): an agent does not see every UE it could serve")
 
     def _culprit(self, fields: tuple[str, ...]) -> str:
         """The first of ``fields`` changed from its default (the likely cause of a joint check failing)."""
@@ -244,6 +251,12 @@ class EnvConfig(Schema):
                 self.fail(self._culprit(fields), f"{name} is {db:g} dB; it must lie in [-{LINK_DB_LIMIT:g}, "
                                                  f"{LINK_DB_LIMIT:g}] dB so that the link budget's powers in mW stay "
                                                  "finite and nonzero in float32")
+
+
+@functools.cache
+def _notice_once(message: str) -> None:
+    """A ``UserWarning`` shown once per process, however often a config is checked."""
+    warnings.warn(message, stacklevel=4)
 
 
 def _magnitude_ok(x: float) -> bool:
