@@ -2,6 +2,7 @@
 
     python scripts/results.py collect SWEEP_DIR results/NAME   # evaluate each run on the test worlds, keep its small files
     python scripts/results.py tables results/NAME [results/OTHER ...]  # the headline tables, from those files alone
+    python scripts/results.py map results/map_quick_* --figure docs/figures/observability_map.png  # the observability map
     python scripts/results.py studies results/tuning/optuna.db # the tuning studies' trials, a table per method
     python scripts/results.py start-study DB METHOD            # a study whose first trial is METHOD's defaults
 
@@ -26,7 +27,7 @@ from pathlib import Path
 
 import yaml
 
-from uavmarl.evaluation import studies, tables
+from uavmarl.evaluation import observability, studies, tables
 from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, VIEWS, evaluate
 from uavmarl.evaluation.runs import scan_runs
 
@@ -95,6 +96,10 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("folders", type=Path, nargs="+")
     t.add_argument("--only", nargs="+", default=(), choices=[view.__name__ for _, view in tables.SECTIONS],
                    help="print these sections alone")
+    m = sub.add_parser("map", help="the observability map: return, communication gains and listening per radius "
+                       "(one results folder per scenario)")
+    m.add_argument("folders", type=Path, nargs="+")
+    m.add_argument("--figure", type=Path, help="also draw the map's figure here (PNG)")
     s = sub.add_parser("studies", help="print the trials of the tuning studies in an Optuna storage file")
     s.add_argument("db", type=Path)
     st = sub.add_parser("start-study", help="create METHOD's study in DB, its first trial the shipped defaults; "
@@ -121,7 +126,13 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "studies":
             print(studies.render(args.db), end="")
             return 0
-        print(tables.render(tuple(args.folders), tuple(args.only)), end="")
+        if args.command == "map":
+            df = tables.load(*args.folders)
+            print(observability.render(df), end="")
+            if args.figure:
+                print(f"\nfigure: {observability.figure(df, args.figure)}")
+        else:
+            print(tables.render(tuple(args.folders), tuple(args.only)), end="")
     except (FileNotFoundError, ValueError) as err:
         print(f"results: error: {err}", file=sys.stderr)
         return 2

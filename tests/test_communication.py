@@ -12,7 +12,7 @@ from omegaconf import OmegaConf
 from torch import nn
 
 from uavmarl.evaluation.records import causal_influence, heard_logits
-from uavmarl.models import LeaderFollowerNet, build_actor_net, build_critic_net
+from uavmarl.models import build_actor_net, build_critic_net
 
 D, H, A, K = 6, 8, 7, 3
 

@@ -42,12 +42,16 @@ TINY = [
     "trainer.buffer_size=1000", "trainer.warmup_episodes=4", "trainer.eval_every=1", "trainer.eval_envs=2",
     "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1",
     "env.n_ues=5", f"env.n_agents={M}", f"env.n_nonagents={K}", f"env.episode_steps={T}",
+    "env.name=tiny",  # a world named by hand keeps its name (docs/model.md section 2.11)
 ]
 
 
 def compose_cfg(*overrides: str):
     with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
         return compose("config", overrides=[*TINY, *overrides])
+
+
+ENV = "tiny"
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +84,7 @@ def evaluated(runs, tmp_path_factory):
 
 def pooled_of(records, method: str):
     """The pooled means and CIs of one group (``views.pooled``), a row indexed ``(metric, mean|ci95)``."""
-    return views.pooled(records.episodes).loc[("pomdp", method)]
+    return views.pooled(records.episodes).loc[(ENV, method)]
 
 
 def greedy_rollout(cfg, method, *, episodes: int, seed: int):
@@ -168,7 +172,7 @@ def test_greedy_rollouts_share_the_worlds_and_are_deterministic(runs):
 
 def test_results_table_layout(runs, evaluated):
     records = evaluated[0]
-    assert records.groups == [("pomdp", "proposed"), ("pomdp", "random")] and records.skipped.empty
+    assert records.groups == [(ENV, "proposed"), (ENV, "random")] and records.skipped.empty
     ep, st = records.episodes, records.steps
     # trained on every requested view (the real one), the untrained network for the learning method only
     assert ep.groupby(["method", "policy", "view"]).size().to_dict() == {
@@ -205,7 +209,7 @@ def test_metrics_match_the_training_logs_definitions(runs, evaluated, name):
                "energy_final": sum(float(info["energy"][e, T - 1, m]) for e in range(EPISODES) for m in range(M)) / (EPISODES * M)}
     for metric, want in by_hand.items():
         assert g[(metric, "mean")] == pytest.approx(want, rel=1e-5, abs=1e-6), metric
-    agents = views.per_agent(evaluated[0].episodes).loc[("pomdp", name)]
+    agents = views.per_agent(evaluated[0].episodes).loc[(ENV, name)]
     for m in range(M):
         assert agents.loc[m][("return", "mean")] == pytest.approx(ref[f"return_agent{m}"], rel=1e-5, abs=1e-6)
     # per-agent QoS: agent m's served QoS summed over UEs and steps, recounted by hand
@@ -216,7 +220,7 @@ def test_metrics_match_the_training_logs_definitions(runs, evaluated, name):
 
 
 def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
-    tab = views.served(evaluated[0].steps).loc[("pomdp", "proposed")]  # index t = 0..T
+    tab = views.served(evaluated[0].steps).loc[(ENV, "proposed")]  # index t = 0..T
     cfg, method = load_trained(runs["proposed"][0])
     rollout = greedy_rollout(cfg, method, episodes=EPISODES, seed=SEED)
 
@@ -254,7 +258,7 @@ def test_table_iv_stops_at_the_groups_shortest_episode():
 
 
 def test_energy_gain_against_the_untrained_network(runs, evaluated):
-    e = views.energy(evaluated[0].episodes).loc[("pomdp", "proposed")]
+    e = views.energy(evaluated[0].episodes).loc[(ENV, "proposed")]
     cfg, _ = load_trained(runs["proposed"][0])
     energy = greedy_rollout(cfg, untrained_like(cfg), episodes=EPISODES, seed=SEED)["next", "info", "energy"]  # [E, T, M]
     untrained_final = sum(float(energy[ep, T - 1, m]) for ep in range(EPISODES) for m in range(M)) / (EPISODES * M)
@@ -265,7 +269,7 @@ def test_energy_gain_against_the_untrained_network(runs, evaluated):
     m = pooled_of(evaluated[0], "proposed")
     assert e["trained_final"] == pytest.approx(m[("energy_final", "mean")])
     assert e["trained_mean"] == pytest.approx(m[("energy_mean", "mean")])
-    assert math.isnan(views.energy(evaluated[0].episodes).loc[("pomdp", "random")]["untrained_final"])
+    assert math.isnan(views.energy(evaluated[0].episodes).loc[(ENV, "random")]["untrained_final"])
     assert energy_gain_pct(0.6, 0.2) == pytest.approx(200.0)
     assert energy_gain_pct(0.18, 0.24) == pytest.approx(-25.0)
     assert math.isnan(energy_gain_pct(0.3, 0.0))
@@ -287,7 +291,7 @@ def test_runs_of_a_group_are_pooled_over_episodes(runs, tmp_path):
 def test_a_reference_method_acts_with_its_own_policy_and_has_no_untrained_baseline(tmp_path):
     train(compose_cfg("method=spread"), tmp_path / "spread")
     records = evaluate([tmp_path / "spread"], episodes=3, seed=5)
-    assert records.groups == [("pomdp", "spread")] and set(records.episodes["policy"]) == {"trained"}
+    assert records.groups == [(ENV, "spread")] and set(records.episodes["policy"]) == {"trained"}
     assert not records.episodes["learns"].any()
     cfg, method = load_trained(tmp_path / "spread")
     ref = episode_metrics(greedy_rollout(cfg, method, episodes=3, seed=5), M)
@@ -373,7 +377,7 @@ def test_evaluate_skips_bad_runs_and_evaluates_the_rest(runs, bad_runs):
     good = runs["proposed"][0]
     bad = [v[0] for v in bad_runs.values()]
     records = evaluate([good, *bad], episodes=2, seed=1)
-    assert records.groups == [("pomdp", "proposed")] and set(records.episodes["run"]) == {str(good)}
+    assert records.groups == [(ENV, "proposed")] and set(records.episodes["run"]) == {str(good)}
     skipped = records.skipped.set_index("run")
     # the two bad run dirs with a config.yaml keep their group; the others are unknown
     assert set(skipped.index) == {str(p) for p in bad}
@@ -389,7 +393,7 @@ def test_a_run_with_another_number_of_agents_is_skipped_from_its_group(runs, tmp
     train(compose_cfg("method=random", "env.n_agents=2"), tmp_path / "random2")
     records = evaluate([runs["random"][0], tmp_path / "random2"], episodes=2, seed=1)
     assert set(records.episodes["run"]) == {str(runs["random"][0])}
-    assert records.skipped["reason"].tolist() == [f"2 agents, but the first run of pomdp/random has {M}"]
+    assert records.skipped["reason"].tolist() == [f"2 agents, but the first run of {ENV}/random has {M}"]
 
 
 def test_a_bad_view_is_refused():
@@ -421,5 +425,5 @@ def test_cli_prints_the_tables_and_writes_the_results_table_and_figures(runs, tm
     ret = episodes[(episodes["method"] == "random") & (episodes["view"] == "real")]["return"]
     assert f"{ret.mean():.1f} ± {views.ci95(ret):.1f}" in text
     figures = sorted(p.name for p in out.iterdir() if p.suffix in (".png", ".gif"))
-    assert len(figures) == 12 and "pomdp_random_map.png" in figures
+    assert len(figures) == 12 and "tiny_random_map.png" in figures
     assert cli.main([str(tmp_path / "missing"), "--episodes", "3"]) == 1  # nothing evaluated

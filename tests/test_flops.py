@@ -170,3 +170,11 @@ def test_script_writes_doc(tmp_path, capsys):
     assert "| Comp2 |" in printed and "obs_dim=175" in printed
     text = out.read_text()
     assert "python scripts/flops.py --n-agents 2 --output" in text and "FlopCounterMode" in text
+
+
+def test_broadcast_costs_the_message_on_the_leaders_head_and_the_followers_inputs(report):
+    # K message values: the leader's head M*H -> 7 + K (2 M H K more) and each follower's first layer
+    # D + K -> H (2 K H more each): 2*4*64*16 + 3*2*16*64 = 14,336 FLOPs beyond Proposed
+    M, H, K = report.n_agents, report.num_cells, 16
+    assert report.rows["Broadcast"].flops - report.rows["Proposed"].flops == 2 * M * H * K + (M - 1) * 2 * K * H == 14_336
+    assert report.rows["Broadcast"].params - report.rows["Proposed"].params == M * H * K + K + (M - 1) * K * H

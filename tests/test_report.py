@@ -30,6 +30,7 @@ TINY = [
     "trainer.buffer_size=1000", "trainer.warmup_episodes=4", "trainer.eval_every=1", "trainer.eval_envs=2",
     "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1",
     "env.n_ues=5", "env.n_agents=3", "env.n_nonagents=1", "env.episode_steps=8",
+    "env.name=pomdp_tiny",  # a world named by hand keeps its name (docs/model.md section 2.11)
 ]
 QUANTITIES = ("return", "support_rate", "qos_total", "overlap")
 
@@ -437,15 +438,15 @@ def test_tiny_sweep_report_has_every_section_and_only_existing_links(tiny_sweep,
     positions = [text.index(h + "\n") for h in report.SECTIONS]
     assert positions == sorted(positions)
     runs_found = text[positions[0]:positions[1]]
-    assert re.search(r"\| pomdp \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
+    assert re.search(r"\| pomdp_tiny \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
     found = links(text)
     assert len(found) > 20
     for link in found:
         assert not Path(link).is_absolute()
         assert (tiny_sweep / "out" / link).exists(), link
     for q in QUANTITIES:  # every learning curve is linked
-        assert f"figures/pomdp_{q}.png" in found and f"figures/pomdp_binned_{q}.png" in found
-    assert "figures/pomdp_return_per_agent_eval.png" in found
+        assert f"figures/pomdp_tiny_{q}.png" in found and f"figures/pomdp_tiny_binned_{q}.png" in found
+    assert "figures/pomdp_tiny_return_per_agent_eval.png" in found
     assert "evaluating" in err and "wrote" in err
 
 
@@ -463,9 +464,9 @@ def test_bad_run_dirs_are_named_and_the_rest_reported(tiny_sweep, tiny_report):
     assert "2 unreadable row(s)" in runs_found  # the cut line and the garbage line
     assert "partial run, trained 4 of 8 episodes" in runs_found  # its last train step was cut off
     # the good runs and the truncated one (its checkpoint is fine) are evaluated; the corrupt one is not
-    assert re.search(r"\| pomdp \| Comp1 \| 0, 1, 8, 9 \| 8, 8, 4, 8 \(of 8\) \| 3 \|", runs_found)
+    assert re.search(r"\| pomdp_tiny \| Comp1 \| 0, 1, 8, 9 \| 8, 8, 4, 8 \(of 8\) \| 3 \|", runs_found)
     assert "appears 2 times" not in runs_found
-    assert re.search(r"\| pomdp \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
+    assert re.search(r"\| pomdp_tiny \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
     final = text[text.index(report.SECTIONS[2]):text.index(report.SECTIONS[3])]
     assert "| return per episode |" in final and "≈ 1000" in final
 

@@ -22,6 +22,7 @@ from tensordict import TensorDict
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation import paper, tables
+from uavmarl.evaluation.curves import label_of
 from uavmarl.evaluation.records import VIEWS, LeaderViewPolicy, episode_rows, evaluate, leader_view, play
 from uavmarl.training import train
 from uavmarl.training.factory import build_training
@@ -33,6 +34,7 @@ TINY = [
     "trainer.buffer_size=1000", "trainer.warmup_episodes=4", "trainer.eval_every=1", "trainer.eval_envs=2",
     "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1", "trainer.final_eval_envs=2",
     "env.n_ues=5", f"env.n_agents={M}", "env.n_nonagents=1", f"env.episode_steps={T}",
+    "env.name=tiny",  # a world named by hand keeps its name (docs/model.md section 2.11)
 ]
 
 
@@ -79,7 +81,8 @@ def test_leader_view_policy_gives_the_view_to_the_leader_alone():
         action = td.get(("agents", "action"))
         assert action[:, :2].tolist() == [[6, 6], [1, 1]], view
         assert action[:, 2].tolist() == leader, view
-        assert p.changed[0].tolist() == [a != r for a, r in zip(leader, [6, 1])], view
+        assert p.changed[0][:, -1].tolist() == [a != r for a, r in zip(leader, [6, 1])], view
+        assert not p.changed[0][:, :-1].any(), view  # without an actor net the followers never hear the view
 
 
 def test_records_return_is_the_raw_reward_sum_and_a_dnn_leader_ignores_the_view():
@@ -196,7 +199,7 @@ def test_tables_of_several_folders_are_the_tables_of_their_runs_together(collect
     made = two.stdout[two.stdout.index("Made from:"):].splitlines()[1:]
     assert [line.split(":")[0] for line in made] == [f"- {tmp_path / 'a'}", f"- {tmp_path / 'b'}"]
     clash = tables_of(tmp_path / "a", dest)
-    assert clash.returncode == 2 and f"proposed in pomdp is in both {tmp_path / 'a'} and {dest}" in clash.stderr
+    assert clash.returncode == 2 and f"proposed in tiny is in both {tmp_path / 'a'} and {dest}" in clash.stderr
 
 
 def test_the_papers_orderings_are_tested_against_the_dueling_comp1_in_both_envs():
@@ -211,7 +214,7 @@ def test_the_papers_orderings_are_tested_against_the_dueling_comp1_in_both_envs(
         claimed = [c for c in paper.CLAIMS if c.env == env.lower() and c.metric == "return" and "comp1" in (c.higher, c.lower)]
         assert claimed
         for c in claimed:
-            names = [tables.LABELS["comp1_dueling"] if m == "comp1" else tables.LABELS[m] for m in (c.higher, c.lower)]
+            names = [label_of("comp1_dueling") if m == "comp1" else label_of(m) for m in (c.higher, c.lower)]
             assert f"| {env} | {names[0]} {c.relation} {names[1]} (return) | {c.source}; Comp1 with its dueling Q-network |" in out
 
 

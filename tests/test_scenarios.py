@@ -93,3 +93,16 @@ def test_the_leaders_higher_post_gives_agent_m_minus_1_its_own_levels():
 def test_bad_leader_levels_are_refused_naming_the_field(levels):
     with pytest.raises(ValueError, match=r"^env\.leader_altitude_levels_m: .*3 strictly increasing altitudes"):
         load_env_config({"max_altitude_m": 3000.0, "leader_altitude_levels_m": levels})
+
+
+def test_a_run_of_an_overridden_world_is_written_under_its_own_name(tmp_path):
+    from omegaconf import OmegaConf
+
+    from uavmarl.training import train
+    tiny = ["num_envs=2", "trainer.episodes=2", "trainer.warmup_episodes=2", "trainer.eval_every=0", "trainer.final_eval_envs=0",
+            "trainer.checkpoint_every=1", "trainer.progress=false", "trainer.num_threads=1", "method=random",
+            "env.n_ues=5", "env.episode_steps=4", "env=pomdp_r1000"]
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
+        cfg = compose("config", overrides=tiny)
+    train(cfg, tmp_path / "run")
+    assert OmegaConf.load(tmp_path / "run" / "config.yaml").env.name == "pomdp_r1000+episode_steps=4+n_ues=5"

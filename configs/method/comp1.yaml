@@ -4,7 +4,7 @@ defaults:
   - _self_
 
 name: comp1
-label: "Comp1 (dueling)"
+label: "Comp1"
 algorithm: iql
 actor:
   actor: dnn

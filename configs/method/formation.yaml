@@ -5,7 +5,7 @@ defaults:
   - _self_
 
 name: formation
-label: "Formation"
+label: "best fixed formation (reference)"
 radius_m: 900.0
 first_angle_deg: 45.0
 level: 0

@@ -6,6 +6,6 @@ defaults:
   - _self_
 
 name: planner
-label: "Planner"
+label: "full-state one-step oracle (reference)"
 algorithm: planner
 max_sweeps: 4

@@ -6,7 +6,7 @@ defaults:
   - _self_
 
 name: spread
-label: "Spread"
+label: "Spread (reference)"
 algorithm: spread
 radius_m: 1500.0
 first_angle_deg: 30.0

@@ -12,7 +12,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from uavmarl.schema import CONFIG_DIR, EnvConfig, build, default_env_dict
+from uavmarl.schema import CONFIG_DIR, EnvConfig, build, compose_file, default_env_dict
 
 
 def load_env_config(cfg: Mapping[str, Any] | DictConfig | None = None) -> EnvConfig:
@@ -25,18 +25,9 @@ def load_env_config(cfg: Mapping[str, Any] | DictConfig | None = None) -> EnvCon
 
 
 def scenario_values(name: str) -> dict[str, Any]:
-    """The values of the named scenario ``configs/env/<name>.yaml``, its ``defaults`` chain
-    (other scenarios it extends) merged below it; ``KeyError`` if no such file."""
-    path = CONFIG_DIR / "env" / f"{name}.yaml"
-    if not path.is_file():
-        raise KeyError(name)
-    node = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
-    merged: dict[str, Any] = {}
-    for parent in node.pop("defaults", []):
-        if isinstance(parent, str) and not parent.startswith("/") and parent != "_self_":
-            merged.update(scenario_values(parent))
-    merged.update(node)
-    return merged
+    """The values of the named scenario ``configs/env/<name>.yaml`` (the scenarios it extends merged
+    below it); ``FileNotFoundError`` if there is no such file."""
+    return OmegaConf.to_container(compose_file(CONFIG_DIR / "env", name), resolve=True)
 
 
 def scenario_name(cfg: Mapping[str, Any] | DictConfig) -> str:
@@ -48,7 +39,7 @@ def scenario_name(cfg: Mapping[str, Any] | DictConfig) -> str:
     base = str(values["name"]).split("+", 1)[0]
     try:
         named = scenario_values(base)
-    except KeyError:
+    except FileNotFoundError:
         return str(values["name"])
     changed = [f"{k}={values[k]}" for k in sorted(values) if k not in ("name", "defaults") and values[k] != named.get(k)]
     return "+".join([base, *changed])

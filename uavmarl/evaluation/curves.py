@@ -24,6 +24,7 @@ and returns :data:`Figures`, ``{env: {kind: path}}`` (kinds: the file name after
 """
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections import defaultdict
@@ -37,6 +38,7 @@ from matplotlib.figure import Figure
 from uavmarl.evaluation.plots_episode import DPI, save_png
 from uavmarl.evaluation.runs import Run
 from uavmarl.evaluation.views import ci95
+from uavmarl.schema import CONFIG_DIR, compose_file
 
 FIGSIZE = (11.0, 4.5)  # inches: 1100 x 450 px, two panels
 GRID_FIGSIZE = (11.0, 7.0)  # 1100 x 700 px, one panel per agent
@@ -47,12 +49,11 @@ ENVS = ("pomdp", "fomdp")
 ENV_LABELS = {"pomdp": "POMDP (partial observation)", "fomdp": "FOMDP (full observation)"}
 METHODS = ("proposed", "proposed_tuned", "proposed_own", "proposed_shared", "comp1", "comp1_individual", "comp1_double", "comp1_dueling",
            "comp1_tuned", "comp2", "comp2_tuned", "comp2_own", "ctde_dnn", "random", "spread", "formation", "planner")
-METHOD_LABELS = {"proposed": "Proposed", "proposed_own": "Proposed-own", "proposed_shared": "Proposed-shared", "comp1": "Comp1",
-                 "comp1_individual": "Comp1-individual", "comp1_double": "Comp1-double",
-                 "comp1_dueling": "Comp1-dueling", "comp2": "Comp2", "proposed_tuned": "Proposed-tuned",
-                 "comp1_tuned": "Comp1-tuned", "comp2_tuned": "Comp2-tuned", "comp2_own": "Comp2-own",
-                 "ctde_dnn": "CTDE-DNN", "random": "Random", "spread": "Spread (reference)", "formation": "best fixed formation (reference)",
-                 "planner": "full-state one-step oracle (reference)"}
+# what tables and figures call a method: the ``label`` of configs/method/<name>.yaml (label_of); these
+# are the names of earlier variants that have no file of their own
+METHOD_LABELS = {"proposed_own": "Proposed-own", "proposed_shared": "Proposed-shared", "comp1_individual": "Comp1-individual",
+                 "comp1_double": "Comp1-double", "comp1_dueling": "Comp1-dueling", "proposed_tuned": "Proposed-tuned",
+                 "comp1_tuned": "Comp1-tuned", "comp2_tuned": "Comp2-tuned", "comp2_own": "Comp2-own"}
 # the variants: -own, every critic advantage on the agent's own observation (critic.advantage: own); -shared, one set of
 # weights per kind of agent (actor.share_params); -individual, each agent learns its own reward; -double, double DQN
 # (method.double_dqn); -dueling, a dueling Q-network (method.dueling); -tuned, the best trial of the method's
@@ -63,6 +64,19 @@ COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "ran
           "comp1_individual": "tab:cyan", "comp1_double": "navy", "comp1_dueling": "slateblue", "comp2_own": "tab:olive",
           "ctde_dnn": "tab:brown", "formation": "dimgray", "proposed_tuned": "darkred", "comp1_tuned": "darkblue",
           "comp2_tuned": "darkgreen"}
+
+
+@functools.cache
+def label_of(method: str) -> str:
+    """What tables and figures call ``method``: the ``label`` of ``configs/method/<method>.yaml``,
+    else an earlier variant's name (:data:`METHOD_LABELS`), else the name itself."""
+    try:
+        label = compose_file(CONFIG_DIR / "method", method).get("label")
+    except FileNotFoundError:
+        label = None
+    return str(label or METHOD_LABELS.get(method, method))
+
+
 QUANTITIES = {
     "return": "episode return (reward summed over agents and steps)",
     "support_rate": "support rate τ (fraction of UEs served)",
@@ -148,7 +162,7 @@ def method_order(methods) -> list[str]:
 
 
 def _label(method: str, n: int) -> str:
-    return f"{METHOD_LABELS.get(method, method)} ({n} seed{'s' if n != 1 else ''})"
+    return f"{label_of(method)} ({n} seed{'s' if n != 1 else ''})"
 
 
 def _n_agents(groups: dict[str, list[Run]]) -> int:
@@ -282,7 +296,7 @@ def binned_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES),
                 xs = [k - 0.4 + width * (i + 0.5) for k in range(N_BINS)]
                 ax.bar(xs, mean, width, yerr=ci, capsize=2, color=COLORS.get(m), label=_label(m, n), alpha=0.85)
                 if any(math.isnan(v) for v in mean):
-                    blank.append(METHOD_LABELS.get(m, m))
+                    blank.append(label_of(m))
             if blank:
                 notes.append(f"{env}: {name}: some 10 % slices of training hold no logged step for "
                              f"{', '.join(blank)} (left blank: a run of fewer than 10 iterations, or a partial run)")

@@ -10,6 +10,8 @@ with ``use_td_params=False`` (the FLOP counter's module tracker crashes on ``Ten
 - **CommNet**: one agent's CommNet over all ``M`` observations: the encoder ``D -> 64`` and the
   ``depth - 1`` communication layers ``128 -> 64`` run on each of the ``M`` rows, then the head
   ``M*64 -> 7`` once.
+- **Broadcast** = 1 CommNet with ``7 + K`` outputs (its logits and its message of ``K`` values) + (M-1)
+  DNN on ``D + K`` inputs, checked against the analytic count of those layers.
 - **Proposed** = 1 CommNet + (M-1) DNN; **Comp1** = M DNN, each with one more output (the state
   value) where its Q-network is dueling (``method.dueling``); **Comp2** = M CommNet, each measured on
   the method's whole actor (Comp1's whole Q-network) and checked against the per-agent sum.
@@ -20,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from torch import nn
 from torch.utils.flop_counter import FlopCounterMode
 
@@ -29,7 +31,7 @@ from uavmarl.envs.observation import obs_dim
 from uavmarl.envs.world import N_ACTIONS
 from uavmarl.evaluation import paper
 from uavmarl.models.nets import build_actor_net, build_commnet, build_mlp, build_q_net
-from uavmarl.schema import CONFIG_DIR
+from uavmarl.schema import CONFIG_DIR, compose_file
 
 METHOD_DIR = CONFIG_DIR / "method"
 
@@ -42,28 +44,8 @@ ROW_METHOD = {"DNN": "comp1", "CommNet": "comp2", "Proposed": "proposed", "Comp1
 
 
 def load_method_config(name: str, method_dir: Path | str = METHOD_DIR) -> DictConfig:
-    """``configs/method/<name>.yaml`` with its Hydra ``defaults`` list merged in.
-
-    Entries of ``defaults`` are other files of the same folder, merged in order;
-    ``_self_`` marks where the file's own keys go (last if absent, as in Hydra 1.1+); the
-    schema's entry (``/schema/...``) carries no values and is skipped.
-    """
-    method_dir = Path(method_dir)
-    own = OmegaConf.load(method_dir / f"{name}.yaml")
-    defaults = list(own.pop("defaults", []))
-    if "_self_" not in defaults:
-        defaults.append("_self_")
-    parts = []
-    for entry in defaults:
-        if entry == "_self_":
-            parts.append(own)
-        elif isinstance(entry, str) and entry.startswith("/schema/"):
-            continue
-        elif isinstance(entry, str):
-            parts.append(load_method_config(entry, method_dir))
-        else:
-            raise ValueError(f"{name}.yaml: only plain names are supported in defaults, got {entry!r}")
-    return OmegaConf.merge(*parts)
+    """``configs/method/<name>.yaml`` with its Hydra ``defaults`` list merged in (:func:`uavmarl.schema.compose_file`)."""
+    return compose_file(Path(method_dir), name)
 
 
 def count_flops(net: nn.Module, x: torch.Tensor) -> int:
@@ -96,7 +78,7 @@ class Row:
     name: str
     flops: int
     params: int
-    paper: int
+    paper: int | None  # None: not in the paper
     analytic: int | None = None
 
 
@@ -184,7 +166,21 @@ def measure(n_ues: int | None = None, n_agents: int | None = None, n_nonagents: 
             raise RuntimeError(f"{name} ({actor.actor}): measured {flops} FLOPs / {params} params, but "
                                f"{n_comm} CommNet + {n_dnn} DNN sum to {sums[0]} / {sums[1]}")
         report.rows[name] = Row(name, flops, params, PAPER_FLOPS[name])
+
+    # Broadcast: the leader's CommNet gives A + K outputs (logits and its message), each follower's DNN reads D + K
+    broadcast = load_method_config("broadcast", method_dir).actor
+    net = build_actor_net(broadcast, D, A, M, device="cpu", use_td_params=False)
+    flops, params, K = count_flops(net, _obs(M, D)), count_params(net), broadcast.message_dim
+    analytic = (commnet_analytic_flops(D, A + K, M, broadcast.depth, broadcast.num_cells)
+                + (M - 1) * dnn_analytic_flops(D + K, A, broadcast.depth, broadcast.num_cells))
+    if flops != analytic:
+        raise RuntimeError(f"Broadcast: measured {flops} FLOPs, analytic 2*sum(in*out) gives {analytic}")
+    report.rows["Broadcast"] = Row("Broadcast", flops, params, None, analytic)
     return report
+
+
+def _message_dim(method_dir: Path | str = METHOD_DIR) -> int:
+    return int(load_method_config("broadcast", method_dir).actor.message_dim)
 
 
 def format_table(report: FlopReport) -> str:
@@ -193,7 +189,8 @@ def format_table(report: FlopReport) -> str:
              "|---|---:|---:|---:|---:|"]
     for r in report.rows.values():
         analytic = f"{r.analytic:,}" if r.analytic is not None else "—"
-        lines.append(f"| {r.name} | {r.flops:,} | {r.params:,} | {analytic} | {r.paper:,} |")
+        paper = f"{r.paper:,}" if r.paper is not None else "—"
+        lines.append(f"| {r.name} | {r.flops:,} | {r.params:,} | {analytic} | {paper} |")
     lines += ["", "| Ratio | Ours | Paper |", "|---|---:|---:|"]
     for num, den in (("Proposed", "Comp1"), ("Comp2", "Proposed")):
         ours, paper = report.ratio(num, den), report.ratio(num, den, paper=True)
@@ -236,6 +233,9 @@ the other agents are not counted.
   the state value, so 2·{H} more FLOPs per agent than the DNN row), and the script
   checks that they equal the per-agent sums, and that the DNN and CommNet counts equal the
   analytic 2·Σ (rows·in·out) over their dense layers; it raises otherwise.
+- **Broadcast** (`configs/method/broadcast.yaml`, not in the paper): Proposed whose leader also
+  sends a message of K = {_message_dim()} values to every follower, so its CommNet's head
+  has {A} + K outputs and each follower's DNN {D} + K inputs; checked against the analytic count.
 
 {format_table(report)}
 

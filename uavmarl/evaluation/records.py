@@ -113,7 +113,7 @@ def causal_influence(net: torch.nn.Module, obs: torch.Tensor, interventions: int
     heard = torch.cat([torch.cat([others.roll(j, dims=0), own], dim=1) for j in range(1, k + 1)])  # [k E, M, D]
     logp = torch.log_softmax(heard_logits(net, obs.repeat(k, 1, 1), heard), -1).unflatten(0, (k, E))  # [k, E, M, A]
     log_marginal = torch.logsumexp(logp, 0) - math.log(k)
-    return (logp.exp() * (logp - log_marginal)).sum(-1).mean(0)
+    return (logp.exp() * (logp - log_marginal)).sum(-1).mean(0).clamp_min(0.0)  # a KL is >= 0; float rounding aside
 
 
 class LeaderViewPolicy:
@@ -166,7 +166,7 @@ def play(cfg: DictConfig, method: Method, *, episodes: int, seed: int, view: str
         raise ValueError(f"view={view!r} needs at least 2 episodes (worlds to take the others' rows from)")
     env = UAVBSEnv(cfg.env, num_envs=episodes, device=device, seed=seed)
     base = method.eval_policy or UniformRandomPolicy(env.n_agents, seed=seed + RANDOM_SEED_OFFSET, device=env.device)
-    policy = LeaderViewPolicy(base, view, net=method.actor_net)
+    policy = LeaderViewPolicy(base, view, net=getattr(method, "actor_net", None))
     return greedy_episodes(env, policy).to("cpu"), policy
 
 

@@ -18,14 +18,14 @@ import scipy.stats
 
 from uavmarl.evaluation import paper
 from uavmarl.evaluation.claims import judge
-from uavmarl.evaluation.curves import METHOD_LABELS, METHODS
+from uavmarl.evaluation.curves import METHODS, label_of
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.records import TEST_SEED
 from uavmarl.evaluation.runs import mean_ci95
 from uavmarl.evaluation.views import agent_columns, markdown, per_run, select
 
 RECORDS = "episodes.csv"  # a run's results table in a results folder
-ORDER, LABELS = METHODS, METHOD_LABELS  # the report's order and names
+ORDER = METHODS  # the report's order
 GAP = 20.0  # the gap the "seeds for 20" column is for
 # the orderings of communication asked of this sweep, and the paper's orderings of the return again with
 # the critic whose every advantage reads the own observation (``critic.advantage: own``: ``*_own``)
@@ -101,7 +101,7 @@ def headline(df: pd.DataFrame) -> list[str]:
         rows = []
         for method in _order(by_env["method"]):
             r = by_env[by_env["method"] == method].sort_values("seed")
-            rows.append([LABELS.get(method, method), str(len(r)), " / ".join(f"{v:.0f}" for v in r["return"]),
+            rows.append([label_of(method), str(len(r)), " / ".join(f"{v:.0f}" for v in r["return"]),
                          _pm(r["return"]), _pm(r["support_rate"], ".3f"), _pm(r["overlap"], ".2f")])
         out += [f"**{env.upper()}**", ""] + markdown(["method", "seeds", "return per seed", "return", "τ", "ω"], rows) + [""]
     return out
@@ -118,10 +118,10 @@ def per_agent(df: pd.DataFrame) -> list[str]:
         for method in _order(by_env["method"]):
             r = by_env[by_env["method"] == method]
             cells = [_pm(r[c].dropna()) for c in cols]
-            rows.append([LABELS.get(method, method)] + cells)
+            rows.append([label_of(method)] + cells)
             given = paper.PER_AGENT_RETURN.get(method)
             if env == "pomdp" and given and len(given) == len(cols) and any(given):
-                rows.append([f"{LABELS.get(method, method)}, paper"] + [g or "—" for g in given])
+                rows.append([f"{label_of(method)}, paper"] + [g or "—" for g in given])
         header = ["method"] + [f"b{i + 1}" + (" (leader)" if i == len(cols) - 1 else "") for i in range(len(cols))]
         out += [f"**{env.upper()}**", ""] + markdown(header, rows) + [""]
     return out
@@ -142,7 +142,7 @@ def communication(df: pd.DataFrame) -> list[str]:
             r = by_env[by_env["method"] == method].set_index("run")
             if not (df[(df["method"] == method) & (df["env"] == env)]["view"] != "real").any():
                 continue
-            cells = [LABELS.get(method, method), str(len(r)), _pm(r["return"]), _pm(r[leader])]
+            cells = [label_of(method), str(len(r)), _pm(r["return"]), _pm(r[leader])]
             for v in probes:
                 p = per_run(df[(df["method"] == method) & (df["env"] == env)], view=v).set_index("run").loc[r.index]
                 cells += [_pm(r["return"] - p["return"], ".1f"), _pm(r[leader] - p[leader], ".1f"),
@@ -169,7 +169,7 @@ def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAI
             continue
         v = judge(c, a, b)
         fmt = ".3f" if c.metric == "support_rate" else ".0f"
-        rows.append([c.env.upper(), f"{LABELS.get(c.higher, c.higher)} {c.relation} {LABELS.get(c.lower, c.lower)} ({c.metric})",
+        rows.append([c.env.upper(), f"{label_of(c.higher)} {c.relation} {label_of(c.lower)} ({c.metric})",
                      c.source, _pm(a, fmt), _pm(b, fmt), f"{v.p_higher:.2f}", f"**{v.outcome}**",
                      seeds_for_gap(a, b) if c.metric == "return" else "—"])
     if not rows:

@@ -12,7 +12,7 @@ ranges and cross-field checks of each class's ``__post_init__``.
 """
 from hydra.core.config_store import ConfigStore
 
-from uavmarl.schema.base import CONFIG_DIR, Schema, build
+from uavmarl.schema.base import CONFIG_DIR, Schema, build, compose_file
 from uavmarl.schema.env import EnvConfig, default_env_dict
 from uavmarl.schema.method import (
     METHODS,
@@ -34,5 +34,5 @@ for _algorithm, _schema in METHODS.items():
     _store.store(group="schema/method", name=_algorithm, node=_schema)
 
 __all__ = ["CONFIG_DIR", "METHODS", "ActorConfig", "CTDESACConfig", "CriticConfig", "EnvConfig", "IQLConfig",
-           "MethodConfig", "PlannerConfig", "RunConfig", "Schema", "SpreadConfig", "TrainerConfig", "build",
+           "MethodConfig", "PlannerConfig", "RunConfig", "Schema", "SpreadConfig", "TrainerConfig", "build", "compose_file",
            "default_env_dict", "method_config"]

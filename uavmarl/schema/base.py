@@ -122,3 +122,28 @@ def build(schema: type[S], node: DictConfig | Mapping[str, Any], *, context: str
     if missing:
         schema.fail(missing[0], f"missing{context}")
     return schema(**node)
+
+
+def compose_file(folder: Path, name: str) -> DictConfig:
+    """``folder/<name>.yaml`` with its Hydra ``defaults`` list merged in, as Hydra composes a group's
+    option: entries of ``defaults`` are other files of the same folder, merged in order; ``_self_``
+    marks where the file's own keys go (last if absent, as in Hydra 1.1+); the schema's entry
+    (``/schema/...``) carries no values and is skipped. ``FileNotFoundError`` if there is no such file."""
+    path = Path(folder) / f"{name}.yaml"
+    if not path.is_file():
+        raise FileNotFoundError(f"no config {path}")
+    own = OmegaConf.load(path)
+    defaults = list(own.pop("defaults", []))
+    if "_self_" not in defaults:
+        defaults.append("_self_")
+    parts = []
+    for entry in defaults:
+        if entry == "_self_":
+            parts.append(own)
+        elif isinstance(entry, str) and entry.startswith("/schema/"):
+            continue
+        elif isinstance(entry, str):
+            parts.append(compose_file(folder, entry))
+        else:
+            raise ValueError(f"{path}: only plain names are supported in defaults, got {entry!r}")
+    return OmegaConf.merge(*parts)

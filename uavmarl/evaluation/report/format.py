@@ -6,7 +6,7 @@ import math
 import os
 from pathlib import Path
 
-from uavmarl.evaluation.curves import ENV_LABELS, METHOD_LABELS, env_order, method_order
+from uavmarl.evaluation.curves import ENV_LABELS, env_order, label_of, method_order
 from uavmarl.evaluation.figures import FIGURE_KINDS, Figures
 from uavmarl.evaluation.runs import Stat
 
@@ -33,7 +33,7 @@ def pct(v: float | None) -> str:
 
 
 def label(method: str) -> str:
-    return METHOD_LABELS.get(method, method)
+    return label_of(method)
 
 
 def env_title(env: str) -> str:

@@ -1,0 +1,203 @@
+"""The observability map: the team return against the visibility radius per method, and what
+communication earns at each radius (docs/results.md, "When does communication help?").
+
+Input: the results table (:func:`uavmarl.evaluation.tables.load`) of one results folder per
+scenario (``results/map_quick_r700``, ...). A scenario's radius is read from its file
+``configs/env/<name>.yaml`` (``inf`` where ``observability: full``). The seed is the unit: each run
+is one value, its mean over the test worlds.
+
+- **levels**: mean ± 95 % Student-t CI over seeds, beside the world-sampling error of one run's
+  mean (1.96 × the spread over the test worlds / √worlds, averaged over the seeds);
+- **gains**: a method minus its control (:data:`GAINS`) at the same radius, paired on the same
+  test worlds by seed: the mean of the per-seed differences ± its t-CI, with Welch's CI beside it.
+  The verdict is "ahead" or "behind" when the paired CI excludes 0, otherwise "not separated at
+  n seeds (within ± X at 95 %)", X the larger end of the CI in absolute value;
+- **listening**: the team's cost of the shuffled view (the leader hears another world's agents;
+  % of the real return), the leader's and the followers' actions that view changes, and the
+  causal influence of what the leader hears on the leader and on the followers (nats;
+  :mod:`uavmarl.evaluation.records`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+import scipy.stats
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from uavmarl.evaluation.curves import label_of
+from uavmarl.evaluation.runs import mean_ci95
+from uavmarl.evaluation.views import markdown, per_run, select
+from uavmarl.schema import CONFIG_DIR, compose_file
+
+CONTROL = "ctde_dnn_all"  # no communication, the crediting critic
+# (method, control): the gains the map reports, where the folders hold both
+GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", CONTROL),
+         ("broadcast", "proposed_all"))
+ORDER = ("proposed_all", "broadcast", "ctde_dnn_all", "comp2_all", "proposed_actor", "comp1")
+
+
+def radius_of(env: str) -> float:
+    """The visibility radius (m) of the scenario ``env``; ``inf`` for a fully observable one."""
+    try:
+        cfg = compose_file(CONFIG_DIR / "env", env)
+    except FileNotFoundError as err:
+        raise ValueError(f"env {env!r} is not a named scenario (configs/env/{env}.yaml): the map needs one") from err
+    return math.inf if cfg.observability == "full" else float(cfg.obs_radius_m)
+
+
+def radius_text(radius: float) -> str:
+    return "full" if math.isinf(radius) else f"{radius:,.0f} m"
+
+
+def _methods(df: pd.DataFrame) -> list[str]:
+    return sorted(set(df["method"]), key=lambda m: (ORDER.index(m) if m in ORDER else len(ORDER), m))
+
+
+def _seeds(df: pd.DataFrame, view: str = "real") -> pd.DataFrame:
+    runs = per_run(df, view=view)
+    runs["radius"] = runs["env"].map(radius_of)
+    return runs
+
+
+@dataclass
+class Difference:
+    """``a - b`` over seeds: the paired mean and CI half-width (by seed), Welch's half-width, seeds."""
+
+    mean: float
+    paired: float
+    welch: float
+    seeds: int
+
+    @property
+    def verdict(self) -> str:
+        lo, hi = self.mean - self.paired, self.mean + self.paired
+        if self.seeds < 2:
+            return f"{self.seeds} seed: no CI"
+        if lo > 0:
+            return "ahead"
+        if hi < 0:
+            return "behind"
+        return f"not separated at {self.seeds} seeds (within ± {max(abs(lo), abs(hi)):.0f} at 95 %)"
+
+
+def difference(a: pd.Series, b: pd.Series) -> Difference:
+    """``a - b`` for two per-seed series indexed by seed, paired on the seeds both hold."""
+    both = a.index.intersection(b.index)
+    mean, paired = mean_ci95((a[both] - b[both]).tolist())
+    va, vb, na, nb = a.var(), b.var(), len(a), len(b)
+    se = math.sqrt(va / na + vb / nb) if min(na, nb) > 1 else math.nan
+    dof = se**4 / ((va / na) ** 2 / (na - 1) + (vb / nb) ** 2 / (nb - 1)) if se > 0 else math.nan
+    welch = float(scipy.stats.t.ppf(0.975, dof)) * se if se > 0 else math.nan
+    return Difference(mean, paired, welch, len(both))
+
+
+def _pm(values, fmt: str = ".0f") -> str:
+    m, h = mean_ci95(list(values))
+    return f"{m:{fmt}}" if len(values) < 2 else f"{m:{fmt}} ± {h:{fmt}}"
+
+
+def levels(df: pd.DataFrame) -> list[str]:
+    """Team return per radius and method: mean ± t-CI over seeds, and the world-sampling error."""
+    seeds, rows = _seeds(df), []
+    worlds = select(df).groupby(["env", "method", "run"])["return"].agg(lambda r: 1.96 * r.std() / math.sqrt(len(r)))
+    for (radius, env), by_env in seeds.groupby(["radius", "env"], sort=True):
+        for method in _methods(by_env):
+            r = by_env[by_env["method"] == method]
+            rows.append([radius_text(radius), env, label_of(method), str(len(r)), _pm(r["return"]),
+                         f"± {worlds.loc[env, method].mean():.0f}", _pm(r["support_rate"], ".3f")])
+    return markdown(["radius", "scenario", "method", "seeds", "return", "world sampling (95 %)", "τ"], rows) + [""]
+
+
+def gains(df: pd.DataFrame) -> list[str]:
+    """Each gain of :data:`GAINS` per radius: paired and Welch CIs and the verdict."""
+    seeds, rows = _seeds(df), []
+    for radius, by_env in seeds.groupby("radius", sort=True):
+        for method, control in GAINS:
+            a, b = (by_env[by_env["method"] == m].set_index("seed")["return"] for m in (method, control))
+            if len(a) and len(b):
+                d = difference(a, b)
+                rows.append([radius_text(radius), f"{label_of(method)} − {label_of(control)}", f"{d.mean:+.1f}",
+                             f"± {d.paired:.1f}", f"± {d.welch:.1f}", d.verdict])
+    return markdown(["radius", "gain", "mean", "paired 95 %", "Welch 95 %", "verdict"], rows) + [""]
+
+
+def listening(df: pd.DataFrame) -> list[str]:
+    """Per radius and learning method: the shuffled view's cost to the team, the actions it changes,
+    and the causal influence of what the leader hears (mean ± t-CI over seeds)."""
+    real, rows = _seeds(df), []
+    if not (df["view"] == "shuffled").any():
+        return ["(no shuffled view in these results)", ""]
+    shuffled = _seeds(df, view="shuffled").set_index("run")
+    for radius, by_env in real.groupby("radius", sort=True):
+        for method in _methods(by_env):
+            r = by_env[by_env["method"] == method].set_index("run")
+            if not r.index.isin(shuffled.index).all() or r.get("leader_influence", pd.Series(math.nan)).isna().all():
+                continue  # no actor net to intervene on (Comp1), or results without the influence
+            s = shuffled.loc[r.index]
+            rows.append([radius_text(radius), label_of(method), str(len(r)),
+                         _pm(100 * (r["return"] - s["return"]) / r["return"], ".1f"),
+                         _pm(100 * s["leader_changed"], ".1f"), _pm(100 * s["followers_changed"], ".1f"),
+                         _pm(r["leader_influence"], ".3f"), _pm(r["follower_influence"], ".3f")])
+    return markdown(["radius", "method", "seeds", "team cost of the shuffle (%)", "leader's actions changed (%)",
+                     "followers' actions changed (%)", "influence on the leader (nats)",
+                     "influence on the followers (nats)"], rows) + [""]
+
+
+SECTIONS = (("Team return against the visibility radius", levels), ("What communication earns", gains),
+            ("Listening, measured by intervention", listening))
+
+
+def render(df: pd.DataFrame) -> str:
+    """The three tables of the map, as Markdown."""
+    lines = []
+    for title, view in SECTIONS:
+        lines += [f"#### {title}", ""] + view(df)
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def figure(df: pd.DataFrame, path: Path) -> Path:
+    """Two panels over the radii (evenly spaced, full observability last): the team return per method
+    with its 95 % band over seeds, and below it each gain over :data:`CONTROL` with its paired
+    95 % band; written to ``path`` (PNG)."""
+    seeds = _seeds(df)
+    radii = sorted(set(seeds["radius"]))
+    x = {r: i for i, r in enumerate(radii)}
+    colour = {m: f"C{i}" for i, m in enumerate(_methods(seeds))}
+    fig = Figure(figsize=(7.0, 6.5), dpi=110)
+    FigureCanvasAgg(fig)
+    top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    for method in _methods(seeds):
+        stats = [(x[r], *mean_ci95(g["return"].tolist())) for r, g in seeds[seeds["method"] == method].groupby("radius")]
+        xs, ms, hs = zip(*stats)
+        top.plot(xs, ms, marker="o", color=colour[method], label=label_of(method))
+        top.fill_between(xs, [m - h for m, h in zip(ms, hs)], [m + h for m, h in zip(ms, hs)], color=colour[method], alpha=0.2)
+    top.set_ylabel("team return, test worlds")
+    top.legend(fontsize=8)
+    top.grid(alpha=0.3)
+    for method, control in GAINS:
+        if control != CONTROL:
+            continue
+        points = []
+        for r, g in seeds.groupby("radius"):
+            a, b = (g[g["method"] == m].set_index("seed")["return"] for m in (method, control))
+            if len(a) and len(b):
+                d = difference(a, b)
+                points.append((x[r], d.mean, d.paired))
+        if points:
+            xs, ms, hs = zip(*points)
+            bottom.errorbar(xs, ms, yerr=hs, marker="o", capsize=3, color=colour[method],
+                            label=f"{label_of(method)} − {label_of(control)}")
+    bottom.axhline(0.0, color="black", lw=0.8)
+    bottom.set_ylabel("gain (paired 95 % CI)")
+    bottom.set_xticks(range(len(radii)), [radius_text(r) for r in radii])
+    bottom.set_xlabel("visibility radius obs_radius_m")
+    bottom.legend(fontsize=8)
+    bottom.grid(alpha=0.3)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    return path
