@@ -468,7 +468,8 @@ def test_bad_run_dirs_are_named_and_the_rest_reported(tiny_sweep, tiny_report):
     assert "appears 2 times" not in runs_found
     assert re.search(r"\| pomdp_tiny \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
     final = text[text.index(report.SECTIONS[2]):text.index(report.SECTIONS[3])]
-    assert "| return per episode |" in final and "≈ 1000" in final
+    # a world of its own name is not the paper's: no paper column beside it (the paper's column: test above)
+    assert "| return per episode |" in final and "≈ 1000" not in final
 
 
 def test_empty_or_missing_sweep_dir_fails_clearly(tmp_path, capsys):

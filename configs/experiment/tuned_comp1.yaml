@@ -9,6 +9,8 @@ defaults:
 
 method:
   name: comp1_tuned
+  label: "Comp1-tuned"
+  color: "darkblue"
   actor:
     num_cells: 64
   double_dqn: false

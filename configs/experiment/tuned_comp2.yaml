@@ -9,6 +9,8 @@ defaults:
 
 method:
   name: comp2_tuned
+  label: "Comp2-tuned"
+  color: "darkgreen"
   actor_loss: sac
   actor_lr: 0.001
   alpha_init: 0.05

@@ -9,6 +9,8 @@ defaults:
 
 method:
   name: proposed_tuned
+  label: "Proposed-tuned"
+  color: "darkred"
   actor_loss: sac
   actor_lr: 0.001
   alpha_init: 0.05

@@ -8,6 +8,7 @@ defaults:
 
 name: broadcast
 label: "Broadcast (A: all)"
+color: "darkviolet"
 actor:
   actor: leader_broadcast
   message_dim: 16

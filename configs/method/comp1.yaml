@@ -5,6 +5,7 @@ defaults:
 
 name: comp1
 label: "Comp1"
+color: "tab:blue"
 algorithm: iql
 actor:
   actor: dnn

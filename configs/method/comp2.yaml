@@ -5,5 +5,6 @@ defaults:
 
 name: comp2
 label: "Comp2"
+color: "tab:green"
 actor:
   actor: commnet

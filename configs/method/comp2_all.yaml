@@ -6,5 +6,6 @@ defaults:
 
 name: comp2_all
 label: "Comp2 (A: all)"
+color: "seagreen"
 critic:
   advantage: all

@@ -6,5 +6,6 @@ defaults:
 
 name: ctde_dnn
 label: "CTDE-DNN"
+color: "tab:brown"
 actor:
   actor: dnn

@@ -6,5 +6,6 @@ defaults:
 
 name: ctde_dnn_all
 label: "CTDE-DNN (A: all)"
+color: "saddlebrown"
 critic:
   advantage: all

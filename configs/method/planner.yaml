@@ -7,5 +7,6 @@ defaults:
 
 name: planner
 label: "full-state one-step oracle (reference)"
+color: "tab:purple"
 algorithm: planner
 max_sweeps: 4

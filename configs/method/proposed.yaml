@@ -7,6 +7,7 @@ defaults:
 
 name: proposed
 label: "Proposed"
+color: "tab:red"
 algorithm: ctde_sac            # ctde_sac | iql | random | spread | planner
 actor:
   actor: leader_commnet        # dnn | commnet | leader_commnet

@@ -6,5 +6,6 @@ defaults:
 
 name: proposed_actor
 label: "Proposed (A: actor)"
+color: "salmon"
 critic:
   advantage: actor

@@ -7,5 +7,6 @@ defaults:
 
 name: proposed_all
 label: "Proposed (A: all)"
+color: "firebrick"
 critic:
   advantage: all

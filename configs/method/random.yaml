@@ -5,4 +5,5 @@ defaults:
 
 name: random
 label: "Random"
+color: "tab:gray"
 algorithm: random

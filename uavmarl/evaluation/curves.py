@@ -59,22 +59,29 @@ METHOD_LABELS = {"proposed_own": "Proposed-own", "proposed_shared": "Proposed-sh
 # (method.double_dqn); -dueling, a dueling Q-network (method.dueling); -tuned, the best trial of the method's
 # equal-budget study (configs/experiment/tuned_*.yaml); CTDE-DNN, Proposed
 # without communication (every actor a DNN)
-COLORS = {"proposed": "tab:red", "comp1": "tab:blue", "comp2": "tab:green", "random": "tab:gray",
-          "spread": "black", "planner": "tab:purple", "proposed_own": "tab:orange", "proposed_shared": "tab:pink",
-          "comp1_individual": "tab:cyan", "comp1_double": "navy", "comp1_dueling": "slateblue", "comp2_own": "tab:olive",
-          "ctde_dnn": "tab:brown", "formation": "dimgray", "proposed_tuned": "darkred", "comp1_tuned": "darkblue",
-          "comp2_tuned": "darkgreen"}
+COLORS = {"proposed_own": "tab:orange", "proposed_shared": "tab:pink", "comp1_individual": "tab:cyan", "comp1_double": "navy",
+          "comp1_dueling": "slateblue", "comp2_own": "tab:olive", "proposed_tuned": "darkred", "comp1_tuned": "darkblue",
+          "comp2_tuned": "darkgreen"}  # the earlier variants' colours; the rest are the method YAMLs' ``color``
 
 
 @functools.cache
+def _shown(method: str, key: str) -> str | None:
+    try:
+        return compose_file(CONFIG_DIR / "method", method).get(key) or None
+    except FileNotFoundError:
+        return None
+
+
 def label_of(method: str) -> str:
     """What tables and figures call ``method``: the ``label`` of ``configs/method/<method>.yaml``,
     else an earlier variant's name (:data:`METHOD_LABELS`), else the name itself."""
-    try:
-        label = compose_file(CONFIG_DIR / "method", method).get("label")
-    except FileNotFoundError:
-        label = None
-    return str(label or METHOD_LABELS.get(method, method))
+    return str(_shown(method, "label") or METHOD_LABELS.get(method, method))
+
+
+def colour_of(method: str) -> str | None:
+    """The ``color`` of ``configs/method/<method>.yaml``, else an earlier variant's (:data:`COLORS`),
+    else None (matplotlib's next colour)."""
+    return _shown(method, "color") or COLORS.get(method)
 
 
 QUANTITIES = {
@@ -183,7 +190,7 @@ def _reference_line(ax, method: str, runs: list[Run], name: str) -> bool:
     if math.isnan(level):
         return False
     n = sum(1 for r in runs if r.metrics.get(name))
-    ax.axhline(level, color=COLORS.get(method), ls="--", lw=1.5, label=f"{_label(method, n)}, mean {level:.3g}")
+    ax.axhline(level, color=colour_of(method), ls="--", lw=1.5, label=f"{_label(method, n)}, mean {level:.3g}")
     return True
 
 
@@ -203,8 +210,8 @@ def plot_lines(ax, groups: dict[str, list[Run]], name: str, env: str, notes: lis
             notes.append(f"{env}/{method}: {c.note}")
         lo = [m - h for m, h in zip(c.mean, c.ci)]
         hi = [m + h for m, h in zip(c.mean, c.ci)]
-        ax.plot(c.steps, c.mean, color=COLORS.get(method), label=_label(method, c.n), marker="." if len(c.steps) < 30 else None)
-        ax.fill_between(c.steps, lo, hi, color=COLORS.get(method), alpha=0.2, linewidth=0)
+        ax.plot(c.steps, c.mean, color=colour_of(method), label=_label(method, c.n), marker="." if len(c.steps) < 30 else None)
+        ax.fill_between(c.steps, lo, hi, color=colour_of(method), alpha=0.2, linewidth=0)
         drawn = True
     if not drawn:
         ax.text(0.5, 0.5, f"no {name} logged", ha="center", va="center", transform=ax.transAxes)
@@ -294,7 +301,7 @@ def binned_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES),
             blank = []
             for i, (m, (mean, ci, n)) in enumerate(data.items()):
                 xs = [k - 0.4 + width * (i + 0.5) for k in range(N_BINS)]
-                ax.bar(xs, mean, width, yerr=ci, capsize=2, color=COLORS.get(m), label=_label(m, n), alpha=0.85)
+                ax.bar(xs, mean, width, yerr=ci, capsize=2, color=colour_of(m), label=_label(m, n), alpha=0.85)
                 if any(math.isnan(v) for v in mean):
                     blank.append(label_of(m))
             if blank:

@@ -28,7 +28,7 @@ import scipy.stats
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from uavmarl.evaluation.curves import label_of
+from uavmarl.evaluation.curves import colour_of, label_of
 from uavmarl.evaluation.runs import mean_ci95
 from uavmarl.evaluation.views import markdown, per_run, select
 from uavmarl.schema import CONFIG_DIR, compose_file
@@ -159,45 +159,56 @@ def render(df: pd.DataFrame) -> str:
     return "\n".join(lines).rstrip() + "\n"
 
 
+def figure_points(df: pd.DataFrame) -> pd.DataFrame:
+    """What :func:`figure` draws, one row per point: ``panel`` (``return`` or ``gain``), ``series``
+    (the method, or ``method - control``), ``radius``, ``mean`` and ``half`` (the 95 % half-width
+    over seeds; paired for a gain), ``seeds``."""
+    seeds, rows = _seeds(df), []
+    for method in _methods(seeds):
+        for radius, g in seeds[seeds["method"] == method].groupby("radius"):
+            mean, half = mean_ci95(g["return"].tolist())
+            rows.append(("return", method, radius, mean, half, len(g)))
+    for method, control in GAINS:
+        for radius, g in seeds.groupby("radius"):
+            a, b = (g[g["method"] == m].set_index("seed")["return"] for m in (method, control))
+            if control == CONTROL and len(a) and len(b):
+                d = difference(a, b)
+                rows.append(("gain", f"{method} - {control}", radius, d.mean, d.paired, d.seeds))
+    return pd.DataFrame(rows, columns=["panel", "series", "radius", "mean", "half", "seeds"])
+
+
 def figure(df: pd.DataFrame, path: Path) -> Path:
     """Two panels over the radii (evenly spaced, full observability last): the team return per method
     with its 95 % band over seeds, and below it each gain over :data:`CONTROL` with its paired
-    95 % band; written to ``path`` (PNG)."""
-    seeds = _seeds(df)
-    radii = sorted(set(seeds["radius"]))
+    95 % band; written to ``path`` (PNG), with its :func:`figure_points` beside it (``.csv``)."""
+    points = figure_points(df)
+    radii = sorted(set(points["radius"]))
     x = {r: i for i, r in enumerate(radii)}
-    colour = {m: f"C{i}" for i, m in enumerate(_methods(seeds))}
+    returns, gained = points[points["panel"] == "return"], points[points["panel"] == "gain"]
+    colour = {m: colour_of(m) or f"C{i}" for i, m in enumerate(dict.fromkeys(returns["series"]))}
     fig = Figure(figsize=(7.0, 6.5), dpi=110)
     FigureCanvasAgg(fig)
     top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
-    for method in _methods(seeds):
-        stats = [(x[r], *mean_ci95(g["return"].tolist())) for r, g in seeds[seeds["method"] == method].groupby("radius")]
-        xs, ms, hs = zip(*stats)
-        top.plot(xs, ms, marker="o", color=colour[method], label=label_of(method))
-        top.fill_between(xs, [m - h for m, h in zip(ms, hs)], [m + h for m, h in zip(ms, hs)], color=colour[method], alpha=0.2)
+    for method, p in returns.groupby("series", sort=False):
+        xs, lo, hi = p["radius"].map(x), p["mean"] - p["half"], p["mean"] + p["half"]
+        top.plot(xs, p["mean"], marker="o", color=colour[method], label=label_of(method))
+        top.fill_between(xs, lo, hi, color=colour[method], alpha=0.2)
     top.set_ylabel("team return, test worlds")
     top.legend(fontsize=8)
     top.grid(alpha=0.3)
-    for method, control in GAINS:
-        if control != CONTROL:
-            continue
-        points = []
-        for r, g in seeds.groupby("radius"):
-            a, b = (g[g["method"] == m].set_index("seed")["return"] for m in (method, control))
-            if len(a) and len(b):
-                d = difference(a, b)
-                points.append((x[r], d.mean, d.paired))
-        if points:
-            xs, ms, hs = zip(*points)
-            bottom.errorbar(xs, ms, yerr=hs, marker="o", capsize=3, color=colour[method],
-                            label=f"{label_of(method)} − {label_of(control)}")
+    for series, p in gained.groupby("series", sort=False):
+        method, control = series.split(" - ")
+        bottom.errorbar(p["radius"].map(x), p["mean"], yerr=p["half"], marker="o", capsize=3, color=colour.get(method),
+                        label=f"{label_of(method)} − {label_of(control)}")
     bottom.axhline(0.0, color="black", lw=0.8)
     bottom.set_ylabel("gain (paired 95 % CI)")
     bottom.set_xticks(range(len(radii)), [radius_text(r) for r in radii])
     bottom.set_xlabel("visibility radius obs_radius_m")
-    bottom.legend(fontsize=8)
+    if len(gained):
+        bottom.legend(fontsize=8)
     bottom.grid(alpha=0.3)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
+    points.to_csv(path.with_suffix(".csv"), index=False, float_format="%.6g")
     return path

@@ -58,6 +58,7 @@ class MethodConfig(Schema):
     name: str
     algorithm: str
     label: str = ""  # what tables and figures call the method (empty: its name)
+    color: str = ""  # its colour in figures, a matplotlib colour (empty: the next of the cycle)
 
 
 @dataclasses.dataclass(kw_only=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from uavmarl.evaluation import aggregates, views
 from uavmarl.evaluation.aggregates import Aggregates, Estimate
-from uavmarl.evaluation.curves import COLORS
+from uavmarl.evaluation.curves import colour_of
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import by_env, env_title, image, label, pm
 from uavmarl.evaluation.runs import Stat
@@ -51,7 +51,7 @@ def lines(ctx: Context) -> list[str]:
             out += markdown(["X \\ Y", *labels.values()], [[labels[x]] + [improvement(agg, x, y) for y in scores] for x in scores])
         out.append("")
         what = f"{env_title(env)}: greedy return per run"
-        kw = dict(labels=labels, colors=COLORS, score="return per episode")
+        kw = dict(labels=labels, colors={m: colour_of(m) for m in scores}, score="return per episode")
         figs = [(aggregates.interval_figure(agg, ctx.fig_dir / f"{env}_iqm.png", title=what, **kw), "IQM and mean"),
                 (aggregates.profile_figure(agg, ctx.fig_dir / f"{env}_profile.png", title=what, **kw), "performance profile")]
         if agg.improvement:
