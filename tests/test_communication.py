@@ -114,3 +114,24 @@ def test_causal_influence_is_zero_where_no_one_hears_and_positive_where_one_does
 def test_causal_influence_needs_two_worlds():
     with pytest.raises(ValueError, match="at least 2 worlds"):
         causal_influence(LeaderHearsFirstFeature(), torch.zeros(1, 2, 1))
+
+
+@pytest.mark.parametrize("actor,followers_hear", [("leader_broadcast", True), ("leader_commnet", False)])
+def test_the_probe_gives_the_broadcast_followers_the_message_of_the_leaders_view(actor, followers_hear):
+    from tensordict import TensorDict
+
+    from uavmarl.evaluation.records import LeaderViewPolicy, leader_view
+    obs_key, action_key = ("agents", "observation"), ("agents", "action")
+    net, obs = net_of(actor, seed=2), torch.randn(64, 4, D, dtype=torch.float64)
+
+    def greedy(td):
+        return td.set(action_key, net(td.get(obs_key)).argmax(-1))
+
+    real = LeaderViewPolicy(greedy, "real", net=net)
+    acted = real(TensorDict({obs_key: obs}, batch_size=[64])).get(action_key)
+    assert torch.equal(acted, net(obs).argmax(-1)) and not real.changed[0].any()
+    assert real.influence[0].shape == (64, 4)
+    probe = LeaderViewPolicy(greedy, "shuffled", net=net)
+    acted = probe(TensorDict({obs_key: obs}, batch_size=[64])).get(action_key)
+    assert torch.equal(acted, net(obs, heard=leader_view(obs, "shuffled")).argmax(-1))
+    assert probe.changed[0][:, -1].any() and bool(probe.changed[0][:, :-1].any()) == followers_hear
