@@ -196,9 +196,11 @@ def figure(df: pd.DataFrame, path: Path) -> Path:
     top.set_ylabel("team return, test worlds")
     top.legend(fontsize=8)
     top.grid(alpha=0.3)
-    for series, p in gained.groupby("series", sort=False):
-        method, control = series.split(" - ")
-        bottom.errorbar(p["radius"].map(x), p["mean"], yerr=p["half"], marker="o", capsize=3, color=colour.get(method),
+    series = list(dict.fromkeys(gained["series"]))
+    for i, (name, p) in enumerate(gained.groupby("series", sort=False)):
+        method, control = name.split(" - ")
+        dodge = 0.08 * (i - (len(series) - 1) / 2)  # side by side at each radius
+        bottom.errorbar(p["radius"].map(x) + dodge, p["mean"], yerr=p["half"], marker="o", capsize=3, color=colour.get(method),
                         label=f"{label_of(method)} − {label_of(control)}")
     bottom.axhline(0.0, color="black", lw=0.8)
     bottom.set_ylabel("gain (paired 95 % CI)")
