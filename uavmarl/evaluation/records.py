@@ -82,12 +82,13 @@ COLUMNS = ("return", "support_rate", "qos_total", "overlap", "energy_mean", "ene
 UNKNOWN = "unknown"  # env and method of a run whose config cannot be read
 
 
-def leader_view(obs: torch.Tensor, view: str) -> torch.Tensor:
-    """The leader's view ``[E, M, D]`` of observations ``obs [E, M, D]`` (module docstring)."""
+def leader_view(obs: torch.Tensor, view: str, shift: int = 1) -> torch.Tensor:
+    """The leader's view ``[E, M, D]`` of observations ``obs [E, M, D]`` (module docstring); ``shuffled``
+    gives world ``e`` the other rows of world ``e - shift``."""
     if view == "real":
         return obs
     others = obs[:, :-1]
-    others = others.roll(1, dims=0) if view == "shuffled" else torch.zeros_like(others)
+    others = others.roll(shift, dims=0) if view == "shuffled" else torch.zeros_like(others)
     return torch.cat([others, obs[:, -1:]], dim=1)
 
 
@@ -109,8 +110,7 @@ def causal_influence(net: torch.nn.Module, obs: torch.Tensor, interventions: int
     k = min(interventions, E - 1)
     if k < 1:
         raise ValueError(f"the causal influence needs at least 2 worlds, got {E}")
-    others, own = obs[:, :-1], obs[:, -1:]
-    heard = torch.cat([torch.cat([others.roll(j, dims=0), own], dim=1) for j in range(1, k + 1)])  # [k E, M, D]
+    heard = torch.cat([leader_view(obs, "shuffled", shift=j) for j in range(1, k + 1)])  # [k E, M, D]
     logp = torch.log_softmax(heard_logits(net, obs.repeat(k, 1, 1), heard), -1).unflatten(0, (k, E))  # [k, E, M, A]
     log_marginal = torch.logsumexp(logp, 0) - math.log(k)
     return (logp.exp() * (logp - log_marginal)).sum(-1).mean(0).clamp_min(0.0)  # a KL is >= 0; float rounding aside
