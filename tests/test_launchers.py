@@ -36,6 +36,7 @@ num_threads: 1
 progress: false
 """
 TINY_ENV = """defaults: [pomdp, _self_]
+name: tiny
 n_ues: 5
 n_agents: 3
 n_nonagents: 1
@@ -89,7 +90,7 @@ def check_sweep(sweep_dir: Path, basic: dict[str, set[str]]) -> None:
     assert report.main([str(sweep_dir), "--episodes", "2", "--reps", "100"]) == 0
     text = (sweep_dir / "report" / "report.md").read_text()
     for label in ("Random", "Comp1"):  # trained to the end, found and evaluated
-        assert re.search(rf"\| pomdp \| {label} \| 0 \| 4 \(of 4\) \| 1 \|", text), label
+        assert re.search(rf"\| tiny \| {label} \| 0 \| 4 \(of 4\) \| 1 \|", text), label
     assert "None: every run is complete and readable." in text
 
 
