@@ -8,7 +8,7 @@ activity; plus random centres anywhere on the map with radii anywhere between th
 and the largest the world produces), computes the union and the intersection of
 the disks clipped to the map exactly with Green's theorem (arcs of the circles plus the
 covered parts of the map edges, in float64), and prints the largest absolute error of the
-overlap ``omega`` of both modes (SPEC section 6: at most 0.03) for each raster size, using
+overlap ``omega`` of both modes (docs/model.md §2.8: at most 0.03) for each raster size, using
 the same float32 code path the environment runs.
 """
 from __future__ import annotations

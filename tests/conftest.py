@@ -1,6 +1,6 @@
 """Shared helpers for the environment tests.
 
-Everything here is written from SPEC.md, independently of the package: the rotary-wing
+Everything here is written from the model (docs/model.md), independently of the package: the rotary-wing
 power, a per-UE/per-UAV ``math`` reference of association, SINR, rate and QoS, a
 brute-force raster of disk areas and a parser of the observation layout.
 """
@@ -24,7 +24,7 @@ def shared_scope(fixture_name: str, config) -> str:
     return "function" if os.environ.get("MUTANT_UNDER_TEST") == "stats" else "module"
 
 
-# --- SPEC.md constants, copied by hand (not read from the package's YAML) ---
+# --- the model's constants (docs/model.md), copied by hand (not read from the package's YAML) ---
 SPEC = dict(
     map_size=6000.0, max_alt=2500.0, levels=(1500.0, 2000.0, 2500.0), dt=45.0, speed=20.0,
     battery_j=5870e-3 * 3600.0 * 15.2,
@@ -38,7 +38,7 @@ SPEC = dict(
 
 
 def spec_power(v: float, blade: str = "zeng2019") -> float:
-    """Zeng et al. 2019 rotary-wing power at speed ``v`` (SPEC 3), in plain math."""
+    """Zeng et al. 2019 rotary-wing power at speed ``v`` (docs/model.md §2.3), in plain math."""
     c = SPEC
     p_o = c["delta"] / 8 * c["rho"] * c["s"] * c["A"] * c["omega"] ** 3 * c["R"] ** 3
     p_i = (1 + c["k"]) * c["W"] ** 1.5 / math.sqrt(2 * c["rho"] * c["A"])
@@ -143,7 +143,7 @@ def grid_areas(centers, radii, active, map_size: float, n: int = 1500):
 
 
 class ObsLayout:
-    """Slices of one agent's observation vector, from SPEC 7."""
+    """Slices of one agent's observation vector, from docs/model.md §2.9."""
 
     def __init__(self, M: int, K: int, N: int, offset: bool = True, time: bool = True):
         p = 3 if offset else 1

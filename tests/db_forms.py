@@ -1,4 +1,4 @@
-"""The link budget's dB forms (SPEC.md section 5), the reference the world's linear forms
+"""The link budget's dB forms (docs/model.md §2.5), the reference the world's linear forms
 (``uavmarl.physics.channel``) are tested against; the world itself computes in mW only.
 
 Shapes: ``N`` UEs, ``J`` UAVs, any leading batch dims. Powers in dBm, gains in dBi.
@@ -24,7 +24,7 @@ def pathloss_db(distance_m: Tensor, *, carrier_ghz: float, pathloss_const_db: fl
 def antenna_gain_dbi(psi_deg: Tensor, *, max_gain_dbi: float, beamwidth_3db_deg: float, log: str = "log10") -> Tensor:
     """ITU-R F.1336 pattern: ``G_max - 12 D^2`` for ``D < 1``, else ``G_max - 12 - 15 log(D)``.
 
-    ``D = psi / phi_3``; ``log`` is ``"log10"`` (ITU) or ``"ln"`` (the paper, SPEC [D-6]).
+    ``D = psi / phi_3``; ``log`` is ``"log10"`` (ITU) or ``"ln"`` (the paper, docs/model.md [D-6]).
     ``psi_deg``: any shape, degrees. Returns dBi, same shape.
     """
     if log not in ("log10", "ln"):

@@ -1,4 +1,4 @@
-"""The env config: YAML defaults as SPEC.md states them, merging, and clear errors."""
+"""The env config: YAML defaults as docs/model.md states them, merging, and clear errors."""
 from __future__ import annotations
 
 import math
@@ -32,7 +32,7 @@ def test_defaults_are_the_spec_values():
     assert c.video_qos_slope == 0.01 and c.video_qos_midpoint_mbps == 1024.0
     assert c.obs_radius_m == 2100.0
     assert list(c.ue_service_probs) == [0.25] * 4
-    # the SPEC's defaults for every [D-n] option
+    # the documented defaults for every [D-n] option
     assert (c.observability, c.ue_placement, c.blade_profile, c.pattern_log, c.rate_model, c.overlap, c.obs_features) == (
         "partial", "exponential", "zeng2019", "log10", "shannon", "union_ratio", "offset")
     assert c.obs_time is True

@@ -50,7 +50,7 @@ def test_check_env_specs(cfg, E):
         assert spec["agents"].shape == (E, M)
     assert env.full_observation_spec["info"].shape == (E,)
     assert set(env.done_keys) == {"done", "terminated", "truncated"}
-    assert env.full_observation_spec["info", "ue_service"].space.n == 4  # SPEC: video, gaming, web, voip
+    assert env.full_observation_spec["info", "ue_service"].space.n == 4  # docs/model.md: video, gaming, web, voip
 
 
 @pytest.mark.parametrize("cfg,D", [

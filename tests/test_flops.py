@@ -1,4 +1,4 @@
-"""FLOP counts of the actors (SPEC.md section 8, paper Table V): per-method sums, the analytic
+"""FLOP counts of the actors (docs/model.md "Networks", paper Table V): per-method sums, the analytic
 2·Σ in·out of each dense layer, read off the real modules, and scaling with the number of agents."""
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from uavmarl.envs.observation import obs_dim
 from uavmarl.evaluation import flops as F
 from uavmarl.models.nets import build_actor_net, build_q_net
 
-A = 7  # hover, +-x, +-y, +-z (SPEC 2)
+A = 7  # hover, +-x, +-y, +-z (docs/model.md §2.2)
 
 
 @pytest.fixture(scope="module")

@@ -164,7 +164,7 @@ def names_a_perturbed_field(msg: str, perturbed) -> bool:
 
 
 def check_ranges(td, cfg) -> None:
-    """The documented ranges (README, SPEC) over a whole rollout, reset step included."""
+    """The documented ranges (docs/model.md) over a whole rollout, reset step included."""
     L, H = cfg.map_size_m, cfg.max_altitude_m
     tol = dict(map=L * 1e-6, alt=H * 1e-6)
     for key in (("agents", "observation"), ("next", "agents", "observation")):

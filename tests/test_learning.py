@@ -3,7 +3,7 @@ against single-agent deviations, and a learning smoke test on a tiny world.
 
 TD targets: with every weight zero and chosen output biases, each network's output is a known
 constant, so the loss a TorchRL loss module computes on a hand-built batch can be written down
-from SPEC-free arithmetic (uniform policy, ``max`` / ``min`` over known numbers).
+from model-free arithmetic (uniform policy, ``max`` / ``min`` over known numbers).
 """
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 with one agent, permutation equivariance, gradient flow), per-agent parameters, the
 dependence structure of each method's actor and of the critic, and Xavier init.
 
-References are written here from SPEC.md section 8, reading only the modules' weights.
+References are written here from docs/model.md "Networks", reading only the modules' weights.
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def linear(w, b, x):
 
 
 def ref_commnet(p: dict[str, torch.Tensor], obs: torch.Tensor, comm_layers: int) -> torch.Tensor:
-    """SPEC 8 CommNet for one sample ``obs [M, D]`` from weights ``p`` (names as ``CommNet``'s),
+    """docs/model.md "Networks" CommNet for one sample ``obs [M, D]`` from weights ``p`` (names as ``CommNet``'s),
     one agent at a time: h_j = ReLU(enc(o_j)); c_j = mean_{j' != j} h_j' (0 if M = 1);
     h_j = ReLU(f([h_j, c_j])); out = head(concat_j h_j)."""
     M = obs.shape[0]
@@ -280,7 +280,7 @@ def test_commnet_actor_every_agent_depends_on_every_observation():
 
 
 def test_actor_depth_gives_depth_plus_one_dense_layers():
-    """SPEC 8: depth 5 -> 6 dense layers (5 hidden + output) for both DNN and CommNet."""
+    """docs/model.md "Networks": depth 5 -> 6 dense layers (5 hidden + output) for both DNN and CommNet."""
     torch.manual_seed(0)
     for actor in ("dnn", "commnet"):
         net = build_actor_net(model_cfg(actor, depth=5, num_cells=64), D, A, 3, device="cpu")

@@ -1,4 +1,4 @@
-"""Coverage areas and the overlap ratio against exact circle geometry (SPEC 6)."""
+"""Coverage areas and the overlap ratio against exact circle geometry (docs/model.md §2.8)."""
 from __future__ import annotations
 
 import math
@@ -11,7 +11,7 @@ from uavmarl.physics import coverage_areas, overlap_ratio
 
 L = 6000.0
 ROWS = 256  # fine raster for the area tests; omega accuracy at the default 32 rows: scripts/check_overlap_accuracy.py
-TOL_W = 0.03  # SPEC 6: absolute error in omega
+TOL_W = 0.03  # docs/model.md §2.8: absolute error in omega
 
 
 def _areas(centers, radii, active=None, rows=ROWS):

@@ -1,4 +1,4 @@
-"""Physics functions against SPEC.md's figures and against per-element ``math`` loops."""
+"""Physics functions against the figures of docs/model.md and against per-element ``math`` loops."""
 from __future__ import annotations
 
 import math
@@ -27,7 +27,7 @@ def _gen(seed=0):
     return torch.Generator().manual_seed(seed)
 
 
-# ----------------------------------------------------------------------------- energy (SPEC 3)
+# ----------------------------------------------------------------------------- energy (docs/model.md §2.3)
 def test_hover_power_matches_spec():
     p = physics.rotary_wing_power(0.0, **POWER_KW)
     assert p == pytest.approx(128.9, abs=0.05)
@@ -75,7 +75,7 @@ def test_power_bad_blade_profile():
         physics.rotary_wing_power(20.0, **POWER_KW, blade_profile="paper")
 
 
-# ----------------------------------------------------------------------------- channel (SPEC 5)
+# ----------------------------------------------------------------------------- channel (docs/model.md §2.5)
 def test_noise_power():
     n = physics.noise_dbm(**NOISE)
     assert n == pytest.approx(-65.7, abs=0.05)
@@ -218,7 +218,7 @@ def test_mcs_against_loop():
         assert out[i].item() == pytest.approx(spec_mcs(x[i].item()))
 
 
-# ----------------------------------------------------------------------------- QoS (SPEC 6)
+# ----------------------------------------------------------------------------- QoS (docs/model.md §2.7)
 def test_qos_video_and_log_values():
     rate = torch.tensor([1024.0, 1124.0, 0.0, 0.0, math.e - 1, 31.5], dtype=torch.float64)
     svc = torch.tensor([VIDEO, VIDEO, VIDEO, 1, 2, 3])
@@ -236,7 +236,7 @@ def test_qos_against_loop():
             assert q[e, n].item() == pytest.approx(spec_qos(rate[e, n].item(), svc[e, n].item()), rel=1e-9)
 
 
-# ----------------------------------------------------------------------------- coverage (SPEC 4)
+# ----------------------------------------------------------------------------- coverage (docs/model.md §2.4)
 def test_coverage_radius_values():
     r = physics.coverage_radius_m(torch.tensor([1500.0, 2500.0, 100.0], dtype=torch.float64),
                                   torch.tensor([0.0, 20.0, 200.0], dtype=torch.float64), beamwidth_deg=80.0)

@@ -53,7 +53,7 @@ def test_associate_mw_and_sinr_mw_match_the_db_forms():
 
 
 def test_overlap_at_the_default_raster_is_within_spec_tolerance():
-    """SPEC 6: omega within 0.03 of the exact value at the configured raster (here against a
+    """docs/model.md §2.8: omega within 0.03 of the exact value at the configured raster (here against a
     raster 32 times finer, itself within 0.001 of exact geometry), on world-like disk sets."""
     from uavmarl.schema import default_env_dict
 

@@ -34,7 +34,7 @@ def rollout(cfg, E, steps, seed):
 
 
 def expected_agent_pos_batched(pos, action):
-    """SPEC 2 motion written from scratch: +-900 m in x or y clamped to the map, or one
+    """docs/model.md §2.2 motion written from scratch: +-900 m in x or y clamped to the map, or one
     altitude level up or down clamped to the level range. ``pos [..., 3]``, ``action [...]``."""
     table = torch.tensor([(0, 0, 0), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)], dtype=pos.dtype)
     d = table[action]
@@ -76,7 +76,7 @@ def test_energy_drop_is_hover_or_move_power(long_rollout):
     moved = (p1 != p0).any(-1)
     want = torch.where(e0 > 0, (e0 - torch.where(moved, move, hover)).clamp_min(0.0), e0)
     torch.testing.assert_close(e1, want, rtol=0, atol=2e-6)
-    # positions follow SPEC 2 exactly, and "moved" is exactly "the clamped target differs"
+    # positions follow docs/model.md §2.2 exactly, and "moved" is exactly "the clamped target differs"
     target = expected_agent_pos_batched(p0, actions)
     target = torch.where((e0 > 0).unsqueeze(-1), target, p0)
     torch.testing.assert_close(p1, target, rtol=0, atol=1e-3)
@@ -90,7 +90,7 @@ def test_energy_drop_is_hover_or_move_power(long_rollout):
 def test_discharged_agents_do_nothing(long_rollout):
     env, td, param = long_rollout
     nxt = td["next"]
-    if not param:  # SPEC 3: 40 steps of moving use about 95 % of the default battery
+    if not param:  # docs/model.md §2.3: 40 steps of moving use about 95 % of the default battery
         assert (nxt["info", "energy"] > 0.04).all()
         return
     dead = td["info", "energy"] == 0  # dead before the step
@@ -121,7 +121,7 @@ def test_ues_walk_slowly_inside_the_map(long_rollout):
 
 
 def test_ue_headings_are_uniform(long_rollout):
-    """SPEC: a UE walks in a direction drawn uniformly on [0, 2 pi): away from the edges (no
+    """docs/model.md: a UE walks in a direction drawn uniformly on [0, 2 pi): away from the edges (no
     reflection) each quadrant takes a quarter of the steps and the mean step is about 0."""
     env, td, _ = long_rollout
     u0, u1 = td["info", "ue_pos"][..., :2], td["next", "info", "ue_pos"][..., :2]
@@ -242,7 +242,7 @@ def test_links_options_against_reference(opts):
 
 
 def test_mcs_default_link_budget_gives_rate_zero():
-    """SPEC [D-8]: with the paper's link budget, MCS0 does not close at 1500-2500 m."""
+    """docs/model.md [D-8]: with the paper's link budget, MCS0 does not close at 1500-2500 m."""
     env = UAVBSEnv({"rate_model": "mcs"}, num_envs=8, seed=0)
     info = env.reset()["info"]
     served = info["serving_uav"] >= 0
@@ -348,7 +348,7 @@ def test_uniform_ue_placement():
 
 
 def test_served_counts_at_t0():
-    """SPEC 1: about 12-13 UEs served by agents and 8-9 by non-agents at t = 0."""
+    """docs/model.md §2.1: about 12-13 UEs served by agents and 8-9 by non-agents at t = 0."""
     env = UAVBSEnv(dict(overlap_raster_rows=16), num_envs=2048, seed=4)
     s = env.reset()["info", "serving_uav"]
     by_agents = ((s >= 0) & (s < M)).sum(-1).float().mean().item()

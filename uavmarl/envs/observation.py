@@ -1,4 +1,4 @@
-"""Per-agent observations of a batch of worlds (SPEC.md section 7).
+"""Per-agent observations of a batch of worlds (docs/model.md §2.9).
 
 Layout per agent ``m`` (``offset`` features): own position / (L, L, H_max) (3), own
 battery fraction (1); for each other agent then each non-agent: relative position (3),

@@ -2,7 +2,7 @@
 
 Agents ``uav_0 .. uav_{M-1}`` (agent ``M-1`` is the Proposed leader) act together each step
 with ``Discrete(7)`` actions (0 hover, 1 +x, 2 -x, 3 +y, 4 -y, 5 +z, 6 -z) and observe
-``Box(D,)`` float32 vectors (the layout of SPEC.md section 7, ``D = 185`` by default).
+``Box(D,)`` float32 vectors (the layout of docs/model.md §2.9, ``D = 185`` by default).
 Episodes last ``episode_steps`` steps (40 by default) and end with every agent terminated.
 Needs the optional extra: ``pip install -e ".[pettingzoo]"``.
 
@@ -67,7 +67,7 @@ class UAVBSParallelEnv(ParallelEnv):
         seed: seed of the world's generator when :meth:`reset` is called without one.
 
     Per agent: the observation is ``float32 [D]`` inside :meth:`observation_space`; the
-    reward is the agent's ``r_m = r_e · r_u · r_c`` (SPEC 6) as a float; ``infos[agent]``
+    reward is the agent's ``r_m = r_e · r_u · r_c`` (docs/model.md §2.8) as a float; ``infos[agent]``
     holds the world after the step, the same for every agent: ``ue_pos [N,3]`` and
     ``uav_pos [J,3]`` metres (float32), ``energy [M]`` battery fractions, ``uav_active [J]``
     bool, ``ue_service [N]`` int64 (0 video, 1 gaming, 2 web, 3 voip), ``serving_uav [N]``

@@ -1,4 +1,4 @@
-"""State and dynamics of a batch of multi-UAV access worlds (SPEC.md sections 1-6).
+"""State and dynamics of a batch of multi-UAV access worlds (docs/model.md §2.1-2.8).
 
 Everything the world does per step is here, as torch ops on the whole batch: UE and UAV
 motion, battery discharge, non-agent failures, association, SINR, rates, QoS, support
@@ -111,7 +111,7 @@ class World:
     # ------------------------------------------------------------------ dynamics
     def move_agents(self, agent_pos: Tensor, energy: Tensor, action: Tensor) -> tuple[Tensor, Tensor]:
         """Agents' positions ``[*B, M, 3]`` and battery fractions ``[*B, M]`` after ``action [*B, M]``
-        (SPEC 2-3): a horizontal move is ``uav_speed_mps * dt_s`` metres, a vertical one a level;
+        (docs/model.md §2.2-2.3): a horizontal move is ``uav_speed_mps * dt_s`` metres, a vertical one a level;
         clamped moves and discharged agents hover; the battery drains by power x dt / capacity."""
         cfg = self.cfg
         alive = energy > 0.0
@@ -159,7 +159,7 @@ class World:
 
         The per-pair quantities are ``[E, N, J]`` (UE ``n``, UAV ``j``) and stay in linear
         units: path gain from the squared distance, received and interfering powers in mW,
-        so no elementwise log or pow is needed (SPEC section 5, same values as the dB form).
+        so no elementwise log or pow is needed (docs/model.md §2.5, same values as the dB form).
         """
         cfg, M = self.cfg, self.M
         # pair tensors are [E, N, J] (UE n, UAV j) laid out UAV-major ([E, J, N] in memory, .mT):

@@ -1,4 +1,4 @@
-"""Forward FLOPs of the actors, per agent and per method (SPEC.md section 8, paper Table V).
+"""Forward FLOPs of the actors, per agent and per method (docs/model.md "Networks", paper Table V).
 
 Counts are for one batch element (batch size 1) and use
 :class:`torch.utils.flop_counter.FlopCounterMode`, which counts matrix multiplies only, at
@@ -254,7 +254,7 @@ than Comp1, 214.2% less than Comp2" (the latter meaning Comp2 needs 214.2% more 
   {comm.flops / dnn.flops:.2f}×. A small search over simple CommNet layouts under the same rule
   (D = 40, 64 units, 1–8 agents, 0–11 communication layers on [h, c] or on h and c separately,
   concatenated or per-row head) found none that gives 422,201, so the paper's CommNet is
-  larger than, or counted differently from, the one SPEC.md section 8 describes (encoder +
+  larger than, or counted differently from, the one docs/model.md "Networks" describes (encoder +
   4 communication layers + head, 64 units), in a way the paper does not specify.
 - The method rows follow the same composition in both cases (the paper's Proposed, Comp1 and
   Comp2 equal CommNet + 3·DNN, 4·DNN and 4·CommNet exactly), so the ordering

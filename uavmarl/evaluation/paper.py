@@ -1,6 +1,6 @@
 """Every value of the paper's Section V that the evaluation report compares against.
 
-Transcribed by hand from /work/shared/paper/paper.tex (Section V, "Performance Evaluation");
+Transcribed by hand from the source paper (Section V, "Performance Evaluation");
 each constant cites its figure or table. Figure numbers count the paper's figure environments in
 order (Fig. 3 = total reward, Fig. 4 = each agent's reward, Fig. 5 = support rate and total QoS,
 Fig. 6 = UEs served, Fig. 7 = each agent's QoS, Fig. 8 = overlapping rate, Fig. 9 = residual

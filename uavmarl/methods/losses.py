@@ -3,7 +3,7 @@
 ``sac`` is TorchRL's own: ``E_{a~pi}[alpha log pi(a|o) - min_k Q_k(s, a)]``, the reverse KL from
 ``pi`` to the Boltzmann policy ``softmax(Q / alpha)``. Its gradient in the logits,
 ``pi(a) (Q(a) - E_pi Q - alpha (log pi(a) + H))``, vanishes once ``pi`` is nearly one-hot, so an
-actor that saturates early on a poor action stays there (docs/learning.md).
+actor that saturates early on a poor action stays there (docs/decisions.md).
 
 ``kl`` is the forward KL ``KL(softmax(min_k Q_k / alpha) || pi)``, a cross-entropy to the same
 Boltzmann target: its gradient in the logits is ``pi - softmax(Q / alpha)``, which never

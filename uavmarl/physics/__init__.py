@@ -1,4 +1,4 @@
-"""Pure batched physics of the multi-UAV 60 GHz access world (SPEC.md sections 3-6).
+"""Pure batched physics of the multi-UAV 60 GHz access world (docs/model.md §2.3-2.8).
 
 Every function takes and returns tensors with any leading batch dims and does no I/O,
 no randomness and no Python loop over envs, UAVs or UEs.

@@ -1,4 +1,4 @@
-"""60 GHz link budget: path loss, antenna pattern, noise, SINR and rates (SPEC.md section 5).
+"""60 GHz link budget: path loss, antenna pattern, noise, SINR and rates (docs/model.md §2.5).
 
 Shapes: ``E`` envs, ``N`` UEs, ``J`` UAVs (agents then non-agents). Powers in dBm or mW,
 gains in dBi, distances in metres, rates in Mbps.
@@ -17,7 +17,7 @@ def noise_dbm(*, bandwidth_hz: float, thermal_noise_dbm_hz: float, noise_figure_
 
 
 def off_boresight_deg(horizontal_m: Tensor, below_m: Tensor) -> Tensor:
-    """Angle in degrees between a nadir-pointing beam and the direction UAV -> UE (SPEC [D-7]).
+    """Angle in degrees between a nadir-pointing beam and the direction UAV -> UE (docs/model.md [D-7]).
 
     ``horizontal_m``: horizontal distance, ``below_m``: how far the UE is below the UAV
     (metres, same shape, any). Returns degrees in ``[0, 180]``, same shape.
@@ -27,7 +27,7 @@ def off_boresight_deg(horizontal_m: Tensor, below_m: Tensor) -> Tensor:
 
 def antenna_gain_linear(psi_deg: Tensor, *, max_gain_dbi: float, beamwidth_3db_deg: float, log: str = "log10") -> Tensor:
     """The ITU-R F.1336 pattern ``G = G_max - 12 D^2`` for ``D < 1``, else ``G_max - 12 - 15 log(D)``
-    (``D = psi / phi_3``; ``log`` is ``"log10"`` (ITU) or ``"ln"``, the paper, SPEC [D-6]) as a power
+    (``D = psi / phi_3``; ``log`` is ``"log10"`` (ITU) or ``"ln"``, the paper, docs/model.md [D-6]) as a power
     ratio ``10^(G/10)``, without a branch.
 
     ``10^(G/10) = 10^(G_max/10) * max(D, 1)^(-1.5 c) * 10^(-1.2 min(D^2, 1))`` with ``c = 1``

@@ -1,4 +1,4 @@
-"""Coverage disks and UE-UAV association (SPEC.md section 4).
+"""Coverage disks and UE-UAV association (docs/model.md §2.4).
 
 Shapes: ``N`` UEs, ``J`` UAVs (agents first, then non-agents), any leading batch dims.
 """
@@ -12,7 +12,7 @@ from torch import Tensor
 
 def tan_half_beam(beamwidth_deg: float) -> float:
     """``tan(theta_W / 2)``: a UAV ``h`` metres above the UEs covers the ground disk of radius
-    ``h tan(theta_W / 2)`` (SPEC [D-5]); the one home of that factor."""
+    ``h tan(theta_W / 2)`` (docs/model.md [D-5]); the one home of that factor."""
     return math.tan(math.radians(beamwidth_deg) / 2.0)
 
 
@@ -29,7 +29,7 @@ def circle_xy_m(n: int, *, radius_m: float, first_angle_deg: float, map_size_m: 
 def coverage_radius_m(uav_alt_m: Tensor, ue_alt_m: Tensor, *, beamwidth_deg: float) -> Tensor:
     """Ground-projected coverage radius ``max(0, H_uav - H_ue) tan(theta_W / 2)`` in metres.
 
-    ``uav_alt_m [..., J]``, ``ue_alt_m [..., N]`` -> ``[..., N, J]`` (SPEC [D-5]), laid out
+    ``uav_alt_m [..., J]``, ``ue_alt_m [..., N]`` -> ``[..., N, J]`` (docs/model.md [D-5]), laid out
     UAV-major in memory (a transposed ``[..., J, N]``), like the world's other pair tensors.
     """
     height = (uav_alt_m.unsqueeze(-1) - ue_alt_m.unsqueeze(-2)).clamp_min_(0.0)

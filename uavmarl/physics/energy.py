@@ -1,4 +1,4 @@
-"""Rotary-wing propulsion power (Zeng, Xu & Zhang 2019; SPEC.md section 3)."""
+"""Rotary-wing propulsion power (Zeng, Xu & Zhang 2019; docs/model.md §2.3)."""
 from __future__ import annotations
 
 import math
@@ -25,7 +25,7 @@ def rotary_wing_power(
     ``P(v) = P_o (1 + 3 v^2 / U_tip^2) + P_i (sqrt(1 + v^4 / (4 v0^4)) - v^2 / (2 v0^2))^(1/2)
     + 1/2 d0 rho s A v^3`` with ``P_o = delta / 8 rho s A Omega^3 R^3`` and
     ``P_i = (1 + k) W^(3/2) / sqrt(2 rho A)``; ``speed_mps = 0`` gives hovering, ``P_o + P_i``.
-    ``blade_profile="paper_printed"`` uses the paper's ``3 v^2 / U_tip`` (SPEC [D-4]).
+    ``blade_profile="paper_printed"`` uses the paper's ``3 v^2 / U_tip`` (docs/model.md [D-4]).
 
     Scalar in, scalar out: the world only needs the hover and the move power, which the
     environment evaluates once at construction.

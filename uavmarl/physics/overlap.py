@@ -1,4 +1,4 @@
-"""Areas of the UAVs' ground coverage disks on the map and the overlap ratio (SPEC.md section 6).
+"""Areas of the UAVs' ground coverage disks on the map and the overlap ratio (docs/model.md §2.8).
 
 The map ``[0, L]^2`` is cut into ``rows`` horizontal strips; on the centre line of each
 strip every disk is an exact interval in x, so unions and intersections are exact per row
@@ -96,7 +96,7 @@ def overlap_ratio(each: Tensor, union: Tensor, intersection: Tensor | None, *, m
     """Overlap ``omega`` from :func:`coverage_areas`; batch shape ``[...]`` in, ``[...]`` out.
 
     ``union_ratio`` (default): ``1 - |union| / sum_j |S_j|``, 0 with no overlap or no disk.
-    ``paper_printed`` (SPEC [D-9]): ``1 - |intersection| / |union|``, 0 with no disk; it needs
+    ``paper_printed`` (docs/model.md [D-9]): ``1 - |intersection| / |union|``, 0 with no disk; it needs
     the intersection (``coverage_areas(..., intersection=True)``).
     """
     total = each.sum(-1)

@@ -1,4 +1,4 @@
-"""QoS of a served UE as a function of its rate (SPEC.md section 6)."""
+"""QoS of a served UE as a function of its rate (docs/model.md §2.7)."""
 from __future__ import annotations
 
 import torch

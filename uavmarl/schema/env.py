@@ -42,13 +42,13 @@ def nonnegative():
 
 @dataclasses.dataclass(kw_only=True)
 class EnvConfig(Schema):
-    """The multi-UAV 60 GHz world (SPEC.md sections 1-7); units as in ``configs/env/pomdp.yaml``."""
+    """The multi-UAV 60 GHz world (docs/model.md §2.1-2.9); units as in ``configs/env/pomdp.yaml``."""
 
     where = "env"
 
     name: str
     observability: str = choice("partial", "full")
-    # world (SPEC 1)
+    # world (docs/model.md §2.1)
     n_ues: int = number(ge=1)
     n_agents: int = number(ge=1)
     n_nonagents: int = nonnegative()
@@ -69,9 +69,9 @@ class EnvConfig(Schema):
     ue_altitude_mean_m: float = nonnegative()
     ue_max_speed_kmh: float = nonnegative()
     ue_service_probs: list[float]
-    # motion (SPEC 2)
+    # motion (docs/model.md §2.2)
     uav_speed_mps: float = positive()
-    # energy (SPEC 3)
+    # energy (docs/model.md §2.3)
     battery_mah: float = positive()
     battery_v: float = positive()
     blade_profile: str = choice("zeng2019", "paper_printed")
@@ -87,9 +87,9 @@ class EnvConfig(Schema):
     tip_speed_mps: float = positive()
     hover_induced_velocity_mps: float = positive()
     fuselage_drag_ratio: float = nonnegative()
-    # coverage (SPEC 4)
+    # coverage (docs/model.md §2.4)
     beamwidth_deg: float = number(gt=0, lt=180)
-    # 60 GHz channel (SPEC 5)
+    # 60 GHz channel (docs/model.md §2.5)
     carrier_ghz: float = positive()
     pathloss_const_db: float
     tx_gain_dbi: float
@@ -103,12 +103,12 @@ class EnvConfig(Schema):
     rate_model: str = choice("shannon", "mcs")
     mcs_sensitivity_dbm: list[float]
     mcs_rate_mbps: list[float]
-    # QoS and reward (SPEC 6)
+    # QoS and reward (docs/model.md §2.8)
     video_qos_slope: float = positive()
     video_qos_midpoint_mbps: float
     overlap: str = choice("union_ratio", "paper_printed")
     overlap_raster_rows: int = number(ge=1)
-    # observation (SPEC 7)
+    # observation (docs/model.md §2.9)
     obs_radius_m: float = positive()
     obs_features: str = choice("offset", "distance")
     obs_time: bool
@@ -207,7 +207,7 @@ class EnvConfig(Schema):
         return next((f for f in fields if getattr(self, f) != defaults[f]), fields[0])
 
     def power_w(self, speed_mps: float) -> float:
-        """The rotary-wing propulsion power (W) at ``speed_mps`` of this UAV (SPEC section 3):
+        """The rotary-wing propulsion power (W) at ``speed_mps`` of this UAV (docs/model.md §2.3):
         :func:`uavmarl.physics.rotary_wing_power` with this config's airframe and rotor."""
         kw = {f: getattr(self, f) for f in POWER_FIELDS if f not in ("uav_mass_kg", "gravity_mps2", "uav_speed_mps")}
         return rotary_wing_power(speed_mps, **kw, weight_n=self.uav_mass_kg * self.gravity_mps2, blade_profile=self.blade_profile)
