@@ -1,6 +1,8 @@
 """The results a doc quotes, kept in the repository and regenerated from it.
 
     python scripts/results.py collect SWEEP_DIR results/NAME   # evaluate each run on the test worlds, keep its small files
+    python scripts/results.py evaluate RUN_DIR [RUN_DIR ...] [--episodes 100 --seed 12345 --out DIR --probe]
+                                                               # a look at runs: the report's tables, figures, the table
     python scripts/results.py tables results/NAME [results/OTHER ...]  # the headline tables, from those files alone
     python scripts/results.py map results/map_quick_* --figure docs/figures/observability_map.png  # the observability map
     python scripts/results.py studies results/tuning/optuna.db # the tuning studies' trials, a table per method
@@ -11,7 +13,11 @@
 worlds, never used to choose anything), with the leader-view probe, and writes
 ``results/NAME/<run>/`` with its ``config.yaml``, ``metrics.csv``, ``provenance.yaml`` and
 ``episodes.csv`` (no checkpoint); a run that has not trained to its end is named and left out.
-``tables`` prints the Markdown tables of ``uavmarl.evaluation.tables`` and the commits the runs
+``evaluate`` plays runs (run directories, checkpoint files or sweep directories) greedily in
+``--episodes`` worlds of ``--seed``, untrained networks beside the trained ones, and prints the
+report's sections (final results, Table IV, residual energy, per agent; with ``--probe`` "Does
+communication matter?"); with ``--out`` the results table (``episodes.csv``, ``steps.csv``) and the
+figures go there. ``tables`` prints the Markdown tables of ``uavmarl.evaluation.tables`` and the commits the runs
 were made from; given several folders, it takes their runs together (each run named
 ``NAME/run``), so that sweeps made from different commits can be compared while the commits
 stay named. ``studies`` prints the trials of every study in an Optuna storage file
@@ -20,15 +26,21 @@ stay named. ``studies`` prints the trials of every study in an Optuna storage fi
 from __future__ import annotations
 
 import argparse
+import logging
 import shutil
 import sys
 import time
 from pathlib import Path
 
+import torch
 import yaml
 
 from uavmarl.evaluation import observability, studies, tables
+from uavmarl.evaluation.figures import write_figures
 from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, VIEWS, evaluate
+from uavmarl.evaluation.report import communication, energy, final_results, per_agent, table_iv
+from uavmarl.evaluation.report.context import Context
+from uavmarl.evaluation.report.format import Paths
 from uavmarl.evaluation.runs import scan_runs
 
 KEPT = ("config.yaml", "metrics.csv", "provenance.yaml")
@@ -67,6 +79,49 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
     return 0
 
 
+def expand(paths: list[Path]) -> list[Path]:
+    """Run directories and checkpoint files as given; a directory that is not itself a run
+    (no config.yaml, no checkpoints/) but holds runs below it is replaced by those runs."""
+    out = []
+    for p in paths:
+        if p.is_dir() and not (p / "config.yaml").exists() and not (p / "checkpoints").exists():
+            below = sorted(c.parent for c in p.rglob("config.yaml") if (c.parent / "metrics.csv").exists())
+            if below:
+                out.extend(below)
+                continue
+        out.append(p)
+    return out
+
+
+def look(args: argparse.Namespace) -> int:
+    """``evaluate``: the report's sections for ``args.runs`` (module docstring); 1 if none was evaluated."""
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    logging.getLogger("uavmarl.evaluation.records").setLevel(logging.INFO)
+    runs = expand(args.runs)
+    print(f"evaluating {len(runs)} run(s), {args.episodes} greedy episodes each (worlds seed {args.seed})", flush=True)
+    tic = time.perf_counter()
+    records = evaluate(runs, episodes=args.episodes, seed=args.seed, views=VIEWS if args.probe else ("real",), device=args.device)
+    figures = write_figures(records, args.out) if args.out is not None else {}
+    out = args.out if args.out is not None else Path.cwd()
+    ctx = Context(Paths(out, out), args.episodes, args.seed, 0, records, figures)
+    sections = [final_results.evaluated, table_iv.lines, energy.lines, per_agent.lines] + ([communication.lines] if args.probe else [])
+    print("\n" + "\n".join(line for section in sections for line in section(ctx)).rstrip())
+    if len(records.skipped):
+        print("\n## Skipped runs\n")
+        for row in records.skipped.itertuples():
+            print(f"- {row.run} ({row.env}/{row.method}): {row.reason}")
+    if args.out is not None:
+        records.episodes.to_csv(args.out / "episodes.csv", index=False, float_format="%.6g")
+        records.steps.to_csv(args.out / "steps.csv", index=False, float_format="%.6g")
+        kinds = [(group, kind, path) for group, fig in figures.items() for kind, path in fig.items()]
+        print(f"\nwrote episodes.csv, steps.csv and {len(kinds)} figure(s) in {args.out} in {time.perf_counter() - tic:.0f} s")
+        for (env, method), kind, path in kinds:
+            print(f"  {env}/{method} {kind}: {path}")
+    return 0 if records.groups else 1
+
+
 def commits(folder: Path, named: bool = False) -> list[str]:
     """One line per distinct (commit, dirty) the runs under ``folder`` were made from, and the runs
     that recorded none; each after the folder's path when ``named``."""
@@ -92,6 +147,14 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--seed", type=int, default=TEST_SEED)
     c.add_argument("--device", default="cpu")
     c.add_argument("--new-only", action="store_true", help="leave the runs already collected into DEST as they are")
+    e = sub.add_parser("evaluate", help="play runs greedily and print the report's tables (a look, not the results table)")
+    e.add_argument("runs", nargs="+", type=Path, metavar="RUN_DIR", help="run directories, checkpoint files or sweep directories")
+    e.add_argument("--episodes", type=int, default=100, help="greedy evaluation episodes per run (default 100)")
+    e.add_argument("--seed", type=int, default=12345, help="seed of the evaluation worlds (default 12345)")
+    e.add_argument("--out", type=Path, default=None, help="write episodes.csv, steps.csv and the figures here (default: print only)")
+    e.add_argument("--probe", action="store_true", help="also the leader-view probe (\"Does communication matter?\")")
+    e.add_argument("--device", default="cpu", help="torch device (default cpu)")
+    e.add_argument("--threads", type=int, default=None, help="torch intra-op threads (default: torch's choice)")
     t = sub.add_parser("tables", help="print the headline tables of one results folder, or of several together")
     t.add_argument("folders", type=Path, nargs="+")
     t.add_argument("--only", nargs="+", default=(), choices=[view.__name__ for _, view in tables.SECTIONS],
@@ -116,6 +179,12 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         print(f"{args.db}: study {args.method}, first trial: " + " ".join(f"{k}={v}" for k, v in defaults.items()))
         return 0
+    if args.command == "evaluate":
+        if args.episodes < 1:
+            p.error("--episodes must be at least 1")
+        if args.probe and args.episodes < 2:
+            p.error("--probe needs --episodes 2 or more (the shuffled view takes the others' rows from another world)")
+        return look(args)
     if args.command == "collect":
         if args.episodes < 2:
             p.error("--episodes must be at least 2 (the shuffled view takes the others' rows from another world)")

@@ -1,5 +1,5 @@
 """Greedy evaluation of trained runs (uavmarl.evaluation.records.evaluate, its views in
-uavmarl.evaluation.views, its figures, scripts/evaluate.py) on tiny trained checkpoints: loading,
+uavmarl.evaluation.views, its figures, scripts/results.py evaluate) on tiny trained checkpoints: loading,
 the untrained baseline, shared worlds, the results table's metrics and Table IV against
 independent recounts of raw rollouts, the energy gain, every figure's file, bad inputs, and the
 CLI.
@@ -22,7 +22,6 @@ import torch
 from hydra import compose, initialize_config_dir
 from PIL import Image
 from repo import REPO
-from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 import uavmarl.training.loop as loop
 from uavmarl.envs.metrics import episode_metrics
@@ -331,12 +330,11 @@ def test_every_figure_is_a_valid_image_of_the_expected_size(runs, evaluated):
         assert img[..., :3].std() > 0.01, f"{name} is blank"
 
 
-def test_episode_frames_are_logged_to_the_runs_tensorboard(runs, evaluated):
-    acc = EventAccumulator(str(runs["proposed"][0] / "tb"), size_guidance={"images": 0})
-    acc.Reload()
-    assert "eval/episode_frames" in acc.Tags()["images"]
-    event = acc.Images("eval/episode_frames")[-1]
-    assert event.step == 8 and event.width > 0 and event.height > 0  # at the checkpoint's episode count
+def test_evaluation_writes_nothing_into_a_training_run(runs, tmp_path):
+    run = runs["proposed"][0]
+    before = {p: p.stat().st_mtime_ns for p in run.rglob("*")}
+    write_figures(evaluate([run], episodes=2, seed=3), tmp_path / "figures")
+    assert {p: p.stat().st_mtime_ns for p in run.rglob("*")} == before
 
 
 # ---------------------------------------------------------------- bad inputs
@@ -405,11 +403,11 @@ def test_a_bad_view_is_refused():
 
 
 def test_cli_prints_the_tables_and_writes_the_results_table_and_figures(runs, tmp_path, capsys):
-    spec = importlib.util.spec_from_file_location("evaluate_cli", REPO / "scripts" / "evaluate.py")
+    spec = importlib.util.spec_from_file_location("results_cli", REPO / "scripts" / "results.py")
     cli = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(cli)
     out = tmp_path / "out"
-    rc = cli.main([str(runs["proposed"][0]), str(runs["random"][0]), str(tmp_path / "missing"), "--episodes", "3", "--seed", "7",
+    rc = cli.main(["evaluate", str(runs["proposed"][0]), str(runs["random"][0]), str(tmp_path / "missing"), "--episodes", "3", "--seed", "7",
                    "--out", str(out), "--probe"])
     assert rc == 0
     text = capsys.readouterr().out
@@ -426,4 +424,4 @@ def test_cli_prints_the_tables_and_writes_the_results_table_and_figures(runs, tm
     assert f"{ret.mean():.1f} ± {views.ci95(ret):.1f}" in text
     figures = sorted(p.name for p in out.iterdir() if p.suffix in (".png", ".gif"))
     assert len(figures) == 12 and "tiny_random_map.png" in figures
-    assert cli.main([str(tmp_path / "missing"), "--episodes", "3"]) == 1  # nothing evaluated
+    assert cli.main(["evaluate", str(tmp_path / "missing"), "--episodes", "3"]) == 1  # nothing evaluated

@@ -161,15 +161,15 @@ def test_paper_values_compose():
 
 def test_script_writes_doc(tmp_path, capsys):
     import importlib.util
-    spec = importlib.util.spec_from_file_location("flops_script", REPO / "scripts" / "flops.py")
+    spec = importlib.util.spec_from_file_location("bench_script", REPO / "scripts" / "bench.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     out = tmp_path / "flops.md"
-    mod.main(["--n-agents", "2", "--output", str(out)])
+    assert mod.main(["flops", "--n-agents", "2", "--output", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "| Comp2 |" in printed and "obs_dim=175" in printed
     text = out.read_text()
-    assert "python scripts/flops.py --n-agents 2 --output" in text and "FlopCounterMode" in text
+    assert "python scripts/bench.py flops --n-agents 2 --output" in text and "FlopCounterMode" in text
 
 
 def test_broadcast_costs_the_message_on_the_leaders_head_and_the_followers_inputs(report):

@@ -10,7 +10,7 @@ from conftest import grid_areas
 from uavmarl.physics import coverage_areas, overlap_ratio
 
 L = 6000.0
-ROWS = 256  # fine raster for the area tests; omega accuracy at the default 32 rows: scripts/check_overlap_accuracy.py
+ROWS = 256  # fine raster for the area tests; omega accuracy at the default 32 rows: scripts/bench.py overlap
 TOL_W = 0.03  # docs/model.md §2.8: absolute error in omega
 
 

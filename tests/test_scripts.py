@@ -43,17 +43,17 @@ def test_diagnose_reads_a_run(tiny_run):
 
 
 def test_check_overlap_accuracy_compares_the_raster_with_the_exact_area():
-    out = run("scripts/check_overlap_accuracy.py", "--rows", "8", "16", "--samples", "20")
+    out = run("scripts/bench.py", "overlap", "--rows", "8", "16", "--samples", "20")
     assert "8" in out and "16" in out
 
 
 def test_benchmark_env_times_the_world(tmp_path):
-    out = run("scripts/benchmark_env.py", "--num-envs", "2", "--repeats", "1", "--min-seconds", "0", "--num-threads", "1", "--no-write")
+    out = run("scripts/bench.py", "env", "--num-envs", "2", "--repeats", "1", "--min-seconds", "0", "--num-threads", "1", "--no-write")
     assert "steps/s" in out or "env steps" in out
 
 
 def test_profile_train_labels_the_sections(tmp_path):
-    run("scripts/profile_train.py", "--methods", "comp1", "--iterations", "2", "--out", str(tmp_path), "trainer.eval_every=0",
+    run("scripts/bench.py", "profile", "--methods", "comp1", "--iterations", "2", "--out", str(tmp_path), "trainer.eval_every=0",
         *TINY_TRAIN)
     assert (tmp_path / "profile.json").is_file()
 
@@ -73,15 +73,23 @@ SMALL = ["trainer.batch_size=16", "trainer.updates_per_batch=2", "trainer.final_
 ], ids=["throughput", "to_quality", "scaling"])
 def test_benchmark_train_writes_its_section(tmp_path, mode, marker, row):
     out_md = tmp_path / "bench.md"
-    out = run("scripts/benchmark_train.py", "--threads", "1", "--out", str(out_md), *mode, *SMALL)
+    out = run("scripts/bench.py", "train", "--threads", "1", "--out", str(out_md), *mode, *SMALL)
     text = out_md.read_text()
     assert f"<!-- {marker}:start -->" in text and f"<!-- {marker}:end -->" in text
-    assert row in text and "Command: `python scripts/benchmark_train.py" in text and row in out
+    assert row in text and "Command: `python scripts/bench.py train" in text and row in out
 
 
 @pytest.mark.parametrize("args", [["--variant", "g05", "method.gamma=0.5"],  # without --to-quality
                                   ["--to-quality", "1", "--variant", "g05"],  # no override
                                   ["--to-quality", "1", "--variant", "this tree", "method.gamma=0.5"]])  # a taken label
 def test_benchmark_train_refuses_a_bad_variant(args):
-    proc = subprocess.run([sys.executable, "scripts/benchmark_train.py", *args], cwd=REPO, capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "scripts/bench.py", "train", *args], cwd=REPO, capture_output=True, text=True)
     assert proc.returncode == 2 and "--variant" in proc.stderr
+
+
+@pytest.mark.parametrize("args,rc", [([], 2), (["--help"], 0), (["speed"], 2)], ids=["none", "help", "unknown"])
+def test_bench_lists_its_benchmarks_and_refuses_an_unknown_one(args, rc):
+    proc = subprocess.run([sys.executable, "scripts/bench.py", *args], cwd=REPO, capture_output=True, text=True)
+    assert proc.returncode == rc
+    assert all(f"scripts/bench.py {name}" in proc.stdout + proc.stderr for name in ("env", "train", "profile", "overlap", "flops"))
+    assert ("unknown benchmark 'speed'" in proc.stderr) == (args == ["speed"])

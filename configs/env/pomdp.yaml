@@ -72,7 +72,7 @@ mcs_rate_mbps: [27.5, 385.0, 770.0, 962.5, 1155.0, 1540.0, 1925.0, 2310.0, 2502.
 video_qos_slope: 0.01           # video QoS = 1 / (1 + exp(-slope (A - midpoint)))
 video_qos_midpoint_mbps: 1024.0
 overlap: union_ratio            # [D-9] union_ratio | paper_printed
-overlap_raster_rows: 32         # raster rows (187.5 m strips), exact union per row; |d omega| <= 0.011 vs exact geometry (scripts/check_overlap_accuracy.py)
+overlap_raster_rows: 32         # raster rows (187.5 m strips), exact union per row; |d omega| <= 0.011 vs exact geometry (scripts/bench.py overlap)
 
 # --- observation (SPEC 7) ---
 obs_radius_m: 2100.0            # POMDP visibility radius (horizontal)

@@ -1,7 +1,7 @@
 # @package _global_
 # Comp1, tuned: the best of the 10 trials of its equal-budget study
 # (results/tuning/optuna.db, study "comp1": trial 9, 806.1 on the validation
-# worlds at trainer=quick, decision seed 200; docs/learning.md, "Equal tuning"). Every key the
+# worlds at trainer=quick, decision seed 200; docs/decisions.md, "Equal tuning"). Every key the
 # study searched is here; the rest is configs/method/comp1.yaml (but dueling: false, the Q-network the study had).
 #   python scripts/train.py +experiment=tuned_comp1
 defaults:

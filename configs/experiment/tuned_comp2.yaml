@@ -1,7 +1,7 @@
 # @package _global_
 # Comp2, tuned: the best of the 10 trials of its equal-budget study
 # (results/tuning/optuna.db, study "comp2": trial 0, 930.2 on the validation
-# worlds at trainer=quick, decision seed 200; docs/learning.md, "Equal tuning"); trial 0 is the shipped defaults, which no other trial beat. Every key the
+# worlds at trainer=quick, decision seed 200; docs/decisions.md, "Equal tuning"); trial 0 is the shipped defaults, which no other trial beat. Every key the
 # study searched is here; the rest is configs/method/comp2.yaml.
 #   python scripts/train.py +experiment=tuned_comp2
 defaults:

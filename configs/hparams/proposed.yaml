@@ -3,7 +3,7 @@
 #   python scripts/train.py -m +hparams=proposed
 # Each trial is one training run of the selected trainer (quick by default); its objective is
 # the greedy return on the held-out worlds (final/return, trainer.final_eval_*), maximised.
-# The study's trials and best values are recorded in docs/learning.md.
+# The study's trials and best values are recorded in docs/decisions.md.
 defaults:
   - override /hydra/sweeper: optuna
   - override /hydra/sweeper/sampler: tpe

@@ -26,4 +26,4 @@ target_update: soft
 target_update_episodes: 20
 tau: 0.01
 double_dqn: false           # true: the next action by the online network, its value by the target network
-dueling: true               # each agent's network gives V and A, Q = V + A - mean A (a dueling Q-network; false: the paper's plain Q-network); docs/learning.md
+dueling: true               # each agent's network gives V and A, Q = V + A - mean A (a dueling Q-network; false: the paper's plain Q-network); docs/decisions.md

@@ -1,4 +1,4 @@
-# The best fixed formation found (docs/learning.md section 1): a ±900 m square at 1500 m, the
+# The best fixed formation found (docs/decisions.md section 1): a ±900 m square at 1500 m, the
 # formation baseline of the headline tables (method=spread is the paper-style ring).
 defaults:
   - spread

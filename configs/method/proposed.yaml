@@ -1,6 +1,6 @@
 # Proposed: CommNet leader (agent M-1) + DNN followers, centralised critic,
 # CTDE off-policy actor-critic (discrete SAC) with replay, target critic and epsilon-greedy.
-# Values where the paper is silent come from the tuning study in docs/learning.md.
+# Values where the paper is silent come from the tuning study in docs/decisions.md.
 defaults:
   - /schema/method/ctde_sac@_here_   # types and allowed values: uavmarl/schema/
   - _self_
@@ -18,7 +18,7 @@ actor:
   init: xavier                 # xavier | default
 critic:
   trunk: dueling               # dueling (centralised V(o_1..o_M) + advantage A_m(x_m, .)) | shared (one trunk over all observations, a head per agent) | per_agent | joint_action (also reads a_{-m}); models/nets.py
-  advantage: own               # dueling: A_m reads o_m only (own) | what agent m's actor reads (actor: o_1..o_M for a CommNet) | o_1..o_M (all); docs/learning.md section 7
+  advantage: own               # dueling: A_m reads o_m only (own) | what agent m's actor reads (actor: o_1..o_M for a CommNet) | o_1..o_M (all); docs/decisions.md section 7
   depth: 5
   num_cells: 64
   activation: relu

@@ -3,8 +3,7 @@
 
 Per group ``<env>_<method>`` in ``out_dir``: ``served``, ``energy`` and ``per_agent`` over the
 episodes of all its runs; ``map``, ``altitude`` and the ``episode_gif`` of the first episode of its
-first run, whose frames also go into that run's ``tb/`` under ``eval/episode_frames``
-(``SummaryWriter.add_images``, downsampled 2x, at the checkpoint's episode count).
+first run. Nothing is written into a training run's directory.
 """
 from __future__ import annotations
 
@@ -19,7 +18,6 @@ from uavmarl.envs.config import load_env_config
 from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation import views
 from uavmarl.evaluation.records import Records
-from uavmarl.training.checkpoint import run_dir_of
 
 # the figures of a group, in the report's order: kind -> what it shows
 FIGURE_KINDS = {
@@ -30,7 +28,6 @@ FIGURE_KINDS = {
     "altitude": "agents' altitude over time (paper Fig. 11)",
     "episode_gif": "animation of the same episode (GIF)",
 }
-TB_FRAMES_TAG = "eval/episode_frames"
 Figures = dict[tuple[str, str], dict[str, Path]]  # (env, method) -> kind -> file
 
 
@@ -59,8 +56,7 @@ def write_figures(records: Records, out_dir: Path) -> Figures:
         stem = out_dir / re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{group[0]}_{group[1]}")
         name, where = f"{group[1]} ({group[0]})", f"first evaluation episode of {first.path.name}"
         gif = Path(f"{stem}_episode.gif")
-        frames = plots.animate_episode(first.states, env, M, gif, leader=leader, title=f"{name}: {where}")
-        _log_frames(first.path if first.path.is_dir() else run_dir_of(first.path), frames, step=first.checkpoint_episodes)
+        plots.animate_episode(first.states, env, M, gif, leader=leader, title=f"{name}: {where}")
         a = agents.loc[group]
         figures[group] = {
             "served": plots.plot_served(at[[f"agent{m}" for m in range(M)]].to_numpy(), at["nonagents"].to_numpy(),
@@ -81,17 +77,3 @@ def write_figures(records: Records, out_dir: Path) -> Figures:
         }
     return figures
 
-
-def _log_frames(run_dir: Path, frames: np.ndarray, *, step: int) -> None:
-    """The episode's frames (``uint8 [F, H, W, 3]``, downsampled 2x) into ``<run dir>/tb`` under
-    ``eval/episode_frames`` as one ``add_images`` grid; skipped when there is no ``tb/``."""
-    tb = run_dir / "tb"
-    if not tb.is_dir():
-        return
-    from torch.utils.tensorboard import SummaryWriter
-
-    writer = SummaryWriter(log_dir=str(tb))
-    try:
-        writer.add_images(TB_FRAMES_TAG, np.ascontiguousarray(frames[:, ::2, ::2]), global_step=step, dataformats="NHWC")
-    finally:
-        writer.close()

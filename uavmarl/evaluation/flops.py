@@ -211,7 +211,7 @@ Produced by
 
     {command}
 
-(`scripts/flops.py`, logic in `uavmarl/evaluation/flops.py`). Settings: M = {M} agents,
+(`scripts/bench.py flops`, logic in `uavmarl/evaluation/flops.py`). Settings: M = {M} agents,
 K = {report.n_nonagents} non-agent UAVs, N = {report.n_ues} UEs, so one agent's observation has
 D = {D} features (`uavmarl.envs.observation.obs_dim`; with the default offset and time
 features that is 3 + 1 + (M + K − 1)·5 + N·6 + 1); {A} actions. Network sizes from

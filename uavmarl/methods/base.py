@@ -116,7 +116,7 @@ class OffPolicyMethod(Method):
 
     def update(self, sample: TensorDictBase) -> dict[str, float]:
         """One gradient step on ``sample``; the loss terms and per-network gradient norms.
-        The labelled sections show up in ``torch.profiler`` traces (scripts/profile_train.py)."""
+        The labelled sections show up in ``torch.profiler`` traces (scripts/bench.py profile)."""
         with record_function("loss_forward"):
             out = self.loss_fn(sample)
             total = sum(v for k, v in out.items() if k.startswith("loss"))

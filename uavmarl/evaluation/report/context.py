@@ -1,6 +1,6 @@
 """What every section of the report reads: the sweep's runs, their problems, the results table of
 the evaluation with its figures, and the learning-curve figures, gathered once by
-:func:`uavmarl.evaluation.report.write_report` (``scripts/evaluate.py`` fills the evaluation's part
+:func:`uavmarl.evaluation.report.write_report` (``scripts/results.py evaluate`` fills the evaluation's part
 alone)."""
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Accuracy of the row raster of ``physics.coverage_areas`` against exact circle geometry.
 
-    python scripts/check_overlap_accuracy.py                       # rows 16 ... 256, 10 000 disk sets
+    python scripts/bench.py overlap                       # rows 16 ... 256, 10 000 disk sets
 
 Draws disk configurations the way the world produces them (agents on the 900 m move grid
 around the map centre at one of the three levels, the three non-agents fixed, random
@@ -113,12 +113,12 @@ def sample_configs(n: int, cfg, gen: torch.Generator) -> tuple[torch.Tensor, tor
     return torch.cat([world_c, rand_c]), torch.cat([world_r, rand_r]), active
 
 
-def main() -> None:
+def main(argv: list[str]) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--rows", type=int, nargs="+", default=[16, 24, 32, 48, 64, 128, 256])
     p.add_argument("--samples", type=int, default=10000)
     p.add_argument("--seed", type=int, default=0)
-    args = p.parse_args()
+    args = p.parse_args(argv)
     cfg = load_env_config()
     L = cfg.map_size_m
     centers, radii, active = sample_configs(args.samples, cfg, torch.Generator().manual_seed(args.seed))
@@ -139,6 +139,3 @@ def main() -> None:
         err_p = (overlap_ratio(each, union, inter, mode="paper_printed").double() - exact_p).abs().max().item()
         print(f"{rows:>6} {err_u:>22.4f} {err_p:>22.4f}")
 
-
-if __name__ == "__main__":
-    main()

@@ -1,8 +1,8 @@
 """Where the time of a training iteration goes, per method: torch.profiler over a short run of
 ``uavmarl.training.train``, with every section of one iteration labelled.
 
-    python scripts/profile_train.py                                   # proposed, comp1, comp2
-    python scripts/profile_train.py --methods proposed --iterations 6 trainer.updates_per_batch=64
+    python scripts/bench.py profile                                   # proposed, comp1, comp2
+    python scripts/bench.py profile --methods proposed --iterations 6 trainer.updates_per_batch=64
 
 Sections: env stepping, policy forward during collection, exploration, collector and tensordict
 bookkeeping (the rest of the collection), buffer extend and sample, loss forward, backward,
@@ -33,7 +33,7 @@ import uavmarl.training.loop as loop
 from uavmarl.envs import UAVBSEnv
 from uavmarl.training import train
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SECTIONS = ("env_step", "policy", "exploration", "collect", "buffer_extend", "buffer_sample", "loss_forward",
             "backward", "optimizer", "target_update", "evaluate", "log", "checkpoint")
 NAMES = {"collect": "collector + tensordict bookkeeping", "policy": "policy forward (collection)",
@@ -123,13 +123,13 @@ def markdown(results: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
+def main(argv: list[str]) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--methods", nargs="+", default=["proposed", "comp1", "comp2"])
     ap.add_argument("--iterations", type=int, default=4, help="training iterations per method (the first collects only)")
     ap.add_argument("--out", type=Path, default=REPO / "outputs" / "profile")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. trainer.updates_per_batch=64")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     if args.iterations < 2:
         ap.error("--iterations must be at least 2 (the first iteration only collects)")
     results = []
@@ -143,6 +143,3 @@ def main() -> None:
     (args.out / "profile.json").write_text(json.dumps(results, indent=2))
     print(f"wrote {args.out / 'profile.md'}")
 
-
-if __name__ == "__main__":
-    main()

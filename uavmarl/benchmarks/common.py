@@ -1,4 +1,4 @@
-"""What the benchmark scripts (``scripts/benchmark_env.py``, ``scripts/benchmark_train.py``) share:
+"""What the benchmarks (``scripts/bench.py env``, ``scripts/bench.py train``, ...) share:
 the machine line of a doc section, the command that made it, the section written in place between
 its markers, and a child Python process run with another checkout first on the path, so that a
 before/after pair is measured side by side in one run. Standard library only, and torch's
@@ -32,10 +32,9 @@ def machine() -> str:
             f"tensordict {tensordict.__version__}; Python {platform.python_version()}")
 
 
-def command(script: str, argv: list[str] | None = None) -> str:
-    """The command line that ran ``script`` (``scripts/NAME.py``) with ``argv`` (default: this process's),
-    quoted for a shell."""
-    return " ".join(["python", script, shlex.join(sys.argv[1:] if argv is None else argv)]).strip()
+def command(name: str, argv: list[str]) -> str:
+    """The command line ``python scripts/bench.py NAME ARGV`` that ran benchmark ``name``, quoted for a shell."""
+    return " ".join(["python", "scripts/bench.py", name, shlex.join(argv)]).strip()
 
 
 def write_section(path: Path, start: str, end: str, section: str) -> None:

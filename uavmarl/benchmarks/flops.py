@@ -1,7 +1,7 @@
 """Forward FLOPs and parameter counts of the DNN and CommNet actors and the methods (paper Table V).
 
-    python scripts/flops.py                       # env defaults: 25 UEs, 4 agents, 3 non-agents
-    python scripts/flops.py --n-agents 2 --output docs/flops.md
+    python scripts/bench.py flops                       # env defaults: 25 UEs, 4 agents, 3 non-agents
+    python scripts/bench.py flops --n-agents 2 --output docs/flops.md
 """
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ from pathlib import Path
 
 import torch
 
-from uavmarl import bench
+from uavmarl.benchmarks import common as bench
 from uavmarl.envs.config import load_env_config
 from uavmarl.evaluation.flops import format_table, measure, render_doc
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str]) -> None:
     env = load_env_config()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n-ues", type=int, default=env.n_ues)
@@ -30,9 +30,6 @@ def main(argv: list[str] | None = None) -> None:
     print(format_table(report))
     if args.output is not None:
         args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text(render_doc(report, bench.command("scripts/flops.py", argv)))
+        args.output.write_text(render_doc(report, bench.command("flops", argv)))
         print(f"wrote {args.output}")
 
-
-if __name__ == "__main__":
-    main()

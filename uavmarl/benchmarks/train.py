@@ -3,10 +3,10 @@ machine: throughput (this tree eager and compiled; and the projected wall time o
 ``trainer=paper`` run), or, with ``--to-quality``, the wall time until the greedy return on the
 validation worlds first reaches each target.
 
-    python scripts/benchmark_train.py --methods proposed --baseline-src /tmp/uavmarl-296353a
-    python scripts/benchmark_train.py --methods proposed comp1 comp2 --repeats 3 trainer.updates_per_batch=32
-    python scripts/benchmark_train.py --to-quality 950 1000 --methods proposed --baseline-src /tmp/main --parallel --threads 1
-    python scripts/benchmark_train.py --to-quality 950 1000 --methods proposed --variant eps02 method.eps_anneal_fraction=0.2
+    python scripts/bench.py train --methods proposed --baseline-src /tmp/uavmarl-296353a
+    python scripts/bench.py train --methods proposed comp1 comp2 --repeats 3 trainer.updates_per_batch=32
+    python scripts/bench.py train --to-quality 950 1000 --methods proposed --baseline-src /tmp/main --parallel --threads 1
+    python scripts/bench.py train --to-quality 950 1000 --methods proposed --variant eps02 method.eps_anneal_fraction=0.2
 
 Time to quality: each variant trains the whole run its overrides give (the quick defaults unless
 told otherwise) in a fresh process; every greedy evaluation of the run (each ``eval_every``
@@ -38,9 +38,9 @@ import subprocess
 from datetime import datetime, timezone
 from pathlib import Path
 
-from uavmarl import bench
+from uavmarl.benchmarks import common as bench
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 START, END = "<!-- train-benchmark:start -->", "<!-- train-benchmark:end -->"
 Q_START, Q_END = "<!-- quality-benchmark:start -->", "<!-- quality-benchmark:end -->"
 S_START, S_END = "<!-- scaling-benchmark:start -->", "<!-- scaling-benchmark:end -->"
@@ -184,7 +184,7 @@ def scaling(args) -> tuple[list[str], list[str]]:
     return head, rows
 
 
-def main() -> None:
+def main(argv: list[str]) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--methods", nargs="+", default=["proposed", "comp1", "comp2", "random"])
     p.add_argument("--iterations", type=int, default=4, help="timed iterations per measurement")
@@ -204,7 +204,7 @@ def main() -> None:
     p.add_argument("--ues", type=int, nargs="+", default=[25, 50, 100, 200])
     p.add_argument("--num-envs", type=int, default=64, help="worlds per batch in --agents mode")
     p.add_argument("overrides", nargs="*", help="Hydra overrides for every variant, e.g. trainer.updates_per_batch=32")
-    args = p.parse_args()
+    args = p.parse_args(argv)
     if args.iterations < 1 or args.repeats < 1:
         p.error("--iterations and --repeats must be at least 1")
     if args.baseline_src is not None and not (args.baseline_src / "uavmarl").is_dir():
@@ -225,7 +225,7 @@ def main() -> None:
         args.overrides = [f"num_envs={args.num_envs}", *args.overrides]
         head, rows = scaling(args)
         print("\n".join(head + rows))
-        cmd = bench.command("scripts/benchmark_train.py")
+        cmd = bench.command("train", argv)
         bench.write_section(args.out, S_START, S_END, "\n".join([
             S_START, "## Cost as the world grows", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
             "Env steps/s: the world alone, uniform random actions, three episodes through `step_and_maybe_reset` after one of "
@@ -241,7 +241,7 @@ def main() -> None:
             p.error("the variants need labels of their own: \"this tree\", --baseline-label and each --variant")
         head, rows = quality(args, variants)
         print("\n".join(head + rows))
-        cmd = bench.command("scripts/benchmark_train.py")
+        cmd = bench.command("train", argv)
         bench.write_section(args.out, Q_START, Q_END, "\n".join([
             Q_START, "## Time to quality", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
             "Wall time of training with the benchmark's evaluations (the validation worlds at every `eval_every`) taken out; "
@@ -268,7 +268,7 @@ def main() -> None:
     head = ["| method | variant | training frames/s (median) | vs first variant | projected `trainer=paper` (50 000 episodes) |",
             "|---|---|---|---|---|"]
     print("\n".join(head + rows))
-    cmd = bench.command("scripts/benchmark_train.py")
+    cmd = bench.command("train", argv)
     section = "\n".join([
         START, "## Training throughput", "",
         f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
@@ -278,6 +278,3 @@ def main() -> None:
     ])
     bench.write_section(args.out, START, END, section)
 
-
-if __name__ == "__main__":
-    main()

@@ -1,9 +1,9 @@
 """Environment throughput: env steps/s and agent steps/s of ``UAVBSEnv`` per batch size.
 
-    python scripts/benchmark_env.py                                  # E = 1, 64, 1024, 4096 on the CPU
-    python scripts/benchmark_env.py --num-threads 1 2 --repeats 7
-    python scripts/benchmark_env.py --device cuda --num-envs 1 1024 16384
-    python scripts/benchmark_env.py --baseline-src /tmp/base --baseline-label 2c84e00   # before/after
+    python scripts/bench.py env                                  # E = 1, 64, 1024, 4096 on the CPU
+    python scripts/bench.py env --num-threads 1 2 --repeats 7
+    python scripts/bench.py env --device cuda --num-envs 1 1024 16384
+    python scripts/bench.py env --baseline-src /tmp/base --baseline-label 2c84e00   # before/after
 
 ``--baseline-src`` is another checkout of the project (e.g. ``git archive <commit> | tar -x -C
 /tmp/base``): each measurement is repeated with that tree's ``uavmarl`` first on the path,
@@ -33,7 +33,7 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 START, END = "<!-- env-benchmark:start -->", "<!-- env-benchmark:end -->"
 TARGET_RATE, TARGET_E, TARGET_RATIO = 100_000, 4096, 100
 
@@ -91,7 +91,7 @@ def measure(num_envs: int, device: str, threads: int, repeats: int, min_seconds:
 
 
 def section(args: argparse.Namespace, results: list[dict], load: tuple[float, float]) -> str:
-    from uavmarl import bench
+    from uavmarl.benchmarks import common as bench
 
     cuda = results[0]["peak_cuda_mib"] is not None
     base = args.baseline_label or (args.baseline_src and Path(args.baseline_src).name)
@@ -117,8 +117,8 @@ def section(args: argparse.Namespace, results: list[dict], load: tuple[float, fl
             ratio = rate[TARGET_E] / rate[1]
             verdicts.append(f"- {threads} thread(s): E = {TARGET_E} / E = 1 throughput ratio = {ratio:.0f}×, target "
                             f"≥ {TARGET_RATIO}×: **{'met' if ratio >= TARGET_RATIO else 'not met'}**.")
-    argv = ["<the note below>" if a == args.note else a for a in sys.argv[1:]] if args.note else None  # the note in full below
-    cmd = bench.command("scripts/benchmark_env.py", argv)
+    argv = ["<the note below>" if a == args.note else a for a in args.argv] if args.note else args.argv  # the note in full below
+    cmd = bench.command("env", argv)
     spread = max(r["spread"] for r in results)
     dev = results[0]["device"]
     machine = (f"{results[0]['device_name']} ({dev}), " if dev.startswith("cuda") else "") + bench.machine()
@@ -144,7 +144,7 @@ def section(args: argparse.Namespace, results: list[dict], load: tuple[float, fl
     ])
 
 
-def main() -> None:
+def main(argv: list[str]) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--num-envs", type=int, nargs="+", default=[1, 64, 1024, 4096])
     p.add_argument("--device", default="cpu", help="cpu | cuda | cuda:N")
@@ -160,11 +160,12 @@ def main() -> None:
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmarks.md")
     p.add_argument("--no-write", action="store_true", help="print the table only")
     p.add_argument("--worker", type=json.loads, help=argparse.SUPPRESS)  # internal: one measurement, JSON out
-    args = p.parse_args()
+    args = p.parse_args(argv)
+    args.argv = list(argv)
     if args.worker is not None:
         print("RESULT", json.dumps(measure(**args.worker)))
         return
-    from uavmarl import bench  # here: a --baseline-src worker's uavmarl may predate these
+    from uavmarl.benchmarks import common as bench  # here: a --baseline-src worker's uavmarl may predate these
     from uavmarl.training.threads import resolve_num_threads
 
     load_before = os.getloadavg()[0]
@@ -193,7 +194,7 @@ def main() -> None:
 
 def run_worker(job: dict, src: str | None = None) -> dict:
     """One measurement in a fresh process; ``src`` puts another checkout's ``uavmarl`` first on the path."""
-    from uavmarl import bench
+    from uavmarl.benchmarks import common as bench
 
     proc = bench.start_python([str(Path(__file__).resolve()), "--worker", json.dumps(job)], None if src is None else Path(src))
     return json.loads(bench.result_of(proc, f"E = {job['num_envs']}" + (f" in {src}" if src else "")))
@@ -203,5 +204,5 @@ def threads_arg(text: str) -> int | str:
     return text if text == "auto" else int(text)
 
 
-if __name__ == "__main__":
-    main()
+if __name__ == "__main__":  # a worker: python uavmarl/benchmarks/env.py --worker JSON
+    main(sys.argv[1:])
