@@ -14,7 +14,7 @@ from omegaconf.errors import ValidationError
 from repo import REPO
 
 from uavmarl.envs.config import load_env_config
-from uavmarl.methods import ALGORITHMS
+from uavmarl.methods import Method, method_class
 from uavmarl.methods.losses import ACTOR_LOSSES
 from uavmarl.models.nets import ACTIVATIONS as NET_ACTIVATIONS
 from uavmarl.schema import CONFIG_DIR, METHODS, CTDESACConfig, EnvConfig, IQLConfig, MethodConfig, TrainerConfig, build, method_config
@@ -83,7 +83,7 @@ def test_every_search_space_holds_its_methods_defaults(study):
 
 
 def test_schema_and_implementations_agree():
-    assert set(METHODS) == set(ALGORITHMS)
+    assert all(issubclass(method_class(a), Method) for a in METHODS)
     actor_loss = next(f for f in CTDESACConfig.__dataclass_fields__.values() if f.name == "actor_loss")
     assert set(actor_loss.metadata["choices"]) == set(ACTOR_LOSSES)
     activation = next(f for f in NetConfig.__dataclass_fields__.values() if f.name == "activation")

@@ -65,7 +65,7 @@ from uavmarl.envs.metrics import episode_values
 from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, energy_curves, episode_record, served_counts
 from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
-from uavmarl.methods import ALGORITHMS, Method
+from uavmarl.methods import Method, method_class
 from uavmarl.models import LeaderFollowerNet
 from uavmarl.training.checkpoint import CHECKPOINT, run_dir_of, upgrade_config
 
@@ -289,7 +289,7 @@ def _load(path: Path, device: str) -> tuple[DictConfig, Method, int]:
     if path.is_dir() and not (path / CHECKPOINT).exists() and (path / "config.yaml").exists():
         try:
             cfg = upgrade_config(OmegaConf.load(path / "config.yaml"))
-            learns = ALGORITHMS[str(cfg.method.algorithm)].learns
+            learns = method_class(str(cfg.method.algorithm)).learns
         except Exception:  # an unreadable config: the checkpoint's absence is the error to report
             learns = True
         if not learns:  # built only when it is the method to evaluate

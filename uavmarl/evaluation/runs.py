@@ -52,10 +52,10 @@ class Run:
     def learns(self) -> bool:
         """False for a method without learning (``Method.learns`` of its ``method.algorithm``:
         random, spread, planner); True for the others and when the algorithm is unknown."""
-        from uavmarl.methods import ALGORITHMS  # here, so that reading runs needs no torchrl
+        from uavmarl.methods import method_class  # here, so that reading runs needs no torchrl
+        from uavmarl.schema import METHODS
 
-        cls = ALGORITHMS.get(self.algorithm)
-        return True if cls is None else cls.learns
+        return True if self.algorithm not in METHODS else method_class(self.algorithm).learns
 
     @property
     def trained(self) -> int:

@@ -362,7 +362,7 @@ def run_experiment(
         "seed": int(seed), "device": device, "num_envs": exp_cfg.n_envs_per_worker(on_policy),
         "env": env_cfg,
         # BenchMARL's settings sit under method.benchmarl: method.algorithm names this project's own
-        # algorithms (uavmarl.methods.ALGORITHMS), and a BenchMARL run is none of them
+        # algorithms (uavmarl.schema.METHODS), and a BenchMARL run is none of them
         "method": {"name": f"benchmarl_{algorithm}", "framework": "benchmarl",
                    "benchmarl": {"algorithm": algorithm, "algorithm_config": _plain(algo_cfg), "model": model,
                                  "model_config": _plain(model_cfg)}},

@@ -24,15 +24,16 @@ from uavmarl.schema.method import (
     PlannerConfig,
     SpreadConfig,
     method_config,
+    register,
 )
 from uavmarl.schema.run import RunConfig, TrainerConfig
 
 _store = ConfigStore.instance()
 _store.store(group="schema", name="env", node=EnvConfig)
 _store.store(group="schema", name="trainer", node=TrainerConfig)
-for _algorithm, _schema in METHODS.items():
-    _store.store(group="schema/method", name=_algorithm, node=_schema)
+for _algorithm, _schema in list(METHODS.items()):
+    register(_algorithm, _schema)
 
 __all__ = ["CONFIG_DIR", "METHODS", "ActorConfig", "CTDESACConfig", "CriticConfig", "EnvConfig", "IQLConfig",
            "MethodConfig", "PlannerConfig", "RunConfig", "Schema", "SpreadConfig", "TrainerConfig", "build", "compose_file",
-           "default_env_dict", "method_config"]
+           "default_env_dict", "method_config", "register"]

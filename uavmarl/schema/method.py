@@ -1,10 +1,13 @@
 """Schema of the ``method`` node (``configs/method/*.yaml``): one dataclass per algorithm, the
-fields of ``method.algorithm``'s class and no other. :data:`METHODS` maps each algorithm to it;
+fields of ``method.algorithm``'s class and no other. :data:`METHODS` maps each algorithm to it and is
+the one registry of methods: each class names the :class:`uavmarl.methods.Method` it configures
+(``method_class``, ``module:Class``, imported only when a method is built); :func:`register` adds one.
 :func:`method_config` picks the class by ``algorithm`` and builds it.
 """
 from __future__ import annotations
 
 import dataclasses
+from typing import ClassVar
 
 from uavmarl.schema.base import Schema, build, choice, number
 
@@ -54,6 +57,7 @@ class MethodConfig(Schema):
     """What every method has; ``random`` has nothing else."""
 
     where = "method"
+    method_class: ClassVar[str] = "uavmarl.methods.base:Method"  # the Method it configures, module:Class
 
     name: str
     algorithm: str
@@ -63,6 +67,7 @@ class MethodConfig(Schema):
 
 @dataclasses.dataclass(kw_only=True)
 class SpreadConfig(MethodConfig):
+    method_class: ClassVar[str] = "uavmarl.methods.reference:ReferenceMethod"
     radius_m: float = number(ge=0)
     first_angle_deg: float
     level: int = number(ge=0)  # an index into env.altitude_levels_m (checked against the env by the trainer)
@@ -70,6 +75,7 @@ class SpreadConfig(MethodConfig):
 
 @dataclasses.dataclass(kw_only=True)
 class PlannerConfig(MethodConfig):
+    method_class: ClassVar[str] = "uavmarl.methods.reference:ReferenceMethod"
     max_sweeps: int = number(ge=1)
 
 
@@ -101,6 +107,8 @@ class OffPolicyConfig(MethodConfig):
 class IQLConfig(OffPolicyConfig):
     """Independent Q-learning (Comp1)."""
 
+    method_class: ClassVar[str] = "uavmarl.methods.iql:IndependentQLearning"
+
     double_dqn: bool  # the TD target's next action chosen by the online network, valued by the target one
     dueling: bool  # each agent's network outputs a state value and advantages: Q = V + A - mean A
 
@@ -108,6 +116,8 @@ class IQLConfig(OffPolicyConfig):
 @dataclasses.dataclass(kw_only=True)
 class CTDESACConfig(OffPolicyConfig):
     """The CTDE discrete-SAC actor-critic (Proposed, Comp2)."""
+
+    method_class: ClassVar[str] = "uavmarl.methods.ctde:CTDEActorCritic"
 
     critic: CriticConfig
     actor_lr: float = rate()
@@ -124,6 +134,15 @@ class CTDESACConfig(OffPolicyConfig):
 METHODS: dict[str, type[MethodConfig]] = {
     "ctde_sac": CTDESACConfig, "iql": IQLConfig, "random": MethodConfig, "spread": SpreadConfig, "planner": PlannerConfig,
 }
+
+
+def register(algorithm: str, schema: type[MethodConfig]) -> None:
+    """Add ``algorithm`` with its config class to :data:`METHODS` and to Hydra's ConfigStore as
+    ``/schema/method/<algorithm>``, so that a YAML can name it (README, "Extending")."""
+    from hydra.core.config_store import ConfigStore
+
+    METHODS[algorithm] = schema
+    ConfigStore.instance().store(group="schema/method", name=algorithm, node=schema)
 
 
 def method_config(node) -> MethodConfig:
