@@ -42,8 +42,8 @@ from uavmarl.evaluation.report import communication, energy, final_results, per_
 from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import Paths
 from uavmarl.evaluation.runs import scan_runs
-
-KEPT = ("config.yaml", "metrics.csv", "provenance.yaml")
+from uavmarl.run_dir import RunDir
+from uavmarl.run_dir import find as find_run_dirs
 
 
 def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, new_only: bool = False) -> int:
@@ -60,7 +60,7 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
         if run.partial:
             print(f"results: [{i}/{len(runs)}] {run.path}: not finished, left out", file=sys.stderr, flush=True)
             continue
-        if new_only and (out / tables.RECORDS).exists():
+        if new_only and (out / RunDir.EPISODES).exists():
             continue
         tic = time.perf_counter()
         records = evaluate([run.path], episodes=episodes, seed=seed, views=VIEWS, untrained=False, device=device)
@@ -69,10 +69,10 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
             continue
         table = records.episodes.drop(columns="run")  # the folder names the run
         out.mkdir(exist_ok=True)
-        for name in KEPT:
+        for name in RunDir.KEPT:
             if (run.path / name).exists():
                 shutil.copy2(run.path / name, out / name)
-        table.to_csv(out / tables.RECORDS, index=False, float_format="%.6g")
+        table.to_csv(out / RunDir.EPISODES, index=False, float_format="%.6g")
         real = table[table["view"] == "real"]["return"].mean()
         print(f"results: [{i}/{len(runs)}] {run.path}: return {real:.1f} on {episodes} worlds of seed {seed} "
               f"({time.perf_counter() - tic:.0f} s) -> {out}", file=sys.stderr, flush=True)
@@ -84,12 +84,9 @@ def expand(paths: list[Path]) -> list[Path]:
     (no config.yaml, no checkpoints/) but holds runs below it is replaced by those runs."""
     out = []
     for p in paths:
-        if p.is_dir() and not (p / "config.yaml").exists() and not (p / "checkpoints").exists():
-            below = sorted(c.parent for c in p.rglob("config.yaml") if (c.parent / "metrics.csv").exists())
-            if below:
-                out.extend(below)
-                continue
-        out.append(p)
+        run = RunDir(p)
+        below = find_run_dirs(p) if p.is_dir() and not run.config.exists() and not run.checkpoints.exists() else []
+        out.extend(below or [p])
     return out
 
 
@@ -113,7 +110,7 @@ def look(args: argparse.Namespace) -> int:
         for row in records.skipped.itertuples():
             print(f"- {row.run} ({row.env}/{row.method}): {row.reason}")
     if args.out is not None:
-        records.episodes.to_csv(args.out / "episodes.csv", index=False, float_format="%.6g")
+        records.episodes.to_csv(RunDir(args.out).episodes, index=False, float_format="%.6g")
         records.steps.to_csv(args.out / "steps.csv", index=False, float_format="%.6g")
         kinds = [(group, kind, path) for group, fig in figures.items() for kind, path in fig.items()]
         print(f"\nwrote episodes.csv, steps.csv and {len(kinds)} figure(s) in {args.out} in {time.perf_counter() - tic:.0f} s")
@@ -126,8 +123,8 @@ def commits(folder: Path, named: bool = False) -> list[str]:
     """One line per distinct (commit, dirty) the runs under ``folder`` were made from, and the runs
     that recorded none; each after the folder's path when ``named``."""
     seen: dict[str, int] = {}
-    for run in sorted(p.parent for p in Path(folder).glob(f"*/{tables.RECORDS}")):
-        f = run / "provenance.yaml"
+    for run in sorted(p.parent for p in Path(folder).glob(f"*/{RunDir.EPISODES}")):
+        f = RunDir(run).provenance
         if f.exists():
             p = yaml.safe_load(f.read_text())
             key = f"`{p.get('commit')}`{' (dirty tree)' if p.get('dirty') else ''}"

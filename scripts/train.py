@@ -14,8 +14,9 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from uavmarl.run_dir import RunDir
 from uavmarl.training import train
-from uavmarl.training.checkpoint import resolve_checkpoint, run_dir_of
+from uavmarl.training.checkpoint import resolve_checkpoint
 
 
 def _notice(message, category, filename, lineno, file=None, line=None) -> None:
@@ -34,7 +35,7 @@ def main(cfg: DictConfig) -> float | None:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     metrics = train(cfg, run_dir)
     if cfg.get("resume"):  # the run continued in its own directory
-        run_dir = run_dir_of(resolve_checkpoint(str(cfg.resume)))
+        run_dir = RunDir.of(resolve_checkpoint(str(cfg.resume))).path
     print(f"\nrun written to {run_dir}")
     names = [n for n in ("return", "support_rate", "overlap", "energy_final") if f"final/{n}" in metrics]
     if names:

@@ -24,6 +24,7 @@ from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation import paper, tables
 from uavmarl.evaluation.curves import label_of
 from uavmarl.evaluation.records import VIEWS, LeaderViewPolicy, episode_rows, evaluate, leader_view, play
+from uavmarl.run_dir import RunDir
 from uavmarl.training import train
 from uavmarl.training.factory import build_training
 from uavmarl.training.provenance import provenance
@@ -137,7 +138,7 @@ def test_collect_keeps_the_small_files_and_no_checkpoint(collected):
     root, dest = collected
     for run in ("proposed_0", "proposed_1", "comp1_0", "comp1_1"):
         names = {p.name for p in (dest / run).iterdir()}
-        assert names == {"config.yaml", "metrics.csv", "provenance.yaml", tables.RECORDS}, run
+        assert names == {"config.yaml", "metrics.csv", "provenance.yaml", RunDir.EPISODES}, run
     df = tables.load(dest)
     assert set(df["view"]) == {"real", "shuffled", "zeroed"}
     assert len(df) == 4 * 3 * 4  # runs x views x episodes
@@ -163,7 +164,7 @@ def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(dest)],
                          capture_output=True, text=True, cwd=REPO)
     assert out.returncode == 0, out.stderr
-    df = pd.concat(pd.read_csv(f) for f in dest.glob(f"*/{tables.RECORDS}"))
+    df = pd.concat(pd.read_csv(f) for f in dest.glob(f"*/{RunDir.EPISODES}"))
     real = df[df["view"] == "real"]
     for method, label in (("proposed", "Proposed"), ("comp1", "Comp1")):
         per_seed = real[real["method"] == method].groupby("seed")["return"].mean()

@@ -67,7 +67,8 @@ from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy,
 from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
 from uavmarl.methods import Method, method_class
 from uavmarl.models import LeaderFollowerNet
-from uavmarl.training.checkpoint import CHECKPOINT, run_dir_of, upgrade_config
+from uavmarl.run_dir import RunDir
+from uavmarl.training.checkpoint import upgrade_config
 
 log = logging.getLogger(__name__)
 
@@ -286,9 +287,10 @@ def evaluate(run_dirs: list[Path], *, episodes: int = 100, seed: int = 12345, vi
 def _load(path: Path, device: str) -> tuple[DictConfig, Method, int]:
     """``(cfg, method, episodes trained)`` from the run's checkpoint; a method without learning that
     never wrote one is rebuilt from its ``config.yaml``."""
-    if path.is_dir() and not (path / CHECKPOINT).exists() and (path / "config.yaml").exists():
+    run = RunDir(path)
+    if path.is_dir() and not run.last_checkpoint.exists() and run.config.exists():
         try:
-            cfg = upgrade_config(OmegaConf.load(path / "config.yaml"))
+            cfg = upgrade_config(OmegaConf.load(run.config))
             learns = method_class(str(cfg.method.algorithm)).learns
         except Exception:  # an unreadable config: the checkpoint's absence is the error to report
             learns = True
@@ -305,7 +307,7 @@ def _actor(cfg: DictConfig) -> str:
 def _group_of_unloadable(path: Path) -> tuple[str, str]:
     """``(env, method)`` from the run's ``config.yaml`` when it can be read."""
     try:
-        cfg = OmegaConf.load((path if path.is_dir() else run_dir_of(path)) / "config.yaml")
+        cfg = OmegaConf.load(RunDir.of(path).config)
         return str(cfg.env.name), str(cfg.method.name)
     except Exception:
         return UNKNOWN, UNKNOWN

@@ -10,6 +10,9 @@ from pathlib import Path
 import scipy.stats
 from omegaconf import OmegaConf
 
+from uavmarl.run_dir import RunDir
+from uavmarl.run_dir import find as find_run_dirs
+
 
 def mean_ci95(values) -> tuple[float, float]:
     """Mean and the half-width of its 95 % Student-t confidence interval (``scipy.stats.t``;
@@ -82,7 +85,7 @@ def load_run(run_dir: Path, *, require_metrics: bool = True) -> Run:
     Rows of ``metrics.csv`` that cannot be read (a line cut short by a crash, garbage) are
     skipped and described, naming the file and line, in ``Run.problems``; with
     ``require_metrics=False`` a missing ``metrics.csv`` is such a problem instead of an error."""
-    cfg_path, csv_path = run_dir / "config.yaml", run_dir / "metrics.csv"
+    cfg_path, csv_path = RunDir(run_dir).config, RunDir(run_dir).metrics
     for path in (cfg_path, csv_path) if require_metrics else (cfg_path,):
         if not path.is_file():
             raise FileNotFoundError(f"{path}: missing (not a finished or started training run)")
@@ -127,19 +130,13 @@ def load_run(run_dir: Path, *, require_metrics: bool = True) -> Run:
 
 def find_runs(root: Path) -> list[Run]:
     """Every run under ``root`` (a run directory or a sweep directory)."""
-    return [load_run(p.parent) for p in sorted(Path(root).rglob("metrics.csv"))]
+    return [load_run(p) for p in find_run_dirs(root)]
 
 
 def run_dirs_under(root: Path) -> list[Path]:
     """Directories under ``root`` (or ``root`` itself) that look like run directories: holding
     a ``config.yaml``, a ``metrics.csv``, a ``checkpoints/`` folder or a Hydra job's ``.hydra/``."""
-    root = Path(root)
-    found = set()
-    for pattern in ("config.yaml", "metrics.csv", "checkpoints", ".hydra"):
-        for p in root.rglob(pattern):
-            if ".hydra" not in p.parent.parts:
-                found.add(p.parent)
-    return sorted(found)
+    return find_run_dirs(root, started=True)
 
 
 def scan_runs(root: Path, exclude: Path | None = None) -> tuple[list[Run], list[tuple[Path, str]]]:

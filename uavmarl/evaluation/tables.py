@@ -23,8 +23,8 @@ from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.records import TEST_SEED
 from uavmarl.evaluation.runs import mean_ci95
 from uavmarl.evaluation.views import agent_columns, markdown, per_run, select
+from uavmarl.run_dir import RunDir
 
-RECORDS = "episodes.csv"  # a run's results table in a results folder
 ORDER = METHODS  # the report's order
 GAP = 20.0  # the gap the "seeds for 20" column is for
 # the orderings of communication asked of this sweep, and the paper's orderings of the return again with
@@ -55,15 +55,15 @@ TUNED_CLAIMS = tuple(Claim(c.metric, c.env, c.higher + "_tuned", c.lower + "_tun
 
 
 def load(*folders: Path) -> pd.DataFrame:
-    """Every run's :data:`RECORDS` under ``folders`` in one frame, with a ``run`` column: the run's
+    """Every run's ``episodes.csv`` under ``folders`` in one frame, with a ``run`` column: the run's
     folder name, after its results folder's name (``NAME/run``) when there are several;
     ``FileNotFoundError`` when a folder holds none, ``ValueError`` when two folders hold one method
     in one env (its seeds would be pooled across sweeps)."""
     frames, home = [], {}
     for folder in map(Path, folders):
-        files = sorted(folder.glob(f"*/{RECORDS}"))
+        files = sorted(folder.glob(f"*/{RunDir.EPISODES}"))
         if not files:
-            raise FileNotFoundError(f"{folder}: no run folder holds an {RECORDS} (made by scripts/results.py collect)")
+            raise FileNotFoundError(f"{folder}: no run folder holds an {RunDir.EPISODES} (made by scripts/results.py collect)")
         prefix = f"{folder.name}/" if len(folders) > 1 else ""
         frames.append(pd.concat([pd.read_csv(f).assign(run=prefix + f.parent.name) for f in files], ignore_index=True))
         for env, method in frames[-1][["env", "method"]].drop_duplicates().itertuples(index=False):

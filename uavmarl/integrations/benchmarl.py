@@ -38,6 +38,7 @@ from torchrl.envs import EnvBase, ExcludeTransform, Transform
 from uavmarl.envs import UAVBSEnv, load_env_config
 from uavmarl.envs.metrics import episode_means as project_means
 from uavmarl.envs.metrics import episode_values
+from uavmarl.run_dir import RunDir
 from uavmarl.schema import CONFIG_DIR
 
 TASK_CONFIG_DIR = CONFIG_DIR / "benchmarl" / "uavbs"
@@ -372,8 +373,8 @@ def run_experiment(
                      "tensordict": str(tensordict.__version__), "torch": str(torch.__version__)},
     }
     (run_dir / "benchmarl").mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(OmegaConf.create(config), run_dir / "config.yaml")
-    metrics_path = run_dir / "metrics.csv"
+    OmegaConf.save(OmegaConf.create(config), RunDir(run_dir).config)
+    metrics_path = RunDir(run_dir).metrics
     if metrics_path.exists():
         metrics_path.unlink()  # a fresh run in this directory
     callback = MetricsCallback(metrics_path, M, T)

@@ -29,10 +29,10 @@ from tensordict import TensorDict
 from torch.profiler import record_function
 from torchrl.data import TensorDictReplayBuffer
 
+from uavmarl.run_dir import RunDir
 from uavmarl.training.buffer_codec import pack, unpack
 
-CHECKPOINT = Path("checkpoints") / "last.pt"  # in a run directory
-BUFFER_PREFIX = "buffer-"
+BUFFER_PREFIX = "buffer-"  # checkpoints/buffer-<iteration>.pt beside last.pt
 TMP_SUFFIX = ".tmp"
 
 
@@ -113,7 +113,7 @@ def checkpoint_file(path: Path | str) -> Path:
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such run directory or checkpoint file")
     if path.is_dir():
-        file = path / CHECKPOINT
+        file = RunDir(path).last_checkpoint
         if not file.is_file():
             raise FileNotFoundError(f"{file}: missing (the run directory {path} has no checkpoint; "
                                     "was it trained with trainer.checkpoint_every reached?)")
@@ -153,11 +153,6 @@ def upgrade_config(cfg: DictConfig) -> DictConfig:
         if isinstance(node, DictConfig) and leaf in node:
             del node[leaf]
     return cfg
-
-
-def run_dir_of(checkpoint: Path) -> Path:
-    """The run directory a checkpoint file belongs to (``.../run/checkpoints/last.pt`` -> ``.../run``)."""
-    return checkpoint.parent.parent if checkpoint.parent.name == "checkpoints" else checkpoint.parent
 
 
 def load_checkpoint(path: Path) -> dict:

@@ -22,6 +22,8 @@ from typing import Any
 
 from torchrl.record.loggers import CSVLogger, Logger, MLFlowLogger, TensorboardLogger, WandbLogger
 
+from uavmarl.run_dir import RunDir
+
 BACKENDS = ("tensorboard", "csv", "wandb", "mlflow")
 
 
@@ -89,7 +91,7 @@ class RunLogger:
     checkpoint a resumed run continues from (``None`` for a new run)."""
 
     def __init__(self, run_dir: Path, cfg: Any = None, *, resume_step: int | None = None):
-        self.csv_path = run_dir / "metrics.csv"
+        self.csv_path = RunDir(run_dir).metrics
         if resume_step is not None and self.csv_path.exists():
             cut_csv(self.csv_path, resume_step)
         self.backend = build_logger(cfg, run_dir, resume_step=resume_step)

@@ -41,13 +41,13 @@ from uavmarl.envs.config import scenario_name
 from uavmarl.envs.metrics import episode_metrics
 from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.methods import Method, build_method, expand_done_to_agents
+from uavmarl.run_dir import RunDir
 from uavmarl.training.checkpoint import (
     dump_buffer,
     load_buffer,
     load_checkpoint,
     prune_buffers,
     resolve_checkpoint,
-    run_dir_of,
     save_checkpoint,
     seed_from_state,
     upgrade_config,
@@ -177,7 +177,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
         ckpt = load_checkpoint(path)
         saved = upgrade_config(OmegaConf.create(ckpt["config"]))  # continue the original run to its own total
         cfg = _resume_config(saved, cfg, _given_overrides(run_dir, overrides), path)
-        run_dir = run_dir_of(path)
+        run_dir = RunDir.of(path).path
     try:  # an unwritable or full output directory fails here, before any work
         run_dir.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryFile(dir=run_dir) as probe:
@@ -194,7 +194,8 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
     env, eval_env, method = setup.env, setup.eval_env, setup.method
     frames_per_batch, iterations = setup.frames_per_batch, setup.iterations  # one whole episode per world
     start = 0
-    checkpoints = run_dir / "checkpoints"
+    run = RunDir(run_dir)
+    checkpoints = run.checkpoints
     buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(t.buffer_size, device=env.device), batch_size=t.batch_size)
     if ckpt is not None:
         method.load_state_dict(ckpt["method"])
@@ -218,7 +219,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
         _restore_generators(ckpt, env, eval_env)
     logger = RunLogger(run_dir, cfg.get("logger"), resume_step=start * cfg.num_envs if ckpt is not None else None)
     if ckpt is None:
-        (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
+        run.config.write_text(OmegaConf.to_yaml(cfg))
     write_provenance(run_dir, resumed=ckpt is not None)  # the commit, dirty tree and versions
     bar = tqdm(total=iterations, initial=start, desc=f"{cfg.method.name}/{cfg.env.name}", unit="it",
                disable=not t.progress, dynamic_ncols=True)
@@ -243,7 +244,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
                     metrics.update({f"loss/{k}": sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})})
                     bad = sorted(k for k, v in metrics.items() if k.startswith("loss/") and not math.isfinite(v))
                     if bad:
-                        last = run_dir / "checkpoints" / "last.pt"
+                        last = run.last_checkpoint
                         raise RuntimeError(f"non-finite loss at iteration {it} (episodes {episodes}): "
                                            + ", ".join(f"{k} = {metrics[k]}" for k in bad) + "; training stopped, "
                                            + (f"the last good checkpoint {last} is kept" if last.exists() else "no checkpoint was written yet"))
@@ -267,7 +268,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
                 name = dump_buffer(buffer, checkpoints, it) if len(buffer) and t.checkpoint_buffer else None
                 state = dict(iteration=it, episodes=episodes, method=method.state_dict(), buffer=name,
                              **_generators(env, eval_env), config=OmegaConf.to_yaml(cfg))
-                save_checkpoint(state, checkpoints / "last.pt")
+                save_checkpoint(state, run.last_checkpoint)
                 prune_buffers(checkpoints, keep=name)
             bar.set_postfix({"return": f"{metrics['train/return']:.0f}", "tau": f"{metrics['train/support_rate']:.2f}",
                              "eval": f"{last_eval:.0f}", "fps": f"{metrics['time/fps']:.0f}"})

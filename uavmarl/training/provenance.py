@@ -11,8 +11,9 @@ from pathlib import Path
 
 import yaml
 
+from uavmarl.run_dir import RunDir
+
 PACKAGES = ("torch", "torchrl", "tensordict", "numpy", "hydra-core", "uavmarl")
-FILE = "provenance.yaml"
 
 
 def _git(*args: str, cwd: Path) -> str | None:
@@ -46,7 +47,7 @@ def provenance(source: Path | None = None) -> dict:
 def write_provenance(run_dir: Path, *, resumed: bool = False) -> Path:
     """Write :func:`provenance` to ``run_dir/provenance.yaml``; on a resume, append it to the file's
     ``resumes`` list instead, so the first entry stays the one the run started with."""
-    path = Path(run_dir) / FILE
+    path = RunDir(run_dir).provenance
     now = provenance()
     if resumed and path.exists():
         record = yaml.safe_load(path.read_text()) or {}

@@ -10,7 +10,7 @@ from uavmarl.evaluation.report.context import Context
 from uavmarl.evaluation.report.format import label
 from uavmarl.evaluation.runs import Run
 from uavmarl.evaluation.views import markdown
-from uavmarl.training.checkpoint import CHECKPOINT
+from uavmarl.run_dir import RunDir
 
 TITLE = "## Runs found"
 
@@ -18,8 +18,8 @@ TITLE = "## Runs found"
 def check_checkpoint(run_dir: Path) -> str | None:
     """``None`` if ``run_dir``'s checkpoint loads as a training checkpoint
     (:func:`uavmarl.evaluation.loading.read_checkpoint`), else the reason, naming the file."""
-    if not (run_dir / CHECKPOINT).is_file():
-        return f"{run_dir / CHECKPOINT}: missing; run not evaluated"
+    if not RunDir(run_dir).last_checkpoint.is_file():
+        return f"{RunDir(run_dir).last_checkpoint}: missing; run not evaluated"
     try:
         read_checkpoint(run_dir)
     except ValueError as err:
@@ -34,7 +34,7 @@ def inspect_runs(runs: list[Run]) -> tuple[list[Run], dict[Path, list[str]]]:
     for r in runs:
         problems[r.path] += r.problems
         if r.partial:
-            problems[r.path].append(f"{r.path / 'metrics.csv'}: partial run, trained {r.trained} of {r.episodes} episodes")
+            problems[r.path].append(f"{RunDir(r.path).metrics}: partial run, trained {r.trained} of {r.episodes} episodes")
         reason = check_checkpoint(r.path)
         if reason:
             problems[r.path].append(reason)

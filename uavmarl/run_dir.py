@@ -1,0 +1,60 @@
+"""A run directory: the one place that spells its layout, and the one way runs are found.
+
+Training writes ``config.yaml`` (the composed config), ``metrics.csv`` (``step,name,value``),
+``provenance.yaml`` (commit, dirty tree, versions), ``tb/`` (TensorBoard) and
+``checkpoints/last.pt`` with its replay buffer beside it (``uavmarl.training.checkpoint``); a results
+folder keeps ``config.yaml``, ``metrics.csv``, ``provenance.yaml`` and ``episodes.csv`` (the run's
+greedy episodes on the test worlds) per run. Standard library only, so that reading runs needs no
+torch.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class RunDir:
+    """The files of the run at ``path``."""
+
+    path: Path
+
+    CONFIG = "config.yaml"
+    METRICS = "metrics.csv"
+    PROVENANCE = "provenance.yaml"
+    EPISODES = "episodes.csv"
+    CHECKPOINTS = "checkpoints"
+    LAST = "last.pt"
+    KEPT = (CONFIG, METRICS, PROVENANCE)  # what a results folder keeps of a run, beside its episodes
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "path", Path(self.path))
+
+    @classmethod
+    def of(cls, path: Path) -> RunDir:
+        """The run a directory is, or a checkpoint file belongs to (``.../run/checkpoints/last.pt`` -> ``.../run``)."""
+        path = Path(path)
+        if path.is_dir() or path.suffix != ".pt":
+            return cls(path)
+        return cls(path.parent.parent if path.parent.name == cls.CHECKPOINTS else path.parent)
+
+    config = property(lambda self: self.path / self.CONFIG)
+    metrics = property(lambda self: self.path / self.METRICS)
+    provenance = property(lambda self: self.path / self.PROVENANCE)
+    episodes = property(lambda self: self.path / self.EPISODES)
+    checkpoints = property(lambda self: self.path / self.CHECKPOINTS)
+    last_checkpoint = property(lambda self: self.path / self.CHECKPOINTS / self.LAST)
+    tb = property(lambda self: self.path / "tb")
+
+
+def find(root: Path, *, started: bool = False) -> list[Path]:
+    """The run directories under ``root`` (or ``root`` itself), sorted: those holding a ``config.yaml``
+    and a ``metrics.csv``; with ``started``, also any holding one of them, a ``checkpoints/`` folder or
+    a Hydra job's ``.hydra/`` (a run that crashed early, to be named as such)."""
+    root = Path(root)
+    if not started:
+        return sorted(p.parent for p in root.rglob(RunDir.CONFIG) if (p.parent / RunDir.METRICS).is_file())
+    found = set()
+    for pattern in (RunDir.CONFIG, RunDir.METRICS, RunDir.CHECKPOINTS, ".hydra"):
+        found.update(p.parent for p in root.rglob(pattern) if ".hydra" not in p.parent.parts)
+    return sorted(found)
