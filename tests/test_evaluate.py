@@ -402,6 +402,7 @@ def test_a_bad_view_is_refused():
 # ---------------------------------------------------------------- command line
 
 
+@pytest.mark.slow
 def test_cli_prints_the_tables_and_writes_the_results_table_and_figures(runs, tmp_path, capsys):
     spec = importlib.util.spec_from_file_location("results_cli", REPO / "scripts" / "results.py")
     cli = importlib.util.module_from_spec(spec)

@@ -188,6 +188,7 @@ def check_ranges(td, cfg) -> None:
             assert torch.isfinite(v).all() and (v >= 0).all(), name
 
 
+@pytest.mark.slow
 @settings(max_examples=40 * SCALE, **FUZZ)
 @given(data=st.data(), cfg=env_overrides(), num_envs=st.integers(1, 3), seed=st.integers(0, 2**32))
 def test_env_config_builds_a_sane_world_or_names_the_field(data, cfg, num_envs, seed):
@@ -356,6 +357,7 @@ def names_a_changed_key(msg: str, changes) -> bool:
     return any(related(k) for k in changes) or any(re.search(rf"\b{re.escape(k)}\b", msg) for k in changes if "." in k)
 
 
+@pytest.mark.slow
 @settings(max_examples=25 * SCALE, **FUZZ)
 @given(case=train_configs())
 def test_train_config_trains_or_names_the_field(case, tmp_path_factory):

@@ -21,6 +21,8 @@ from repo import REPO
 
 from uavmarl.evaluation import report
 
+pytestmark = pytest.mark.slow  # whole sweeps and studies: the full suite only
+
 METHODS = ("random", "comp1")
 TINY_TRAINER = """defaults: [quick, _self_]
 name: tiny

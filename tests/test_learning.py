@@ -354,6 +354,7 @@ def test_planner_score_is_the_reward_env_step_gives():
     assert torch.equal(step["next", "info", "ue_pos"], info["ue_pos"])  # and nothing else
 
 
+@pytest.mark.slow
 def test_learning_smoke_tiny_world(tmp_path):
     """One agent, three UEs, six-step episodes: a short Proposed run beats its untrained network
     on the same 64 fresh worlds by a margin."""
@@ -373,6 +374,7 @@ def test_learning_smoke_tiny_world(tmp_path):
     assert after > before * 1.2 + 5.0, (before, after)
 
 
+@pytest.mark.slow
 def test_compiled_loss_equals_eager_on_the_same_batch():
     """trainer.compile: the torch.compile'd SAC loss (the costlier of the two) gives the eager
     loss's values and gradients on the same batch."""

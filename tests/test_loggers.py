@@ -87,6 +87,7 @@ def test_wandb_offline_run_in_the_run_dir(tmp_path, monkeypatch):
     assert all(any(r.glob("*.wandb")) and (r / "files").is_dir() for r in runs)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(importlib.util.find_spec("mlflow") is None, reason='mlflow is not installed (pip install -e ".[mlflow]")')
 def test_mlflow_local_store_in_the_run_dir(tmp_path):
     from mlflow.tracking import MlflowClient

@@ -133,6 +133,7 @@ def test_seed_curve_mean_ci_and_alignment():
 # ---------------------------------------------------------------- figures
 
 
+@pytest.mark.slow
 def test_every_learning_curve_figure_written(tmp_path):
     root = tmp_path / "sweep"
     for env in curves.ENVS:
@@ -160,6 +161,7 @@ def test_every_learning_curve_figure_written(tmp_path):
     assert any("pomdp/proposed" in n and "aligned" in n for n in notes)  # the short seed was noted
 
 
+@pytest.mark.slow
 def test_missing_metrics_are_skipped_with_a_note(tmp_path):
     root = tmp_path / "sweep"
     fake_run(root, "pomdp", "proposed", 0, skip=("overlap",))
@@ -277,6 +279,7 @@ def links(text: str) -> list[str]:
     return re.findall(r"\]\(([^)]+)\)", text)
 
 
+@pytest.mark.slow
 def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stubbed, capsys):
     root = tmp_path / "sweep"
     for m in ("proposed", "comp1", "random", "spread"):
@@ -323,6 +326,7 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stubbed, 
     assert "Comp2" not in tested
 
 
+@pytest.mark.slow
 def test_rliable_aggregates_against_hand_computations(tmp_path):
     import numpy as np
 
@@ -432,6 +436,7 @@ def tiny_report(tiny_sweep):
     return rc, (tiny_sweep / "out" / "report.md").read_text(), err.getvalue()
 
 
+@pytest.mark.slow
 def test_tiny_sweep_report_has_every_section_and_only_existing_links(tiny_sweep, tiny_report):
     rc, text, err = tiny_report
     assert rc == 0
@@ -450,6 +455,7 @@ def test_tiny_sweep_report_has_every_section_and_only_existing_links(tiny_sweep,
     assert "evaluating" in err and "wrote" in err
 
 
+@pytest.mark.slow
 def test_bad_run_dirs_are_named_and_the_rest_reported(tiny_sweep, tiny_report):
     rc, text, err = tiny_report
     runs_found = text[text.index(report.SECTIONS[0]):text.index(report.SECTIONS[1])]
@@ -472,6 +478,7 @@ def test_bad_run_dirs_are_named_and_the_rest_reported(tiny_sweep, tiny_report):
     assert "| return per episode |" in final and "≈ 1000" not in final
 
 
+@pytest.mark.slow
 def test_empty_or_missing_sweep_dir_fails_clearly(tmp_path, capsys):
     empty = tmp_path / "empty"
     empty.mkdir()
@@ -498,6 +505,7 @@ def test_load_run_records_unreadable_rows(tmp_path):
     assert r.metrics["train/return"][16] == pytest.approx((16 + 0 + 6) / 10) and r.episodes == 40 and r.trained == 40
 
 
+@pytest.mark.slow
 def test_communication_section_probes_the_leader_and_comp1_is_its_control(tiny_report):
     """The report's "Does communication matter?": Comp1's leader reads only its own row, so every
     drop is exactly 0 and no action changes; Proposed's row is there with its own numbers."""
@@ -511,6 +519,7 @@ def test_communication_section_probes_the_leader_and_comp1_is_its_control(tiny_r
     assert any(line.startswith("| Proposed |") for line in section.splitlines())
 
 
+@pytest.mark.slow
 def test_final_results_numbers_are_a_raw_recount_of_greedy_episodes(tiny_sweep, tiny_report):
     """The report's "return per episode" for Proposed: each seed's checkpoint played greedily in
     the report's 2 evaluation worlds (seed 12345), rewards summed from the raw rollout by hand,

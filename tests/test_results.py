@@ -134,6 +134,7 @@ def collected(tmp_path_factory):
     return root, dest
 
 
+@pytest.mark.slow
 def test_collect_keeps_the_small_files_and_no_checkpoint(collected):
     root, dest = collected
     for run in ("proposed_0", "proposed_1", "comp1_0", "comp1_1"):
@@ -148,6 +149,7 @@ def test_collect_keeps_the_small_files_and_no_checkpoint(collected):
     pd.testing.assert_frame_equal(mine[again.columns], again, check_dtype=False, rtol=1e-5)
 
 
+@pytest.mark.slow
 def test_records_on_the_validation_worlds_are_the_trainers_final_evaluation(collected):
     """Scored on the trainer's own held-out worlds (``final_eval_seed``, ``final_eval_envs``), the
     results table's return is the ``final/return`` the trainer logged: one greedy evaluation, two paths."""
@@ -159,6 +161,7 @@ def test_records_on_the_validation_worlds_are_the_trainers_final_evaluation(coll
     assert table[table["view"] == "real"]["return"].mean() == pytest.approx(final, rel=1e-5)
 
 
+@pytest.mark.slow
 def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
     _, dest = collected
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(dest)],
@@ -180,6 +183,7 @@ def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
     assert "Made from:" in out.stdout
 
 
+@pytest.mark.slow
 def test_tables_of_several_folders_are_the_tables_of_their_runs_together(collected, tmp_path):
     """Proposed's runs in one folder and Comp1's in another print the sections of the folder that
     holds all four, the runs named after their folders, and each folder's commits; a method in two
@@ -219,6 +223,7 @@ def test_the_papers_orderings_are_tested_against_the_dueling_comp1_in_both_envs(
             assert f"| {env} | {names[0]} {c.relation} {names[1]} (return) | {c.source}; Comp1 with its dueling Q-network |" in out
 
 
+@pytest.mark.slow
 def test_tables_of_an_empty_folder_fail_clearly(tmp_path):
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(tmp_path)],
                          capture_output=True, text=True, cwd=REPO)
@@ -232,6 +237,7 @@ def test_seeds_for_a_gap_against_the_t_quantiles():
     assert tables.seeds_for_gap([1.0], [2.0, 3.0]) == "—"
 
 
+@pytest.mark.slow
 def test_a_run_records_its_commit_and_versions(collected):
     root, _ = collected
     p = yaml.safe_load((root / "proposed_0" / "provenance.yaml").read_text())
@@ -252,6 +258,7 @@ def test_provenance_outside_git_has_no_commit(tmp_path):
 DOC_BLOCK = re.compile(r"<!-- results: ([^>]+?) -->\n(.*?)<!-- /results -->", re.S)
 
 
+@pytest.mark.slow
 def test_docs_quote_what_the_results_folders_print():
     """Every ``<!-- results: ARGS -->`` block in docs/ (``tables results/NAME [--only ...]``,
     ``studies results/tuning/optuna.db``) is exactly what ``scripts/results.py ARGS`` prints."""
@@ -265,6 +272,7 @@ def test_docs_quote_what_the_results_folders_print():
         assert text.strip() == out.stdout.strip(), f"{doc.name}: the block of {args} is not what it prints now"
 
 
+@pytest.mark.slow
 def test_collect_leaves_out_a_run_that_did_not_finish(collected, tmp_path):
     root, _ = collected
     sweep = tmp_path / "sweep"

@@ -111,6 +111,7 @@ def script(*overrides: str, cwd: Path) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+@pytest.mark.slow
 def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(reference, tmp_path):
     run_dir = tmp_path / "killed"
     proc = script(*TINY, f"hydra.run.dir={run_dir}", cwd=tmp_path)
@@ -176,6 +177,7 @@ def temporary_only(real, state, path):
     ("save_checkpoint", temporary_only),  # last.pt of iteration 3 half-way
     ("prune_buffers", lambda real, directory, keep: real(directory, keep)),  # last.pt 3 written, then killed
 ], ids=["in_buffer_dump", "between_buffer_and_last_pt", "in_last_pt_write", "after_checkpoint"])
+@pytest.mark.slow
 def test_killed_during_a_checkpoint_resumes_exactly(reference, tmp_path, monkeypatch, name, inner):
     run_dir = tmp_path / "run"
     if name == "prune_buffers":
@@ -231,6 +233,7 @@ def test_a_refused_override_raises_naming_it(finished, tmp_path, overrides, name
     assert checkpoint(finished)["iteration"] == ITERATIONS
 
 
+@pytest.mark.slow
 def test_allowed_overrides_do_not_change_the_run(reference, finished, tmp_path, monkeypatch):
     """progress, num_threads and an explicit device equal to the run's are accepted, and the run
     resumed with them is the uninterrupted one; a finished run still says so."""

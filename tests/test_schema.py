@@ -32,6 +32,7 @@ def compose_cfg(*overrides: str, hydra: bool = False):
         return compose("config", overrides=list(overrides), return_hydra_config=hydra)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("env", ENVS)
 @pytest.mark.parametrize("method", METHOD_NAMES)
 @pytest.mark.parametrize("trainer", TRAINERS)
@@ -178,6 +179,7 @@ def test_load_env_config_returns_the_schema_instance():
         assert isinstance(load_env_config(cfg), EnvConfig)
 
 
+@pytest.mark.slow
 def test_the_train_script_prints_the_field_of_a_wrong_type(tmp_path):
     proc = subprocess.run([sys.executable, str(REPO / "scripts" / "train.py"), "trainer.batch_size=abc",
                            f"hydra.run.dir={tmp_path}"], capture_output=True, text=True, timeout=120, cwd=tmp_path)

@@ -32,26 +32,31 @@ def tiny_run(tmp_path_factory) -> Path:
     return run_dir
 
 
+@pytest.mark.slow
 def test_rollout_prints_the_random_worlds_metrics():
     out = run("scripts/rollout.py", "num_envs=2", *TINY_ENV, "hydra.run.dir=/tmp/uavmarl-rollout-test")
     assert "random policy, 2 episodes of 4 steps" in out and "support_rate" in out and "return_agent1" in out
 
 
+@pytest.mark.slow
 def test_diagnose_reads_a_run(tiny_run):
     out = run("scripts/diagnose.py", str(tiny_run), "--worlds", "3")
     assert "return" in out and "support" in out
 
 
+@pytest.mark.slow
 def test_check_overlap_accuracy_compares_the_raster_with_the_exact_area():
     out = run("scripts/bench.py", "overlap", "--rows", "8", "16", "--samples", "20")
     assert "8" in out and "16" in out
 
 
+@pytest.mark.slow
 def test_benchmark_env_times_the_world(tmp_path):
     out = run("scripts/bench.py", "env", "--num-envs", "2", "--repeats", "1", "--min-seconds", "0", "--num-threads", "1", "--no-write")
     assert "steps/s" in out or "env steps" in out
 
 
+@pytest.mark.slow
 def test_profile_train_labels_the_sections(tmp_path):
     run("scripts/bench.py", "profile", "--methods", "comp1", "--iterations", "2", "--out", str(tmp_path), "trainer.eval_every=0",
         *TINY_TRAIN)
@@ -71,6 +76,7 @@ SMALL = ["trainer.batch_size=16", "trainer.updates_per_batch=2", "trainer.final_
     (["--agents", "1", "2", "--ues", "3", "--methods", "comp1", "--iterations", "1", "--num-envs", "2"],
      "scaling-benchmark", "| 2 | 3 |"),
 ], ids=["throughput", "to_quality", "scaling"])
+@pytest.mark.slow
 def test_benchmark_train_writes_its_section(tmp_path, mode, marker, row):
     out_md = tmp_path / "bench.md"
     out = run("scripts/bench.py", "train", "--threads", "1", "--out", str(out_md), *mode, *SMALL)
@@ -82,6 +88,7 @@ def test_benchmark_train_writes_its_section(tmp_path, mode, marker, row):
 @pytest.mark.parametrize("args", [["--variant", "g05", "method.gamma=0.5"],  # without --to-quality
                                   ["--to-quality", "1", "--variant", "g05"],  # no override
                                   ["--to-quality", "1", "--variant", "this tree", "method.gamma=0.5"]])  # a taken label
+@pytest.mark.slow
 def test_benchmark_train_refuses_a_bad_variant(args):
     proc = subprocess.run([sys.executable, "scripts/bench.py", "train", *args], cwd=REPO, capture_output=True, text=True)
     assert proc.returncode == 2 and "--variant" in proc.stderr

@@ -234,6 +234,7 @@ def test_target_schedule_survives_a_checkpoint(tmp_path):
 # ---------------------------------------------------------------- seeds
 
 
+@pytest.mark.slow
 def test_same_seed_same_metrics_different_seed_different(runs, tmp_path):
     reference = as_dict(read_csv(runs["proposed"][0]))
     train(compose_cfg("method=proposed", "seed=0"), tmp_path / "same")
@@ -335,6 +336,7 @@ def test_unknown_method_is_a_hydra_error_naming_method():
 # ---------------------------------------------------------------- command line
 
 
+@pytest.mark.slow
 def test_train_script_runs_with_overrides(tmp_path):
     out_dir = tmp_path / "hydra_run"
     env = dict(os.environ, OMP_NUM_THREADS="1", HYDRA_FULL_ERROR="1")

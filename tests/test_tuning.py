@@ -11,6 +11,8 @@ import pytest
 import yaml
 from repo import REPO
 
+pytestmark = pytest.mark.slow  # whole sweeps and studies: the full suite only
+
 pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
 optuna = pytest.importorskip("optuna")
 

@@ -1,0 +1,48 @@
+"""The benchmarks' own pieces, in-process and fast (the scripts are smoke-run in tests/test_scripts.py):
+exact circle geometry against hand-computed areas, one env measurement, the doc sections."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from uavmarl.benchmarks import common, env, overlap, train
+
+R, L = 1000.0, 6000.0
+
+
+@pytest.mark.parametrize("circles,mode,area", [
+    ([(3000, 3000, R)], "union", math.pi * R * R),                         # one disk inside the map
+    ([(1500, 1500, R), (4500, 4500, R)], "union", 2 * math.pi * R * R),    # two apart
+    ([(1500, 1500, R), (4500, 4500, R)], "intersection", 0.0),
+    ([(3000, 3000, R), (3000, 3000, R)], "intersection", math.pi * R * R), # the same disk twice
+    ([(0, 0, R)], "union", math.pi * R * R / 4),                           # a quarter in the map's corner
+    ([(3000, 3000, R), (3000 + R, 3000, R)], "intersection",               # the lens of two disks a radius apart
+     2 * R * R * math.acos(0.5) - R / 2 * math.sqrt(4 * R * R - R * R)),
+], ids=["one", "apart_union", "apart_intersection", "same", "corner", "lens"])
+def test_exact_area_against_hand_computed_geometry(circles, mode, area):
+    assert overlap.exact_area(circles, L, mode) == pytest.approx(area, rel=1e-9, abs=1e-6)
+
+
+def test_one_env_measurement_is_consistent():
+    r = env.measure(num_envs=3, device="cpu", threads=1, repeats=2, min_seconds=0.0, seed=0)
+    assert r["steps"] == 40 and r["n_agents"] == 4
+    assert r["agent_steps_per_s"] == pytest.approx(4 * r["env_steps_per_s"])
+    assert r["ms_per_step"] == pytest.approx(3 * 1e3 / r["env_steps_per_s"])
+
+
+def test_a_section_replaces_its_old_text_between_the_markers_and_keeps_the_rest(tmp_path):
+    doc = tmp_path / "bench.md"
+    common.write_section(doc, "<!-- a:start -->", "<!-- a:end -->", "<!-- a:start -->\nold\n<!-- a:end -->")
+    doc.write_text("# B\n\nbefore\n\n" + doc.read_text().split("\n\n", 1)[1] + "\nafter\n")
+    common.write_section(doc, "<!-- a:start -->", "<!-- a:end -->", "<!-- a:start -->\nnew\n<!-- a:end -->")
+    text = doc.read_text()
+    assert "new" in text and "old" not in text and text.index("before") < text.index("new") < text.index("after")
+    assert common.command("train", ["--methods", "proposed", "method.note=a b"]) == \
+        "python scripts/bench.py train --methods proposed 'method.note=a b'"
+
+
+def test_time_to_quality_is_the_first_evaluation_at_or_above_the_target():
+    points = [(10.0, 900.0), (20.0, 1000.0), (30.0, 950.0), (40.0, 1010.0)]
+    assert (train.first_reach(points, 950), train.first_reach(points, 1000), train.first_reach(points, 1005)) == (20.0, 20.0, 40.0)
+    assert train.first_reach(points, 2000) is None
