@@ -5,6 +5,7 @@
                                                                # a look at runs: the report's tables, figures, the table
     python scripts/results.py tables results/NAME [results/OTHER ...]  # the headline tables, from those files alone
     python scripts/results.py map results/map_quick_* --figure docs/figures/observability_map.png  # the observability map
+    python scripts/results.py figures                          # every figure of docs/results.md, from results/, into docs/figures/
     python scripts/results.py studies results/tuning/optuna.db # the tuning studies' trials, a table per method
     python scripts/results.py start-study DB METHOD            # a study whose first trial is METHOD's defaults
 
@@ -35,7 +36,7 @@ from pathlib import Path
 import torch
 import yaml
 
-from uavmarl.evaluation import observability, studies, tables
+from uavmarl.evaluation import doc_figures, observability, studies, tables
 from uavmarl.evaluation.figures import write_figures
 from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, VIEWS, evaluate
 from uavmarl.evaluation.report import communication, energy, final_results, per_agent, table_iv
@@ -160,6 +161,10 @@ def main(argv: list[str] | None = None) -> int:
                        "(one results folder per scenario)")
     m.add_argument("folders", type=Path, nargs="+")
     m.add_argument("--figure", type=Path, help="also draw the map's figure here (PNG)")
+    f = sub.add_parser("figures", help="draw the figures of docs/results.md from results/ into docs/figures/ (PNG and its points, CSV)")
+    f.add_argument("names", nargs="*", default=list(doc_figures.DOC_FIGURES), help=f"default: all ({', '.join(doc_figures.DOC_FIGURES)})")
+    f.add_argument("--results", type=Path, default=Path("results"))
+    f.add_argument("--out", type=Path, default=Path("docs") / "figures")
     s = sub.add_parser("studies", help="print the trials of the tuning studies in an Optuna storage file")
     s.add_argument("db", type=Path)
     st = sub.add_parser("start-study", help="create METHOD's study in DB, its first trial the shipped defaults; "
@@ -189,6 +194,10 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"{args.sweep}: no such directory")
         return collect(args.sweep, args.dest, episodes=args.episodes, seed=args.seed, device=args.device, new_only=args.new_only)
     try:
+        if args.command == "figures":
+            for path in doc_figures.draw(args.results, args.out, args.names):
+                print(f"{path} (points: {path.with_suffix('.csv')})")
+            return 0
         if args.command == "studies":
             print(studies.render(args.db), end="")
             return 0

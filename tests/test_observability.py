@@ -82,17 +82,3 @@ def test_the_figure_draws_its_points_and_writes_them_beside_it(tmp_path):
     assert gain["series"].tolist() == ["proposed_all - ctde_dnn_all"] * 2 and gain["mean"].tolist() == pytest.approx([30.0, 30.0])
     obs.figure(_table(), tmp_path / "map.png")
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "map.csv"), points, check_exact=False, rtol=1e-5, check_dtype=False)
-
-
-def test_the_committed_map_figure_is_drawn_from_the_results_of_today():
-    """docs/figures/observability_map.png is current: the points beside it are those of results/map_quick_*."""
-    from repo import REPO
-
-    from uavmarl.evaluation import tables
-    folders = sorted((REPO / "results").glob("map_quick_*"))
-    drawn = REPO / "docs" / "figures" / "observability_map.csv"
-    if not folders:
-        pytest.skip("no results/map_quick_* folder")
-    assert drawn.exists() and (REPO / "docs" / "figures" / "observability_map.png").exists()
-    pd.testing.assert_frame_equal(pd.read_csv(drawn), obs.figure_points(tables.load(*folders)), check_exact=False, rtol=1e-5,
-                                  check_dtype=False)

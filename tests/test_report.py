@@ -359,19 +359,25 @@ def test_rliable_aggregates_against_hand_computations(tmp_path):
 
 
 def test_claim_verdicts_against_hand_computations():
-    # [10, 11, 12]: mean 11, sd 1, t(0.975, 2) = 4.303, so the CI is 11 ± 2.484 = [8.516, 13.484]
+    # [10, 11, 12] and [4, 5, 6]: difference 6, each side's variance of the mean 1/3, Welch's
+    # dof (2/3)^2 / (2 * (1/3)^2 / 2) = 4, t(0.975, 4) = 2.776, so the interval is 6 ± 2.776 * sqrt(2/3) = 6 ± 2.267
     more, level = paper.Claim("return", "pomdp", "x", "y", ">", ""), paper.Claim("return", "fomdp", "x", "y", "≈", "")
     x = [10.0, 11.0, 12.0]
-    shown = claims.judge(more, x, [4.0, 5.0, 6.0])  # [2.516, 7.484], wholly below 8.516
+    shown = claims.judge(more, x, [4.0, 5.0, 6.0])
     assert shown.outcome == "shown" and shown.runs == (3, 3) and shown.p_higher == 1.0
     assert shown.higher.mean == pytest.approx(11.0) and shown.higher.ci == pytest.approx(4.302653 / math.sqrt(3))
+    assert shown.diff.mean == pytest.approx(6.0) and shown.diff.ci == pytest.approx(2.776445 * math.sqrt(2 / 3))
     assert claims.judge(more, [4.0, 5.0, 6.0], x).outcome == "reversed"
-    overlap = claims.judge(more, x, [7.0, 8.0, 9.0])  # [5.516, 10.484] overlaps [8.516, 13.484]
-    assert overlap.outcome == "not separated" and overlap.p_higher == 1.0  # every pair won, yet not at 95 %
+    near = claims.judge(more, x, [8.0, 9.0, 10.0])  # 2 ± 2.267: the interval holds 0
+    assert near.outcome == "not separated" and near.p_higher == pytest.approx(8.5 / 9)  # 8 wins and a tie (10 vs 10)
     # P(x > y) over the 9 pairs: 3 wins against 9, a win and a tie against 11, none against 13 -> 4.5 / 9
     assert claims.judge(more, x, [9.0, 11.0, 13.0]).p_higher == pytest.approx(0.5)
-    assert claims.judge(level, x, [7.0, 8.0, 9.0]).outcome == "level"
-    assert claims.judge(level, x, [4.0, 5.0, 6.0]).outcome == "not level"
+    # "≈": level only when the whole interval lies within ± 20 of 0
+    assert claims.judge(level, x, [8.0, 9.0, 10.0]).outcome == "level (within ± 20)"  # |2| + 2.267 < 20
+    assert claims.judge(level, [30.0, 31.0, 32.0], [8.0, 9.0, 10.0]).outcome == "not level"  # 22 ± 2.267 excludes 0
+    wide = claims.judge(level, [0.0, 20.0, 40.0], [10.0, 11.0, 12.0])  # 9 ± 2.776 * sqrt(400/3 + 1/3) = 9 ± 32.1
+    assert wide.outcome == "not separated"  # neither level within the bound nor apart
+    assert claims.judge(paper.Claim("support_rate", "fomdp", "x", "y", "≈", ""), x, x).outcome == "not separated"  # no bound
     assert claims.judge(more, x, [1.0]).outcome == "not tested"  # one run: no CI
 
 

@@ -24,12 +24,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
-import scipy.stats
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from uavmarl.evaluation.curves import colour_of, label_of
-from uavmarl.evaluation.runs import mean_ci95
+from uavmarl.evaluation.runs import mean_ci95, welch_ci95
 from uavmarl.evaluation.views import markdown, per_run, select
 from uavmarl.schema import CONFIG_DIR, compose_file
 
@@ -88,11 +87,7 @@ def difference(a: pd.Series, b: pd.Series) -> Difference:
     """``a - b`` for two per-seed series indexed by seed, paired on the seeds both hold."""
     both = a.index.intersection(b.index)
     mean, paired = mean_ci95((a[both] - b[both]).tolist())
-    va, vb, na, nb = a.var(), b.var(), len(a), len(b)
-    se = math.sqrt(va / na + vb / nb) if min(na, nb) > 1 else math.nan
-    dof = se**4 / ((va / na) ** 2 / (na - 1) + (vb / nb) ** 2 / (nb - 1)) if se > 0 else math.nan
-    welch = float(scipy.stats.t.ppf(0.975, dof)) * se if se > 0 else math.nan
-    return Difference(mean, paired, welch, len(both))
+    return Difference(mean, paired, welch_ci95(a.tolist(), b.tolist())[1], len(both))
 
 
 def _pm(values, fmt: str = ".0f") -> str:

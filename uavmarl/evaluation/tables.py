@@ -158,8 +158,9 @@ def communication(df: pd.DataFrame) -> list[str]:
 
 
 def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAIMS + TUNED_CLAIMS) -> list[str]:
-    """Each ordering whose two methods the sweep holds: the means ± t-CI over seeds, the verdict and
-    the seeds per method that would separate a 20-point gap."""
+    """Each ordering whose two methods the sweep holds: the means ± t-CI over seeds, the difference
+    with its Welch 95 % interval, the verdict on it (:mod:`uavmarl.evaluation.claims`) and the seeds
+    per method that would separate a 20-point gap."""
     seeds = per_run(df)
     rows = []
     for c in table:
@@ -169,12 +170,15 @@ def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAI
             continue
         v = judge(c, a, b)
         fmt = ".3f" if c.metric == "support_rate" else ".0f"
+        diff = f"{v.diff.mean:+{fmt}}" + ("" if math.isnan(v.diff.ci) else f" ± {v.diff.ci:{fmt}}")
         rows.append([c.env.upper(), f"{label_of(c.higher)} {c.relation} {label_of(c.lower)} ({c.metric})",
-                     c.source, _pm(a, fmt), _pm(b, fmt), f"{v.p_higher:.2f}", f"**{v.outcome}**",
+                     c.source, _pm(a, fmt), _pm(b, fmt), diff, f"{v.p_higher:.2f}",
+                     f"**{v.outcome}**",
                      seeds_for_gap(a, b) if c.metric == "return" else "—"])
     if not rows:
         return ["(no claimed pair of methods in this sweep)", ""]
-    return markdown(["env", "claim", "source", "higher", "lower", "P(higher > lower)", "verdict", "seeds for 20"], rows) + [""]
+    return markdown(["env", "claim", "source", "higher", "lower", "difference (Welch 95 %)", "P(higher > lower)", "verdict",
+                     "seeds for 20"], rows) + [""]
 
 
 def runs(df: pd.DataFrame) -> list[str]:

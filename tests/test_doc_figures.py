@@ -1,0 +1,38 @@
+"""The figures of docs/results.md (uavmarl.evaluation.doc_figures): each committed figure is current
+(the points beside it are those of results/ today), and the headline's points are the seeds' means."""
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+from repo import REPO
+
+from uavmarl.evaluation import doc_figures, tables
+from uavmarl.evaluation.views import per_run
+
+
+@pytest.mark.parametrize("name", list(doc_figures.DOC_FIGURES))
+def test_each_committed_figure_is_drawn_from_the_results_of_today(name):
+    points, _, patterns = doc_figures.DOC_FIGURES[name]
+    drawn = REPO / "docs" / "figures" / f"{name}.csv"
+    assert drawn.exists() and drawn.with_suffix(".png").exists(), f"python scripts/results.py figures {name}"
+    now = points(tables.load(*doc_figures.folders(REPO / "results", patterns)))
+    pd.testing.assert_frame_equal(pd.read_csv(drawn), now, check_exact=False, rtol=1e-5, check_dtype=False)
+
+
+def test_the_headline_bars_are_the_means_over_seeds_and_the_agents_sum_to_the_team():
+    df = tables.load(REPO / "results" / "headline_paper_pomdp")
+    points = doc_figures.headline_points(df).set_index(["panel", "env", "series", "x"])
+    seeds = per_run(df)
+    proposed = seeds[(seeds["env"] == "pomdp") & (seeds["method"] == "proposed")]
+    assert points.loc[("return", "pomdp", "proposed", "team"), "mean"] == pytest.approx(proposed["return"].mean())
+    assert points.loc[("return", "pomdp", "proposed", "team"), "seeds"] == len(proposed) == 5
+    agents = points.loc["agent"].loc["pomdp"].loc["proposed"]["mean"]
+    assert list(agents.index) == ["b1", "b2", "b3", "b4"] and agents.sum() == pytest.approx(proposed["return"].mean(), rel=1e-4)
+    assert ("agent", "pomdp", "random", "b1") not in points.index  # references are lines of the team panel only
+
+
+def test_an_unknown_figure_or_a_missing_folder_is_named(tmp_path):
+    with pytest.raises(ValueError, match="no doc figure 'bars'; one of observability_map, headline_paper"):
+        doc_figures.draw(REPO / "results", tmp_path, ["bars"])
+    with pytest.raises(FileNotFoundError, match="map_quick_"):
+        doc_figures.draw(tmp_path, tmp_path, ["observability_map"])
