@@ -11,6 +11,7 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch.profiler import record_function
+from torchrl.data import ReplayBuffer
 from torchrl.envs import EnvBase
 from torchrl.modules import EGreedyModule
 from torchrl.objectives import HardUpdate, SoftUpdate
@@ -51,7 +52,16 @@ class Method:
     def after_batch(self, frames: int) -> None:
         """Anneal exploration by ``frames`` env steps."""
 
+    def learn(self, batch: TensorDictBase, buffer: ReplayBuffer, *, warm: bool) -> dict[str, float]:
+        """What the loop calls with each collected ``batch`` ``[E, T]`` (the collect hook): learn
+        from it, with the run's replay ``buffer`` (checkpointed with the run) at hand, and return
+        the loss terms averaged over its gradient steps (empty: no step). ``warm``: past
+        ``trainer.warmup_episodes``. An on-policy method overrides this to update on ``batch``
+        itself; the off-policy ones store it and sample (:class:`OffPolicyMethod`)."""
+        return {}
+
     def update(self, sample: TensorDictBase) -> dict[str, float]:
+        """One gradient step on ``sample`` (the update hook); the loss terms."""
         return {}
 
     def state_dict(self) -> dict:
@@ -85,6 +95,19 @@ class OffPolicyMethod(Method):
             reward = reward.sum(-2, keepdim=True).expand_as(reward)
         flat.set(key, reward * self.cfg.reward_scale)
         return flat
+
+    def learn(self, batch: TensorDictBase, buffer: ReplayBuffer, *, warm: bool) -> dict[str, float]:
+        """The batch's transitions into ``buffer``; once ``warm``, ``updates_per_batch`` steps on samples of it."""
+        with record_function("buffer_extend"):
+            buffer.extend(self.transitions(batch))
+        if not warm:
+            return {}
+        losses = []
+        for _ in range(self.updates_per_batch):
+            with record_function("buffer_sample"):
+                sample = buffer.sample()
+            losses.append(self.update(sample))
+        return {k: sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})}
 
     def after_batch(self, frames: int) -> None:
         """Anneal epsilon linearly by ``frames`` env steps (one tensor write, not one per frame)."""

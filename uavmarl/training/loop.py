@@ -98,11 +98,6 @@ def _restore_generators(ckpt: dict, env: UAVBSEnv, eval_env: UAVBSEnv) -> None:
               "but not value for value as it would have on the original device")
 
 
-def _sample(buffer: TensorDictReplayBuffer):
-    with record_function("buffer_sample"):
-        return buffer.sample()
-
-
 def _differences(saved: DictConfig, given: DictConfig) -> list[str]:
     """Dotted keys whose values differ between two configs (``resume`` itself aside)."""
     a = dict(_flatten(OmegaConf.to_container(saved, resolve=True)))
@@ -235,13 +230,11 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
             episodes = it * cfg.num_envs
             metrics = {f"train/{k}": v for k, v in episode_metrics(batch, env.n_agents).items()}
             if method.learns:
-                with record_function("buffer_extend"):
-                    # without the collector's trajectory ids: bookkeeping the losses do not read,
-                    # renumbered by a resumed collector
-                    buffer.extend(method.transitions(batch.exclude("collector")))
-                if episodes > t.warmup_episodes:
-                    losses = [method.update(_sample(buffer)) for _ in range(t.updates_per_batch)]
-                    metrics.update({f"loss/{k}": sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})})
+                # without the collector's trajectory ids: bookkeeping the losses do not read,
+                # renumbered by a resumed collector
+                losses = method.learn(batch.exclude("collector"), buffer, warm=episodes > t.warmup_episodes)
+                if losses:
+                    metrics.update({f"loss/{k}": v for k, v in losses.items()})
                     bad = sorted(k for k, v in metrics.items() if k.startswith("loss/") and not math.isfinite(v))
                     if bad:
                         last = run.last_checkpoint
