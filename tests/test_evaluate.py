@@ -82,8 +82,8 @@ def evaluated(runs, tmp_path_factory):
 
 
 def pooled_of(records, method: str):
-    """The pooled means and CIs of one group (``views.pooled``), a row indexed ``(metric, mean|ci95)``."""
-    return views.pooled(records.episodes).loc[(ENV, method)]
+    """The means and CIs over seeds of one group (``views.over_seeds``), a row indexed ``(metric, mean|ci95)``."""
+    return views.over_seeds(records.episodes).loc[(ENV, method)]
 
 
 def greedy_rollout(cfg, method, *, episodes: int, seed: int):
@@ -184,9 +184,10 @@ def test_results_table_layout(runs, evaluated):
         ("proposed", "trained"): EPISODES * (T + 1), ("proposed", "untrained"): EPISODES * (T + 1), ("random", "trained"): EPISODES * (T + 1)}
     assert sorted(st["t"].unique()) == list(range(T + 1))
     assert (st[st["t"] == 0]["energy"] == 1.0).all()
-    stats = views.pooled(ep)
-    assert all(math.isfinite(stats.loc[g][(n, "mean")]) and stats.loc[g][(n, "ci95")] >= 0 for g in records.groups for n in METRICS)
-    runs_ = views.per_run(ep)  # one run each: its mean is the pooled mean
+    stats = views.over_seeds(ep)
+    # one run each: no interval over seeds, and the group's mean is the run's
+    assert all(math.isfinite(stats.loc[g][(n, "mean")]) and math.isnan(stats.loc[g][(n, "ci95")]) for g in records.groups for n in METRICS)
+    runs_ = views.per_run(ep)
     for g in records.groups:
         one = runs_[(runs_["env"] == g[0]) & (runs_["method"] == g[1])]
         assert len(one) == 1 and all(one[n].iloc[0] == pytest.approx(stats.loc[g][(n, "mean")]) for n in METRICS)
@@ -274,7 +275,7 @@ def test_energy_gain_against_the_untrained_network(runs, evaluated):
     assert math.isnan(energy_gain_pct(0.3, 0.0))
 
 
-def test_runs_of_a_group_are_pooled_over_episodes(runs, tmp_path):
+def test_the_seed_is_the_unit_of_a_groups_interval(runs, tmp_path):
     copy_of = tmp_path / "random_copy"
     shutil.copytree(runs["random"][0], copy_of)
     one = evaluate([runs["random"][0]], episodes=3, seed=5)
@@ -282,7 +283,10 @@ def test_runs_of_a_group_are_pooled_over_episodes(runs, tmp_path):
     a, b = pooled_of(one, "random"), pooled_of(two, "random")
     assert b[("return", "mean")] == pytest.approx(a[("return", "mean")])
     assert views.per_run(two.episodes)["return"].tolist() == pytest.approx([a[("return", "mean")]] * 2)  # one mean per run
-    assert b[("return", "ci95")] < a[("return", "ci95")] or a[("return", "ci95")] == 0
+    # one run: no interval; two runs with the same episodes: their means agree, so the interval is 0,
+    # however much the episodes themselves differ
+    assert math.isnan(a[("return", "ci95")]) and b[("return", "ci95")] == pytest.approx(0.0, abs=1e-9)
+    assert one.episodes.query("view == 'real'")["return"].std() > 0
     assert views.ci95(pd.Series([1.0, 3.0])) == pytest.approx(12.7062047 * 1.0)  # t(0.975, 1) s / sqrt(2), s = sqrt(2)
     assert views.ci95(pd.Series([2.0])) == 0.0 and math.isnan(views.ci95(pd.Series([], dtype=float)))
 
@@ -422,7 +426,8 @@ def test_cli_prints_the_tables_and_writes_the_results_table_and_figures(runs, tm
     assert len(steps) == 3 * 3 * (T + 1)  # trained and untrained proposed, random: 3 episodes of T + 1 states
     # the printed return is the table's: one value, from the file written
     ret = episodes[(episodes["method"] == "random") & (episodes["view"] == "real")]["return"]
-    assert f"{ret.mean():.1f} ± {views.ci95(ret):.1f}" in text
+    row = next(ln for ln in text[text.index("## Final results"):].splitlines() if ln.startswith("| return per episode |"))
+    assert f"{ret.mean():.1f}" in [c.strip() for c in row.split("|")]  # one run: its mean, no interval over seeds
     figures = sorted(p.name for p in out.iterdir() if p.suffix in (".png", ".gif"))
     assert len(figures) == 12 and "tiny_random_map.png" in figures
     assert cli.main(["evaluate", str(tmp_path / "missing"), "--episodes", "3"]) == 1  # nothing evaluated

@@ -290,15 +290,16 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stubbed, 
     positions = [text.index(h + "\n") for h in report.SECTIONS]
     assert positions == sorted(positions)
     assert "| pomdp | Proposed | 0, 1 | 40 (of 40) | 2 |" in text
-    # Proposed's four episodes 1299, 1301, 1300, 1302: mean 1300.5, sd sqrt(5/3), t(0.975, 3) = 3.182 -> ± 2.05
-    assert "| return per episode | 1300.5 ± 2.1 | ≈ 1000 |" in text and "≈ 0.6" in text and "≈ 50" in text
+    # the seed is the unit: Proposed's seeds score 1300 (1299, 1301) and 1301 (1300, 1302): mean 1300.5,
+    # sd sqrt(1/2), t(0.975, 1) = 12.706 -> ± 12.706 * 0.7071 / sqrt(2) = 6.35
+    assert "| return per episode | 1300.5 ± 6.4 | ≈ 1000 |" in text and "≈ 0.6" in text and "≈ 50" in text
     # Table IV: ours next to the paper's, the Total row summing the listed steps
     assert "| 0 | 0.0 + 1.0 = 1.0 | 10 + 8 = 18 |" in text
     assert "| Total | 36.0 + 9.0 = 45.0 | 152 + 40 = 192 |" in text
     assert "+231.6 %" in text and "+25.02 %" in text
     assert "| pomdp | Proposed | 0.600 | 0.200 | +200.0 % | 0.800 | 0.640 | +25.0 % | +231.6 % / +25.02 % |" in text
-    # b4: 102, 104, 102, 104 (sd sqrt(4/3): ± 1.84) and QoS 12.5, 13.5, 12.5, 13.5 (± 0.92)
-    assert "| b4 | 103.0 ± 1.8 | 13.00 ± 0.92 | ≈ 400–450 |" in text
+    # b4: episodes 102, 104 in each seed, so each seed's mean is 103 (QoS 13.0): over seeds ± 0
+    assert "| b4 | 103.0 ± 0.0 | 13.00 ± 0.00 | ≈ 400–450 |" in text
     assert "animation of the same episode (GIF)](evaluation/pomdp_proposed_episode.gif)" in text and "| DNN |" in text
     for link in links(text):
         assert (root / "report" / link).exists(), link
@@ -317,11 +318,12 @@ def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stubbed, 
     assert "| Random end | Spread (reference) end |\n" in final  # no untrained (step 0) column for either
     for kind in ("iqm", "profile", "improvement"):
         assert f"(figures/pomdp_{kind}.png)" in agg
-    # the paper's claims: Proposed [1300, 1301] against Comp1 [1200, 1201], t-CIs ± 6.35 apart; an
+    # the paper's claims: Proposed [1300, 1301] against Comp1 [1200, 1201]: the difference 100, Welch's
+    # dof (0.25 + 0.25)^2 / (0.25^2 + 0.25^2) = 2, t(0.975, 2) = 4.303 -> ± 4.303 * sqrt(0.5) = 3.04; an
     # equal support rate is not separated; Comp2 has no runs, so its claims are left out
     tested = text[text.index(report.SECTIONS[4]):text.index(report.SECTIONS[5])]
     assert ("| POMDP (partial observation) | return per episode | Proposed > Comp1 | Fig. 3(a): Proposed ≈ 1,000, "
-            "Comp1 ≈ 900 | 1300.5 ± 6.4 (2) | 1200.5 ± 6.4 (2) | 1.00 | **shown** |") in tested
+            "Comp1 ≈ 900 | 1300.5 ± 6.4 (2) | 1200.5 ± 6.4 (2) | 100.0 ± 3.0 | 1.00 | **shown** |") in tested
     assert "| support rate τ | Proposed > Comp1 |" in tested and "**not separated**" in tested
     assert "Comp2" not in tested
 

@@ -1,10 +1,10 @@
 """Views of the results table (:class:`uavmarl.evaluation.records.Records`) as pandas frames: the
 numbers every printout, report section and figure of the evaluation shows.
 
-Two ways to pool, named by the view: **over episodes** (a group's episodes of all its runs
-together, the paper's way for one run: :func:`pooled`, :func:`per_agent`, :func:`served`) and
-**over seeds** (each run one value, its mean over its episodes: :func:`per_run`, the headline's
-way). A CI is the half-width of the 95 % Student-t interval (:func:`ci95`). Energies are battery
+The seed is the unit of every interval: each run is one value, its mean over its episodes
+(:func:`per_run`), and a group's interval is over its runs (:func:`over_seeds`, :func:`per_agent`;
+none with one run). Means over episodes remain where a figure draws a curve (:func:`served`). A CI
+is the half-width of the 95 % Student-t interval (:func:`ci95`). Energies are battery
 fractions in ``[0, 1]``, gains in %.
 """
 from __future__ import annotations
@@ -49,22 +49,28 @@ def per_run(episodes: pd.DataFrame, *, view: str = "real", policy: str = "traine
     return rows.groupby([*GROUP, "seed", "run"], sort=False).mean(numeric_only=True).reset_index()
 
 
-def pooled(episodes: pd.DataFrame, columns=METRICS, *, policy: str = "trained") -> pd.DataFrame:
-    """Per group (index ``env``, ``method``): the mean and ``ci95`` of
-    each of ``columns`` over the real-view episodes of all its runs pooled (columns
-    ``(name, "mean")`` and ``(name, "ci95")``)."""
-    rows = select(episodes, policy=policy)
-    return rows.groupby(GROUP)[list(columns)].agg(["mean", ci95])
+def _over_runs(values: pd.Series) -> float:
+    """:func:`ci95` over runs; NaN for one run (no interval over seeds)."""
+    return ci95(values) if values.notna().sum() > 1 else math.nan
+
+
+def over_seeds(episodes: pd.DataFrame, columns=METRICS, *, policy: str = "trained") -> pd.DataFrame:
+    """Per group (index ``env``, ``method``): the mean over its runs of each run's mean of each of
+    ``columns`` on the real view, and its 95 % t half-width over the runs (columns ``(name, "mean")``
+    and ``(name, "ci95")``; NaN with one run)."""
+    runs = per_run(episodes, policy=policy)
+    return runs.groupby(GROUP)[list(columns)].agg(["mean", _over_runs]).rename(columns={"_over_runs": "ci95"}, level=1)
 
 
 def per_agent(episodes: pd.DataFrame) -> pd.DataFrame:
     """Per group and agent ``m`` (index ``env``, ``method``, ``agent``): mean and ``ci95`` over the
-    pooled episodes of the agent's ``return`` and of the ``qos`` of the UEs it serves (summed over
-    UEs and steps)."""
-    rows = select(episodes)
-    long = pd.concat([rows[[*GROUP, f"return_agent{m}", f"qos_agent{m}"]].set_axis([*GROUP, "return", "qos"], axis=1)
-                      .assign(agent=m) for m in range(len(agent_columns(rows)))], ignore_index=True)
-    return long.dropna(subset=["return"]).groupby([*GROUP, "agent"])[["return", "qos"]].agg(["mean", ci95])
+    runs (each its mean over episodes) of the agent's ``return`` and of the ``qos`` of the UEs it
+    serves (summed over UEs and steps)."""
+    runs = per_run(episodes)
+    long = pd.concat([runs[[*GROUP, f"return_agent{m}", f"qos_agent{m}"]].set_axis([*GROUP, "return", "qos"], axis=1)
+                      .assign(agent=m) for m in range(len(agent_columns(runs)))], ignore_index=True)
+    agg = long.dropna(subset=["return"]).groupby([*GROUP, "agent"])[["return", "qos"]].agg(["mean", _over_runs])
+    return agg.rename(columns={"_over_runs": "ci95"}, level=1)
 
 
 def served(steps: pd.DataFrame, *, policy: str = "trained") -> pd.DataFrame:

@@ -30,13 +30,13 @@ def evaluated(ctx: Context) -> list[str]:
     """The greedy evaluation's metrics per group, beside the paper's."""
     out = [TITLE, "",
            f"Greedy evaluation of each run's final checkpoint in {ctx.episodes} fresh episodes (evaluation seed "
-           f"{ctx.seed}, the same worlds for every run and method): mean ± 95 % CI over the evaluation episodes of all "
-           "seeds pooled (`uavmarl.evaluation.views.pooled`). \"paper\": the values the paper's Section V "
+           f"{ctx.seed}, the same worlds for every run and method): the mean over seeds of each run's mean, ± the 95 % "
+           "t-interval over seeds (`uavmarl.evaluation.views.over_seeds`; a mean alone with one seed). \"paper\": the values the paper's Section V "
            "reads off its figures (training-phase curves, POMDP unless stated; `uavmarl/evaluation/paper.py`), beside "
            "the methods the paper has; — where it gives none.", ""]
     out += [f"- {n}" for n in ctx.eval_notes] + ([""] if ctx.eval_notes else [])
     groups = by_env(ctx.records.groups)
-    stats = views.pooled(ctx.records.episodes, METRICS) if groups else None
+    stats = views.over_seeds(ctx.records.episodes, METRICS) if groups else None
     for env, methods in groups:
         header, rows = ["metric"], [[name] for name, _ in METRICS.values()]
         for method in methods:

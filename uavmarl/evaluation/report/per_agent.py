@@ -12,8 +12,8 @@ TITLE = "## Per-agent return and QoS"
 
 def lines(ctx: Context) -> list[str]:
     out = [TITLE, "",
-           "Each agent's return per episode and the QoS it serves, summed over UEs and steps (mean ± 95 % CI over the "
-           "evaluation episodes of all seeds); agent `b4` (the last) is the Proposed leader. Paper: Fig. 4 (POMDP, "
+           "Each agent's return per episode and the QoS it serves, summed over UEs and steps (the mean over seeds of each run's mean, "
+           "± the 95 % t-interval over seeds); agent `b4` (the last) is the Proposed leader. Paper: Fig. 4 (POMDP, "
            "training; the QoS per agent of Fig. 7 has no numbers).", ""]
     groups = by_env(ctx.records.groups)
     agents = views.per_agent(ctx.records.episodes) if groups else None
