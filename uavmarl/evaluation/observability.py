@@ -187,7 +187,10 @@ def figure(df: pd.DataFrame, path: Path) -> Path:
     for method, p in returns.groupby("series", sort=False):
         xs, lo, hi = p["radius"].map(x), p["mean"] - p["half"], p["mean"] + p["half"]
         top.plot(xs, p["mean"], marker="o", color=colour[method], label=label_of(method))
-        top.fill_between(xs, lo, hi, color=colour[method], alpha=0.2)
+        if len(p) > 1:
+            top.fill_between(xs, lo, hi, color=colour[method], alpha=0.2)
+        else:  # one radius so far: its interval as a bar
+            top.errorbar(xs, p["mean"], yerr=p["half"], color=colour[method], capsize=3)
     top.set_ylabel("team return, test worlds")
     top.legend(fontsize=8)
     top.grid(alpha=0.3)
