@@ -34,8 +34,9 @@ from uavmarl.schema import CONFIG_DIR, compose_file
 
 CONTROL = "ctde_dnn_all"  # no communication, the crediting critic
 # (method, control): the gains the map reports, where the folders hold both
+# (the last: what the centralised critic earns over independent learners, in the table only)
 GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", CONTROL),
-         ("broadcast", "proposed_all"))
+         ("broadcast", "proposed_all"), (CONTROL, "comp1"))
 ORDER = ("proposed_all", "broadcast", "ctde_dnn_all", "comp2_all", "proposed_actor", "comp1")
 
 
