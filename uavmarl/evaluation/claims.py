@@ -20,7 +20,7 @@ from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.runs import Stat, welch_ci95
 
 MIN_RUNS = 2  # runs of each method for a t-CI
-EQUIVALENCE = {"return": 20.0}  # the bound within which "X ≈ Y" is level (the gap of tables.GAP)
+EQUIVALENCE = {"return": 20.0}  # the bound within which "X ≈ Y" is level (also tables.GAP)
 
 
 @dataclass(frozen=True)

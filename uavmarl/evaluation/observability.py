@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 
 from uavmarl.evaluation.curves import colour_of, label_of
 from uavmarl.evaluation.runs import mean_ci95, welch_ci95
-from uavmarl.evaluation.views import markdown, per_run, select
+from uavmarl.evaluation.views import markdown, mean_pm, per_run, select
 from uavmarl.schema import CONFIG_DIR, compose_file
 
 CONTROL = "ctde_dnn_all"  # no communication, the crediting critic
@@ -91,11 +91,6 @@ def difference(a: pd.Series, b: pd.Series) -> Difference:
     return Difference(mean, paired, welch_ci95(a.tolist(), b.tolist())[1], len(both))
 
 
-def _pm(values, fmt: str = ".0f") -> str:
-    m, h = mean_ci95(list(values))
-    return f"{m:{fmt}}" if len(values) < 2 else f"{m:{fmt}} ± {h:{fmt}}"
-
-
 def levels(df: pd.DataFrame) -> list[str]:
     """Team return per radius and method: mean ± t-CI over seeds, and the world-sampling error."""
     seeds, rows = _seeds(df), []
@@ -103,8 +98,8 @@ def levels(df: pd.DataFrame) -> list[str]:
     for (radius, env), by_env in seeds.groupby(["radius", "env"], sort=True):
         for method in _methods(by_env):
             r = by_env[by_env["method"] == method]
-            rows.append([radius_text(radius), env, label_of(method), str(len(r)), _pm(r["return"]),
-                         f"± {worlds.loc[env, method].mean():.0f}", _pm(r["support_rate"], ".3f")])
+            rows.append([radius_text(radius), env, label_of(method), str(len(r)), mean_pm(r["return"]),
+                         f"± {worlds.loc[env, method].mean():.0f}", mean_pm(r["support_rate"], ".3f")])
     return markdown(["radius", "scenario", "method", "seeds", "return", "world sampling (95 %)", "τ"], rows) + [""]
 
 
@@ -135,9 +130,9 @@ def listening(df: pd.DataFrame) -> list[str]:
                 continue  # no actor net to intervene on (Comp1), or results without the influence
             s = shuffled.loc[r.index]
             rows.append([radius_text(radius), label_of(method), str(len(r)),
-                         _pm(100 * (r["return"] - s["return"]) / r["return"], ".1f"),
-                         _pm(100 * s["leader_changed"], ".1f"), _pm(100 * s["followers_changed"], ".1f"),
-                         _pm(r["leader_influence"], ".3f"), _pm(r["follower_influence"], ".3f")])
+                         mean_pm(100 * (r["return"] - s["return"]) / r["return"], ".1f"),
+                         mean_pm(100 * s["leader_changed"], ".1f"), mean_pm(100 * s["followers_changed"], ".1f"),
+                         mean_pm(r["leader_influence"], ".3f"), mean_pm(r["follower_influence"], ".3f")])
     return markdown(["radius", "method", "seeds", "team cost of the shuffle (%)", "leader's actions changed (%)",
                      "followers' actions changed (%)", "influence on the leader (nats)",
                      "influence on the followers (nats)"], rows) + [""]

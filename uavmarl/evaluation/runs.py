@@ -102,7 +102,8 @@ def load_run(run_dir: Path, *, require_metrics: bool = True) -> Run:
     Rows of ``metrics.csv`` that cannot be read (a line cut short by a crash, garbage) are
     skipped and described, naming the file and line, in ``Run.problems``; with
     ``require_metrics=False`` a missing ``metrics.csv`` is such a problem instead of an error."""
-    cfg_path, csv_path = RunDir(run_dir).config, RunDir(run_dir).metrics
+    run = RunDir(run_dir)
+    cfg_path, csv_path = run.config, run.metrics
     for path in (cfg_path, csv_path) if require_metrics else (cfg_path,):
         if not path.is_file():
             raise FileNotFoundError(f"{path}: missing (not a finished or started training run)")

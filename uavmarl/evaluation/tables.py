@@ -17,16 +17,15 @@ import pandas as pd
 import scipy.stats
 
 from uavmarl.evaluation import paper
-from uavmarl.evaluation.claims import judge
+from uavmarl.evaluation.claims import EQUIVALENCE, judge
 from uavmarl.evaluation.curves import METHODS, label_of
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.records import TEST_SEED
-from uavmarl.evaluation.runs import mean_ci95
-from uavmarl.evaluation.views import agent_columns, markdown, per_run, select
+from uavmarl.evaluation.views import agent_columns, markdown, mean_pm, per_run, select
 from uavmarl.run_dir import RunDir
 
 ORDER = METHODS  # the report's order
-GAP = 20.0  # the gap the "seeds for 20" column is for
+GAP = EQUIVALENCE["return"]  # the gap the "seeds for 20" column is for: the bound of a level claim
 # the orderings of communication asked of this sweep, and the paper's orderings of the return again with
 # the critic whose every advantage reads the own observation (``critic.advantage: own``: ``*_own``)
 COMM_CLAIMS = (
@@ -77,11 +76,6 @@ def _order(methods) -> list[str]:
     return sorted(set(methods), key=lambda m: (ORDER.index(m) if m in ORDER else len(ORDER), m))
 
 
-def _pm(values, fmt: str = ".0f") -> str:
-    m, h = mean_ci95(list(values))
-    return f"{m:{fmt}}" if len(values) < 2 else f"{m:{fmt}} ± {h:{fmt}}"
-
-
 def seeds_for_gap(a: list[float], b: list[float], gap: float = GAP) -> str:
     """The seeds per method at which a ``gap`` would separate two 95 % t-CIs of the pooled spread."""
     if min(len(a), len(b)) < 2:
@@ -102,7 +96,7 @@ def headline(df: pd.DataFrame) -> list[str]:
         for method in _order(by_env["method"]):
             r = by_env[by_env["method"] == method].sort_values("seed")
             rows.append([label_of(method), str(len(r)), " / ".join(f"{v:.0f}" for v in r["return"]),
-                         _pm(r["return"]), _pm(r["support_rate"], ".3f"), _pm(r["overlap"], ".2f")])
+                         mean_pm(r["return"]), mean_pm(r["support_rate"], ".3f"), mean_pm(r["overlap"], ".2f")])
         out += [f"**{env.upper()}**", ""] + markdown(["method", "seeds", "return per seed", "return", "τ", "ω"], rows) + [""]
     return out
 
@@ -117,7 +111,7 @@ def per_agent(df: pd.DataFrame) -> list[str]:
         rows = []
         for method in _order(by_env["method"]):
             r = by_env[by_env["method"] == method]
-            cells = [_pm(r[c].dropna()) for c in cols]
+            cells = [mean_pm(r[c].dropna()) for c in cols]
             rows.append([label_of(method)] + cells)
             given = paper.PER_AGENT_RETURN.get(method)
             if env == "pomdp" and given and len(given) == len(cols) and any(given):
@@ -142,11 +136,11 @@ def communication(df: pd.DataFrame) -> list[str]:
             r = by_env[by_env["method"] == method].set_index("run")
             if not (df[(df["method"] == method) & (df["env"] == env)]["view"] != "real").any():
                 continue
-            cells = [label_of(method), str(len(r)), _pm(r["return"]), _pm(r[leader])]
+            cells = [label_of(method), str(len(r)), mean_pm(r["return"]), mean_pm(r[leader])]
             for v in probes:
                 p = per_run(df[(df["method"] == method) & (df["env"] == env)], view=v).set_index("run").loc[r.index]
-                cells += [_pm(r["return"] - p["return"], ".1f"), _pm(r[leader] - p[leader], ".1f"),
-                          _pm(100 * p["leader_changed"], ".1f")]
+                cells += [mean_pm(r["return"] - p["return"], ".1f"), mean_pm(r[leader] - p[leader], ".1f"),
+                          mean_pm(100 * p["leader_changed"], ".1f")]
             rows.append(cells)
         if not rows:  # only references in this env: nothing probed
             continue
@@ -172,7 +166,7 @@ def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAI
         fmt = ".3f" if c.metric == "support_rate" else ".0f"
         diff = f"{v.diff.mean:+{fmt}}" + ("" if math.isnan(v.diff.ci) else f" ± {v.diff.ci:{fmt}}")
         rows.append([c.env.upper(), f"{label_of(c.higher)} {c.relation} {label_of(c.lower)} ({c.metric})",
-                     c.source, _pm(a, fmt), _pm(b, fmt), diff, f"{v.p_higher:.2f}",
+                     c.source, mean_pm(a, fmt), mean_pm(b, fmt), diff, f"{v.p_higher:.2f}",
                      f"**{v.outcome}**",
                      seeds_for_gap(a, b) if c.metric == "return" else "—"])
     if not rows:

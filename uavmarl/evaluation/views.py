@@ -27,6 +27,12 @@ def ci95(values: pd.Series) -> float:
     return mean_ci95(values.tolist())[1]
 
 
+def mean_pm(values, fmt: str = ".0f") -> str:
+    """``mean ± half-width`` of the 95 % t-interval of ``values`` as text; the mean alone for one value."""
+    m, h = mean_ci95(list(values))
+    return f"{m:{fmt}}" if len(values) < 2 else f"{m:{fmt}} ± {h:{fmt}}"
+
+
 def select(table: pd.DataFrame, *, policy: str = "trained", view: str = "real") -> pd.DataFrame:
     """The rows of ``policy`` on ``view`` (tables written before the ``policy`` column hold the
     trained policy alone)."""

@@ -18,8 +18,9 @@ TITLE = "## Runs found"
 def check_checkpoint(run_dir: Path) -> str | None:
     """``None`` if ``run_dir``'s checkpoint loads as a training checkpoint
     (:func:`uavmarl.evaluation.loading.read_checkpoint`), else the reason, naming the file."""
-    if not RunDir(run_dir).last_checkpoint.is_file():
-        return f"{RunDir(run_dir).last_checkpoint}: missing; run not evaluated"
+    last = RunDir(run_dir).last_checkpoint
+    if not last.is_file():
+        return f"{last}: missing; run not evaluated"
     try:
         read_checkpoint(run_dir)
     except ValueError as err:
