@@ -1,4 +1,4 @@
-"""Run a BenchMARL algorithm on the UAV-BS world and write a run directory the report reads.
+"""Run a BenchMARL algorithm on the UAV-BS world and write a run directory in this project's layout.
 
 Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"):
 
@@ -6,7 +6,6 @@ Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"):
     python scripts/run_benchmarl.py --algorithm ippo --task fomdp --seed 1
     python scripts/run_benchmarl.py --algorithm qmix -e max_n_frames=655360 -a mixing_embed_dim=64
     python scripts/run_benchmarl.py --env n_ues=50 --out outputs/benchmarl/mappo_n50
-    python scripts/report.py outputs/benchmarl                        # (main venv) curves beside the paper's methods
 
 Defaults: BenchMARL's own configs, with the budget and sampling layout of this project's quick
 trainer (327,680 frames = 8192 episodes; 64 worlds; greedy evaluation on 64 worlds every

@@ -42,7 +42,9 @@ def main(cfg: DictConfig) -> float | None:
         print(f"  {'':14s} {'last eval':>10s} {'held-out':>10s}")
         for n in names:
             print(f"  {n:14s} {metrics.get(f'eval/{n}', float('nan')):10.3g} {metrics[f'final/{n}']:10.3g}")
-    print(f"look at it:  tensorboard --logdir {run_dir}   |   python scripts/report.py {run_dir.parent}")
+    dest = Path("outputs") / "results" / run_dir.parent.name
+    print(f"look at it:  tensorboard --logdir {run_dir}   |   python scripts/results.py collect {run_dir.parent} {dest}"
+          f" && python scripts/results.py report {dest}")
     return metrics.get("final/return")
 
 

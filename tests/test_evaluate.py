@@ -1,6 +1,6 @@
 """Greedy evaluation of trained runs (uavmarl.evaluation.records.evaluate, its views in
-uavmarl.evaluation.views, its figures, scripts/results.py evaluate) on tiny trained checkpoints: loading,
-the untrained baseline, shared worlds, the results table's metrics and Table IV against
+uavmarl.evaluation.views, its figures, scripts/results.py episode) on tiny trained checkpoints:
+loading, the untrained baseline, shared worlds, the results table's metrics and Table IV against
 independent recounts of raw rollouts, the energy gain, every figure's file, bad inputs, and the
 CLI.
 
@@ -28,7 +28,7 @@ from uavmarl.envs.metrics import episode_metrics
 from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation import views
 from uavmarl.evaluation.episodes import served_counts, states
-from uavmarl.evaluation.figures import write_figures
+from uavmarl.evaluation.figures import episode_figures, group_figures
 from uavmarl.evaluation.loading import load_trained, untrained_like
 from uavmarl.evaluation.records import evaluate, play
 from uavmarl.evaluation.views import METRICS, energy_gain_pct
@@ -78,7 +78,7 @@ def evaluated(runs, tmp_path_factory):
     """``evaluate`` over both runs, and its figures: ``(records, figures, out_dir)``."""
     out_dir = tmp_path_factory.mktemp("eval")
     records = evaluate([runs["proposed"][0], runs["random"][0]], episodes=EPISODES, seed=SEED)
-    return records, write_figures(records, out_dir), out_dir
+    return records, group_figures(records.episodes, records.steps, out_dir), out_dir
 
 
 def pooled_of(records, method: str):
@@ -180,8 +180,8 @@ def test_results_table_layout(runs, evaluated):
     assert ep.groupby("method")["learns"].first().to_dict() == {"proposed": True, "random": False}
     assert (ep["checkpoint_episodes"] == 8).all() and (ep["worlds_seed"] == SEED).all()
     assert {*METRICS, *(f"return_agent{m}" for m in range(M)), *(f"qos_agent{m}" for m in range(M))} <= set(ep)
-    assert st.groupby(["method", "policy"]).size().to_dict() == {
-        ("proposed", "trained"): EPISODES * (T + 1), ("proposed", "untrained"): EPISODES * (T + 1), ("random", "trained"): EPISODES * (T + 1)}
+    assert st.groupby(["method", "policy"]).size().to_dict() == {  # one row per state: the means over the episodes
+        ("proposed", "trained"): T + 1, ("proposed", "untrained"): T + 1, ("random", "trained"): T + 1}
     assert sorted(st["t"].unique()) == list(range(T + 1))
     assert (st[st["t"] == 0]["energy"] == 1.0).all()
     stats = views.over_seeds(ep)
@@ -311,33 +311,38 @@ def test_a_reference_method_acts_with_its_own_policy_and_has_no_untrained_baseli
 # ---------------------------------------------------------------- figures
 
 
-def test_every_figure_is_a_valid_image_of_the_expected_size(runs, evaluated):
+def _check_image(path, size, name):
+    with Image.open(path) as im:
+        assert im.format == "PNG"
+    img = mpimg.imread(path)
+    w, h = plots.pixel_size(size)
+    assert img.shape[:2] == (h, w), name
+    assert img[..., :3].std() > 0.01, f"{name} is blank"
+
+
+def test_every_figure_is_a_valid_image_of_the_expected_size(runs, evaluated, tmp_path):
     _, figures, out_dir = evaluated
     figs = {(method, kind): path for (_, method), fig in figures.items() for kind, path in fig.items()}
-    kinds = ("energy", "map", "altitude", "per_agent", "served", "episode_gif")
-    assert set(figs) == {(m, k) for m in ("proposed", "random") for k in kinds}
-    sizes = {"energy": plots.ENERGY_SIZE, "altitude": plots.ALTITUDE_SIZE, "per_agent": plots.PER_AGENT_SIZE,
-             "served": plots.SERVED_SIZE, "map": plots.map_grid_size(len(plots.map_grid_times(T)))}
+    assert set(figs) == {(m, k) for m in ("proposed", "random") for k in ("energy", "per_agent", "served")}
+    sizes = {"energy": plots.ENERGY_SIZE, "per_agent": plots.PER_AGENT_SIZE, "served": plots.SERVED_SIZE,
+             "altitude": plots.ALTITUDE_SIZE, "map": plots.map_grid_size(len(plots.map_grid_times(T)))}
     for name, path in figs.items():
         assert path.is_file() and path.stat().st_size > 1000 and path.parent == out_dir, name
-        kind = name[1]
-        if kind == "episode_gif":
-            with Image.open(path) as im:
-                assert im.format == "GIF" and im.size == plots.pixel_size(plots.FRAME_SIZE, plots.GIF_DPI)
-                assert im.n_frames == T + 1
-            continue
-        with Image.open(path) as im:
-            assert im.format == "PNG"
-        img = mpimg.imread(path)
-        w, h = plots.pixel_size(sizes[kind])
-        assert img.shape[:2] == (h, w), name
-        assert img[..., :3].std() > 0.01, f"{name} is blank"
+        _check_image(path, sizes[name[1]], name)
+    episode = episode_figures(runs["proposed"][0], tmp_path)
+    assert set(episode) == {"map", "altitude", "episode_gif"}
+    with Image.open(episode["episode_gif"]) as im:
+        assert im.format == "GIF" and im.size == plots.pixel_size(plots.FRAME_SIZE, plots.GIF_DPI) and im.n_frames == T + 1
+    for kind in ("map", "altitude"):
+        _check_image(episode[kind], sizes[kind], kind)
 
 
 def test_evaluation_writes_nothing_into_a_training_run(runs, tmp_path):
     run = runs["proposed"][0]
     before = {p: p.stat().st_mtime_ns for p in run.rglob("*")}
-    write_figures(evaluate([run], episodes=2, seed=3), tmp_path / "figures")
+    records = evaluate([run], episodes=2, seed=3)
+    group_figures(records.episodes, records.steps, tmp_path / "figures")
+    episode_figures(run, tmp_path / "episode")
     assert {p: p.stat().st_mtime_ns for p in run.rglob("*")} == before
 
 
@@ -407,27 +412,14 @@ def test_a_bad_view_is_refused():
 
 
 @pytest.mark.slow
-def test_cli_prints_the_tables_and_writes_the_results_table_and_figures(runs, tmp_path, capsys):
+def test_cli_draws_one_test_world_of_a_run_and_names_a_bad_run(runs, tmp_path, capsys):
     spec = importlib.util.spec_from_file_location("results_cli", REPO / "scripts" / "results.py")
     cli = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(cli)
-    out = tmp_path / "out"
-    rc = cli.main(["evaluate", str(runs["proposed"][0]), str(runs["random"][0]), str(tmp_path / "missing"), "--episodes", "3", "--seed", "7",
-                   "--out", str(out), "--probe"])
-    assert rc == 0
-    text = capsys.readouterr().out
-    for needle in ("## Final results", "## Table IV", "| 0 |", "| 5 |", "+231.6 %", "+25.02 %", "| b3 |",
-                   "## Does communication matter?", "## Skipped runs", "missing"):
-        assert needle in text, needle
-    episodes, steps = pd.read_csv(out / "episodes.csv"), pd.read_csv(out / "steps.csv")
-    assert episodes.groupby(["method", "policy", "view"]).size().to_dict() == {
-        ("proposed", "trained", "real"): 3, ("proposed", "trained", "shuffled"): 3, ("proposed", "trained", "zeroed"): 3,
-        ("proposed", "untrained", "real"): 3, ("random", "trained", "real"): 3}
-    assert len(steps) == 3 * 3 * (T + 1)  # trained and untrained proposed, random: 3 episodes of T + 1 states
-    # the printed return is the table's: one value, from the file written
-    ret = episodes[(episodes["method"] == "random") & (episodes["view"] == "real")]["return"]
-    row = next(ln for ln in text[text.index("## Final results"):].splitlines() if ln.startswith("| return per episode |"))
-    assert f"{ret.mean():.1f}" in [c.strip() for c in row.split("|")]  # one run: its mean, no interval over seeds
-    figures = sorted(p.name for p in out.iterdir() if p.suffix in (".png", ".gif"))
-    assert len(figures) == 12 and "tiny_random_map.png" in figures
-    assert cli.main(["evaluate", str(tmp_path / "missing"), "--episodes", "3"]) == 1  # nothing evaluated
+    assert cli.main(["episode", str(runs["random"][0]), "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny_random_seed0_altitude.png", "tiny_random_seed0_episode.gif",
+                                                          "tiny_random_seed0_map.png"]
+    assert "map: " in printed and "episode_gif: " in printed
+    assert cli.main(["episode", str(tmp_path / "missing"), "--out", str(tmp_path)]) == 2
+    assert "missing" in capsys.readouterr().err

@@ -6,9 +6,9 @@ import pytest
 import torch
 from repo import REPO
 
+from uavmarl.benchmarks import flops as F
 from uavmarl.envs.config import load_env_config
 from uavmarl.envs.observation import obs_dim
-from uavmarl.evaluation import flops as F
 from uavmarl.models.nets import build_actor_net, build_q_net
 
 A = 7  # hover, +-x, +-y, +-z (docs/model.md §2.2)

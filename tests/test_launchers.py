@@ -1,6 +1,7 @@
 """Sweeps through the cluster launchers: the presets in configs/hydra/launcher/ compose to one CPU or
 one GPU per run, and a tiny two-run sweep through submitit (local executor) and through a local Ray
-instance lands in the same directory layout as the basic launcher's, which scripts/report.py reads.
+instance lands in the same directory layout as the basic launcher's, which scripts/results.py collect reads
+and its report shows.
 
 The tiny sweep is Random and Comp1, 4 episodes each (2 iterations of 2 worlds), on a 3-agent world of
 5 steps; its sizes are a trainer and an env config written beside the test (``-cd``), so that the
@@ -89,11 +90,14 @@ def check_sweep(sweep_dir: Path, basic: dict[str, set[str]]) -> None:
     assert got == basic
     assert set(got) == {f"env=tiny,method={m},num_envs=2,trainer=tiny" for m in METHODS}
     assert all(files == set(RUN_FILES) for files in got.values())
-    assert report.main([str(sweep_dir), "--episodes", "2", "--reps", "100"]) == 0
-    text = (sweep_dir / "report" / "report.md").read_text()
-    for label in ("Random", "Comp1"):  # trained to the end, found and evaluated
-        assert re.search(rf"\| tiny \| {label} \| 0 \| 4 \(of 4\) \| 1 \|", text), label
-    assert "None: every run is complete and readable." in text
+    results = sweep_dir.parent / "results"
+    proc = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "collect", str(sweep_dir), str(results),
+                           "--episodes", "2"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert "left out" not in proc.stderr  # every run trained to its end, found and evaluated
+    text = report.write_report([results], sweep_dir.parent / "report", reps=100).read_text()
+    for label in ("Random", "Comp1"):
+        assert re.search(rf"\| `env=tiny,method={label.lower()},num_envs=2,trainer=tiny` \| {label.lower()} \| 0 \|", text), label
 
 
 def launcher_config(preset: str):

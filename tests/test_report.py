@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
 import statistics
 import struct
 import subprocess
@@ -18,12 +17,10 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from hydra import compose, initialize_config_dir
 from repo import REPO
 
-from uavmarl.evaluation import aggregates, claims, curves, paper, report
+from uavmarl.evaluation import aggregates, claims, curves, paper, report, tables
 from uavmarl.evaluation.runs import Run, load_run, mean_ci95, scan_runs
-from uavmarl.training import train
 
 TINY = [
     "num_envs=4", "trainer.episodes=8", "trainer.updates_per_batch=1", "trainer.batch_size=16",
@@ -206,73 +203,41 @@ def test_methods_without_learning_are_reference_lines(tmp_path):
     assert math.isnan(curves.reference_level(runs, "eval/missing"))
 
 
-# ---------------------------------------------------------------- the report, stub evaluation
+# ---------------------------------------------------------------- the report of a hand-written results folder
 
 
-METHOD_RANK = {"random": 0, "spread": 1, "comp1": 2, "proposed": 3}  # the stub's returns: 1000 + 100 rank + seed ± 1
-STUB_T = 40
+METHOD_RANK = {"random": 0, "spread": 1, "comp1": 2, "proposed": 3}  # returns: 1000 + 100 rank + seed ± 1
+T = 40
 
 
-def stub_evaluate(run_dirs, *, episodes=100, seed=12345, views=("real",), untrained=True, device="cpu"):
-    """The interface of uavmarl.evaluation.records.evaluate with numbers set by hand: per run two
-    episodes of return ``1000 + 100 rank + seed - 1`` and ``+ 1``, agent ``m``'s return ``100 + m ∓ 1``
-    and QoS ``10 + m ∓ 0.5``, a battery of 0.6 at the end and 0.8 on average (untrained: 0.2 and
-    0.64), and ``t / 5`` UEs served by the agents at state ``t`` (1 by the non-agents)."""
-    from omegaconf import OmegaConf
-
-    from uavmarl.evaluation.records import Records
-
-    episodes_rows, steps_rows = [], []
-    for d in map(Path, run_dirs):
-        cfg = OmegaConf.load(d / "config.yaml")
-        method, learns = str(cfg.method.name), str(cfg.method.name) not in ("random", "spread")
-        labels = {"run": str(d), "env": str(cfg.env.name), "method": method, "seed": int(cfg.seed), "learns": learns,
-                  "view": "real", "actor": "x", "worlds_seed": seed, "checkpoint_episodes": 40}
-        for policy in ("trained", "untrained") if learns else ("trained",):
-            battery = (0.6, 0.8) if policy == "trained" else (0.2, 0.64)
-            for e, sign in enumerate((-1, 1)):
-                row = {**labels, "policy": policy, "episode": e, "return": 1000.0 + 100 * METHOD_RANK[method] + int(cfg.seed) + sign,
-                       "support_rate": 0.875, "qos_total": 42.0, "overlap": 0.25, "energy_final": battery[0],
-                       "energy_mean": battery[1], "discharged": 0.0, "leader_changed": 0.0}
-                row.update({f"return_agent{m}": 100.0 + m - sign for m in range(4)})
-                row.update({f"qos_agent{m}": 10.0 + m - sign / 2 for m in range(4)})
-                episodes_rows.append(row)
-                steps_rows += [{**labels, "policy": policy, "episode": e, "t": t, "served_by_agents": t / 5,
-                                "served_by_nonagents": 1.0, "energy": 1.0 - t / 100} for t in range(STUB_T + 1)]
-    return Records(pd.DataFrame(episodes_rows), pd.DataFrame(steps_rows), pd.DataFrame(columns=["run", "env", "method", "reason"]))
-
-
-def stub_write_figures(records, out_dir):
-    """The interface of uavmarl.evaluation.figures.write_figures: a small PNG per kind, an empty GIF."""
-    from matplotlib.figure import Figure
-
-    out_dir.mkdir(parents=True, exist_ok=True)
-    figures = {}
-    for env, method in records.groups:
-        stem = out_dir / f"{env}_{method}"
-        figures[(env, method)] = {}
-        for kind in ("map", "energy", "altitude"):
-            fig = Figure(figsize=(2, 2))
-            fig.subplots().plot([0, 1], [0, 1])
-            fig.savefig(f"{stem}_{kind}.png")
-            figures[(env, method)][kind] = Path(f"{stem}_{kind}.png")
-        Path(f"{stem}_episode.gif").write_bytes(b"GIF89a")
-        figures[(env, method)]["episode_gif"] = Path(f"{stem}_episode.gif")
-    return figures
-
-
-@pytest.fixture
-def stubbed(monkeypatch):
-    monkeypatch.setattr(report, "evaluate", stub_evaluate)
-    monkeypatch.setattr(report, "write_figures", stub_write_figures)
-
-
-def fake_checkpoint(run_dir: Path) -> None:
-    import torch
-
-    (run_dir / "checkpoints").mkdir()
-    torch.save({"method": {}, "config": (run_dir / "config.yaml").read_text(), "episodes": 40},
-               run_dir / "checkpoints" / "last.pt")
+def results_folder(root: Path, *, steps: bool = True) -> Path:
+    """A results folder as ``collect`` writes it, with numbers set by hand: per run two test episodes
+    of return ``1000 + 100 rank + seed - 1`` and ``+ 1``, agent ``m``'s return ``100 + m ∓ 1``, a battery of
+    0.6 at the end and 0.8 on average (untrained: 0.2 and 0.64), and in ``steps.csv`` ``t / 5`` UEs served
+    by the agents at state ``t`` (``t / 20`` each) and 1 by the non-agents."""
+    for method, rank in METHOD_RANK.items():
+        learns = method in ("proposed", "comp1")
+        for seed in (0, 1):
+            d = fake_run(root, "pomdp", method, seed, n_agents=4)
+            labels = {"env": "pomdp", "method": method, "seed": seed, "actor": "leader_commnet" if method == "proposed" else "dnn",
+                      "learns": learns, "worlds_seed": 20261218, "checkpoint_episodes": 40}
+            episodes, per_step = [], []
+            for policy in ("trained", "untrained") if learns else ("trained",):
+                battery = (0.6, 0.8) if policy == "trained" else (0.2, 0.64)
+                for e, sign in enumerate((-1, 1)):
+                    row = {"episode": e, "view": "real", "return": 1000.0 + 100 * rank + seed + sign, "support_rate": 0.875,
+                           "qos_total": 42.0, "overlap": 0.25, "energy_mean": battery[1], "energy_final": battery[0],
+                           "discharged": 0.0, "leader_changed": 0.0, "policy": policy, **labels}
+                    row.update({f"return_agent{m}": 100.0 + m - sign for m in range(4)})
+                    row.update({f"qos_agent{m}": 10.0 + m - sign / 2 for m in range(4)})
+                    episodes.append(row)
+                per_step += [{"view": "real", "t": t, "served_by_agents": t / 5, "served_by_nonagents": 1.0,
+                              **{f"served_agent{m}": t / 20 for m in range(4)}, "energy": battery[0] + (1 - battery[0]) * (1 - t / T),
+                              "policy": policy, **labels} for t in range(T + 1)]
+            pd.DataFrame(episodes).to_csv(d / "episodes.csv", index=False)
+            if steps:
+                pd.DataFrame(per_step).to_csv(d / "steps.csv", index=False)
+    return root
 
 
 def links(text: str) -> list[str]:
@@ -280,52 +245,48 @@ def links(text: str) -> list[str]:
 
 
 @pytest.mark.slow
-def test_report_with_stub_evaluation_compares_with_the_paper(tmp_path, stubbed, capsys):
-    root = tmp_path / "sweep"
-    for m in ("proposed", "comp1", "random", "spread"):
-        for s in (0, 1):
-            fake_checkpoint(fake_run(root, "pomdp", m, s, n_agents=4))
-    assert report.main([str(root), "--episodes", "3", "--reps", "200"]) == 0
-    text = (root / "report" / "report.md").read_text()
-    positions = [text.index(h + "\n") for h in report.SECTIONS]
+def test_the_report_reads_a_results_folder_and_plays_nothing(tmp_path, monkeypatch):
+    from uavmarl.evaluation import records
+
+    def played(*args, **kwargs):
+        raise AssertionError("the report played an episode")
+
+    monkeypatch.setattr(records, "evaluate", played)
+    monkeypatch.setattr(records, "play", played)
+    folder = results_folder(tmp_path / "NAME")
+    text = report.write_report([folder], tmp_path / "out", reps=200).read_text()
+    titles = ["## Learning curves", "## Headline", "## Per-agent return", "## Does communication matter?",
+              "## The orderings, tested", "## Every run", "## Aggregates over seeds (rliable)", "## Table IV",
+              "## Residual energy", "## Per-agent figures"]
+    positions = [text.index(t) for t in titles]
     assert positions == sorted(positions)
-    assert "| pomdp | Proposed | 0, 1 | 40 (of 40) | 2 |" in text
-    # the seed is the unit: Proposed's seeds score 1300 (1299, 1301) and 1301 (1300, 1302): mean 1300.5,
-    # sd sqrt(1/2), t(0.975, 1) = 12.706 -> ± 12.706 * 0.7071 / sqrt(2) = 6.35
-    assert "| return per episode | 1300.5 ± 6.4 | ≈ 1000 |" in text and "≈ 0.6" in text and "≈ 50" in text
-    # Table IV: ours next to the paper's, the Total row summing the listed steps
+    for link in links(text):
+        assert (tmp_path / "out" / link).is_file(), link
+    # the seed is the unit: Proposed's seeds score 1300 and 1301, t(0.975, 1) = 12.706 -> ± 12.706 * 0.7071 / sqrt(2) = 6.35
+    assert "| Proposed | 2 | 1300 / 1301 | 1300 ± 6 |" in text
+    assert "| Proposed | 2 | 1300.5 [1300.0, 1301.0] | 1300.5 [1300.0, 1301.0] |" in text  # rliable: mean, IQM
+    # Table IV: the mean over runs at t = 0, 5, ..., 40 beside the paper's, the Total row summing the listed steps
     assert "| 0 | 0.0 + 1.0 = 1.0 | 10 + 8 = 18 |" in text
     assert "| Total | 36.0 + 9.0 = 45.0 | 152 + 40 = 192 |" in text
-    assert "+231.6 %" in text and "+25.02 %" in text
-    assert "| pomdp | Proposed | 0.600 | 0.200 | +200.0 % | 0.800 | 0.640 | +25.0 % | +231.6 % / +25.02 % |" in text
-    # b4: episodes 102, 104 in each seed, so each seed's mean is 103 (QoS 13.0): over seeds ± 0
-    assert "| b4 | 103.0 ± 0.0 | 13.00 ± 0.00 | ≈ 400–450 |" in text
-    assert "animation of the same episode (GIF)](evaluation/pomdp_proposed_episode.gif)" in text and "| DNN |" in text
-    for link in links(text):
-        assert (root / "report" / link).exists(), link
-    assert "evaluation" in capsys.readouterr().err
-    # rliable's aggregates of the stub's per-run returns: two seeds each, 1000 + 100 rank + seed
-    agg = text[text.index(report.SECTIONS[3]):text.index(report.SECTIONS[4])]
-    assert "| Proposed | 2 | 1300.5 ± 6.4 | 1300.5 [1300.0, 1301.0] | 1300.5 [1300.0, 1301.0] |" in agg
-    assert "| Spread (reference) | 2 | 1100.5 ± 6.4 |" in agg
-    assert "| Proposed | — | 1.00 [1.00, 1.00] | 1.00 [1.00, 1.00] | 1.00 [1.00, 1.00] |" in agg  # P(row > column)
-    assert "| Random | 0.00 [0.00, 0.00] | 0.00 [0.00, 0.00] | — | 0.00 [0.00, 0.00] |" in agg  # below all others
-    # the reference method is a row of every table, with no untrained baseline and no paper column
-    assert "| pomdp | Spread (reference) | 0, 1 | 40 (of 40) | 2 |" in text
-    assert "| pomdp | Spread (reference) | — | — | — | — | — | — | — |" in text  # residual energy
-    final = text[text.index(report.SECTIONS[2]):text.index(report.SECTIONS[3])]
-    assert "| Random | paper | Spread (reference) |\n" in final
-    assert "| Random end | Spread (reference) end |\n" in final  # no untrained (step 0) column for either
-    for kind in ("iqm", "profile", "improvement"):
-        assert f"(figures/pomdp_{kind}.png)" in agg
-    # the paper's claims: Proposed [1300, 1301] against Comp1 [1200, 1201]: the difference 100, Welch's
-    # dof (0.25 + 0.25)^2 / (0.25^2 + 0.25^2) = 2, t(0.975, 2) = 4.303 -> ± 4.303 * sqrt(0.5) = 3.04; an
-    # equal support rate is not separated; Comp2 has no runs, so its claims are left out
-    tested = text[text.index(report.SECTIONS[4]):text.index(report.SECTIONS[5])]
-    assert ("| POMDP (partial observation) | return per episode | Proposed > Comp1 | Fig. 3(a): Proposed ≈ 1,000, "
-            "Comp1 ≈ 900 | 1300.5 ± 6.4 (2) | 1200.5 ± 6.4 (2) | 100.0 ± 3.0 | 1.00 | **shown** |") in tested
-    assert "| support rate τ | Proposed > Comp1 |" in tested and "**not separated**" in tested
-    assert "Comp2" not in tested
+    # residual energy: 0.6 against 0.2 at the end (+200 %), 0.8 against 0.64 on average (+25 %); none for a reference
+    assert "| pomdp | Proposed | 0.600 | 0.200 | +200.0 % | 0.800 | 0.640 | +25.0 % |" in text
+    assert "| pomdp | Spread (reference) | 0.600 |" not in text
+    assert "(figures/pomdp_proposed_served.png)" in text and "(figures/pomdp_return.png)" in text
+
+
+@pytest.mark.slow
+def test_a_folder_collected_before_steps_were_kept_is_reported_without_table_iv(tmp_path):
+    text = report.write_report([results_folder(tmp_path / "old", steps=False)], tmp_path / "out", reps=50).read_text()
+    assert "no `steps.csv`" in text and "## Table IV:" not in text and "| Proposed | 2 | 1300 / 1301 | 1300 ± 6 |" in text
+
+
+def test_a_report_of_a_missing_or_empty_folder_fails_clearly(tmp_path):
+    (tmp_path / "empty").mkdir()
+    for folder, why in (("nope", "no run folder holds"), ("empty", "no run folder holds")):
+        proc = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "report", str(tmp_path / folder),
+                               "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 2 and why in proc.stderr, proc.stderr
+    assert not (tmp_path / "out" / "report.md").exists()
 
 
 @pytest.mark.slow
@@ -384,124 +345,14 @@ def test_claim_verdicts_against_hand_computations():
 
 
 def test_claims_tested_only_where_the_sweep_has_both_methods():
-    runs = pd.DataFrame([{"env": "pomdp", "method": m, "return": v} for m, values in (("proposed", [3.0, 4.0]), ("comp1", [1.0, 2.0]))
-                         for v in values] + [{"env": "fomdp", "method": "proposed", "return": 5.0}])
-    found = claims.verdicts(runs, paper.CLAIMS)
-    assert [(v.claim.env, v.claim.higher, v.claim.lower, v.claim.metric) for v in found] == [("pomdp", "proposed", "comp1", "return")]
+    df = pd.DataFrame([{"env": "pomdp", "method": m, "seed": i, "run": f"{m}_{i}", "view": "real", "return": v, "support_rate": 0.5}
+                       for m, values in (("proposed", [3.0, 4.0]), ("comp1", [1.0, 2.0])) for i, v in enumerate(values)]
+                      + [{"env": "fomdp", "method": "proposed", "seed": 0, "run": "f", "view": "real", "return": 5.0, "support_rate": 0.5}])
+    rows = [line for line in tables.claims(df, paper.CLAIMS) if line.startswith("| POMDP") or line.startswith("| FOMDP")]
+    assert [r.split(" | ")[1] for r in rows] == ["Proposed > Comp1 (return)", "Proposed > Comp1 (support_rate)"]
     assert {(c.env, c.higher, c.lower) for c in paper.CLAIMS if c.metric == "return"} >= {
         ("pomdp", "proposed", "comp1"), ("pomdp", "proposed", "comp2"), ("pomdp", "comp1", "comp2")}
     assert all(c.relation in (">", "≈") for c in paper.CLAIMS)
-
-
-# ---------------------------------------------------------------- the report on a tiny trained sweep
-
-
-def compose_cfg(*overrides: str):
-    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base=None):
-        return compose("config", overrides=[*TINY, *overrides])
-
-
-def set_seed(run_dir: Path, seed: int) -> None:
-    cfg = (run_dir / "config.yaml").read_text()
-    (run_dir / "config.yaml").write_text(re.sub(r"(?m)^seed: \d+$", f"seed: {seed}", cfg))
-
-
-@pytest.fixture(scope="module")
-def tiny_sweep(tmp_path_factory):
-    """2 methods x 2 seeds of real tiny training, plus three broken copies of a run."""
-    root = tmp_path_factory.mktemp("sweep")
-    for m in ("proposed", "comp1"):
-        for s in (0, 1):
-            train(compose_cfg(f"method={m}", f"seed={s}"), root / f"{m}_{s}")
-    good = root / "proposed_0"
-    no_cfg = root / "bad_no_config"
-    shutil.copytree(good, no_cfg)
-    (no_cfg / "config.yaml").unlink()
-    truncated = root / "bad_truncated"
-    shutil.copytree(root / "comp1_1", truncated)
-    set_seed(truncated, 8)
-    csv_text = (truncated / "metrics.csv").read_text()
-    cut = csv_text.index("8,train/return,") + len("8,train/ret")
-    (truncated / "metrics.csv").write_text(csv_text[:cut])  # cut mid-line by a crash
-    with open(truncated / "metrics.csv", "a") as f:
-        f.write("\n%%garbage%%\n")
-    corrupt = root / "bad_corrupt_ckpt"
-    shutil.copytree(root / "comp1_0", corrupt)
-    set_seed(corrupt, 9)
-    (corrupt / "checkpoints" / "last.pt").write_bytes(b"this is not a torch checkpoint")
-    return root
-
-
-@pytest.fixture(scope="module")
-def tiny_report(tiny_sweep):
-    """The report of the tiny sweep, with the real evaluation."""
-    import contextlib
-    import io
-
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        rc = report.main([str(tiny_sweep), "--episodes", "2", "--reps", "200", "--out", str(tiny_sweep / "out")])
-    return rc, (tiny_sweep / "out" / "report.md").read_text(), err.getvalue()
-
-
-@pytest.mark.slow
-def test_tiny_sweep_report_has_every_section_and_only_existing_links(tiny_sweep, tiny_report):
-    rc, text, err = tiny_report
-    assert rc == 0
-    positions = [text.index(h + "\n") for h in report.SECTIONS]
-    assert positions == sorted(positions)
-    runs_found = text[positions[0]:positions[1]]
-    assert re.search(r"\| pomdp_tiny \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
-    found = links(text)
-    assert len(found) > 20
-    for link in found:
-        assert not Path(link).is_absolute()
-        assert (tiny_sweep / "out" / link).exists(), link
-    for q in QUANTITIES:  # every learning curve is linked
-        assert f"figures/pomdp_tiny_{q}.png" in found and f"figures/pomdp_tiny_binned_{q}.png" in found
-    assert "figures/pomdp_tiny_return_per_agent_eval.png" in found
-    assert "evaluating" in err and "wrote" in err
-
-
-@pytest.mark.slow
-def test_bad_run_dirs_are_named_and_the_rest_reported(tiny_sweep, tiny_report):
-    rc, text, err = tiny_report
-    runs_found = text[text.index(report.SECTIONS[0]):text.index(report.SECTIONS[1])]
-    expected = {
-        "bad_no_config/config.yaml": "missing",
-        "bad_truncated/metrics.csv": "unreadable row(s) skipped",
-        "bad_corrupt_ckpt/checkpoints/last.pt": "unreadable checkpoint",
-    }
-    for file, why in expected.items():
-        assert re.search(re.escape(file) + r".*" + re.escape(why), runs_found), file
-        assert str(tiny_sweep / file) in err, file
-    assert "2 unreadable row(s)" in runs_found  # the cut line and the garbage line
-    assert "partial run, trained 4 of 8 episodes" in runs_found  # its last train step was cut off
-    # the good runs and the truncated one (its checkpoint is fine) are evaluated; the corrupt one is not
-    assert re.search(r"\| pomdp_tiny \| Comp1 \| 0, 1, 8, 9 \| 8, 8, 4, 8 \(of 8\) \| 3 \|", runs_found)
-    assert "appears 2 times" not in runs_found
-    assert re.search(r"\| pomdp_tiny \| Proposed \| 0, 1 \| 8 \(of 8\) \| 2 \|", runs_found)
-    final = text[text.index(report.SECTIONS[2]):text.index(report.SECTIONS[3])]
-    # a world of its own name is not the paper's: no paper column beside it (the paper's column: test above)
-    assert "| return per episode |" in final and "≈ 1000" not in final
-
-
-@pytest.mark.slow
-def test_empty_or_missing_sweep_dir_fails_clearly(tmp_path, capsys):
-    empty = tmp_path / "empty"
-    empty.mkdir()
-    assert report.main([str(empty)]) == 2
-    assert "no run directory found" in capsys.readouterr().err
-    assert not (empty / "report").exists() or not any((empty / "report").iterdir())
-    only_bad = tmp_path / "only_bad"
-    (only_bad / "run").mkdir(parents=True)
-    (only_bad / "run" / "metrics.csv").write_text("step,name,value\n")
-    assert report.main([str(only_bad)]) == 1
-    assert "config.yaml: missing" in capsys.readouterr().err
-    assert "`run/config.yaml`: missing" in (only_bad / "report" / "report.md").read_text()
-    proc = subprocess.run([sys.executable, str(REPO / "scripts" / "report.py"), str(tmp_path / "nope")],
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 2 and "nope: no such directory" in proc.stderr
 
 
 def test_load_run_records_unreadable_rows(tmp_path):
@@ -511,39 +362,3 @@ def test_load_run_records_unreadable_rows(tmp_path):
     r = load_run(d)
     assert len(r.problems) == 1 and "4 unreadable row(s)" in r.problems[0] and str(d / "metrics.csv") in r.problems[0]
     assert r.metrics["train/return"][16] == pytest.approx((16 + 0 + 6) / 10) and r.episodes == 40 and r.trained == 40
-
-
-@pytest.mark.slow
-def test_communication_section_probes_the_leader_and_comp1_is_its_control(tiny_report):
-    """The report's "Does communication matter?": Comp1's leader reads only its own row, so every
-    drop is exactly 0 and no action changes; Proposed's row is there with its own numbers."""
-    rc, text, _ = tiny_report
-    section = text[text.index("## Does communication matter?"):]
-    section = section[:section.index("\n## ")]
-    comp1 = next(line for line in section.splitlines() if line.startswith("| Comp1 |"))
-    cells = [c.strip() for c in comp1.strip("|").split("|")]
-    assert int(cells[1]) == 3  # seeds 0, 1 and the truncated copy's 8 (its checkpoint loads); the corrupt one is not evaluated
-    assert all(c in ("0.0 ± 0.0", "0.0", "-0.0 ± 0.0") for c in cells[4:]), cells
-    assert any(line.startswith("| Proposed |") for line in section.splitlines())
-
-
-@pytest.mark.slow
-def test_final_results_numbers_are_a_raw_recount_of_greedy_episodes(tiny_sweep, tiny_report):
-    """The report's "return per episode" for Proposed: each seed's checkpoint played greedily in
-    the report's 2 evaluation worlds (seed 12345), rewards summed from the raw rollout by hand,
-    pooled over seeds and episodes; the table shows that number."""
-    from uavmarl.evaluation.loading import load_trained
-    from uavmarl.evaluation.records import play
-
-    _, text, _ = tiny_report
-    episodes = []
-    for seed in (0, 1):
-        cfg, method = load_trained(tiny_sweep / f"proposed_{seed}")
-        reward = play(cfg, method, episodes=2, seed=12345)[0]["next", "agents", "reward"]
-        episodes += [float(reward[e].sum()) for e in range(2)]
-    section = text[text.index("## Final results"):]
-    header = next(ln for ln in section.splitlines() if ln.startswith("| metric |"))
-    row = next(ln for ln in section.splitlines() if ln.startswith("| return per episode |"))
-    column = [c.strip() for c in header.split("|")].index("Proposed")
-    shown = [c.strip() for c in row.split("|")][column]
-    assert shown.startswith(f"{sum(episodes) / len(episodes):.1f} ±"), (shown, episodes)

@@ -50,8 +50,8 @@ def records_of(cfg, method, *, episodes: int, seed: int, view: str = "real") -> 
 
 
 def run_records(run_dir: Path, *, episodes: int, seed: int) -> pd.DataFrame:
-    """What ``scripts/results.py collect`` evaluates of one run: every view of its trained policy."""
-    return evaluate([run_dir], episodes=episodes, seed=seed, views=VIEWS, untrained=False).episodes.drop(columns="run")
+    """What ``scripts/results.py collect`` evaluates of one run: every view of its trained policy and its untrained network."""
+    return evaluate([run_dir], episodes=episodes, seed=seed, views=VIEWS).episodes.drop(columns="run")
 
 
 def test_leader_view_replaces_only_the_others_rows():
@@ -139,10 +139,12 @@ def test_collect_keeps_the_small_files_and_no_checkpoint(collected):
     root, dest = collected
     for run in ("proposed_0", "proposed_1", "comp1_0", "comp1_1"):
         names = {p.name for p in (dest / run).iterdir()}
-        assert names == {"config.yaml", "metrics.csv", "provenance.yaml", RunDir.EPISODES}, run
+        assert names == {"config.yaml", "metrics.csv", "provenance.yaml", RunDir.EPISODES, RunDir.STEPS}, run
     df = tables.load(dest)
     assert set(df["view"]) == {"real", "shuffled", "zeroed"}
-    assert len(df) == 4 * 3 * 4  # runs x views x episodes
+    assert len(df) == 4 * (3 + 1) * 4  # runs x (views of the trained network + the untrained one) x episodes
+    steps = tables.load(dest, name=RunDir.STEPS)
+    assert len(steps) == 4 * 2 * (T + 1)  # runs x (trained, untrained) x states t = 0..T
     # the same records as evaluating the run directly
     again = run_records(root / "proposed_1", episodes=4, seed=5)
     mine = df[df["run"] == "proposed_1"].drop(columns="run").reset_index(drop=True)
@@ -158,7 +160,7 @@ def test_records_on_the_validation_worlds_are_the_trainers_final_evaluation(coll
     table = run_records(root / "proposed_0", episodes=cfg.trainer.final_eval_envs, seed=cfg.trainer.final_eval_seed)
     logged = pd.read_csv(root / "proposed_0" / "metrics.csv")
     final = logged[logged["name"] == "final/return"]["value"].iloc[-1]
-    assert table[table["view"] == "real"]["return"].mean() == pytest.approx(final, rel=1e-5)
+    assert table[(table["view"] == "real") & (table["policy"] == "trained")]["return"].mean() == pytest.approx(final, rel=1e-5)
 
 
 @pytest.mark.slow
@@ -168,7 +170,7 @@ def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
                          capture_output=True, text=True, cwd=REPO)
     assert out.returncode == 0, out.stderr
     df = pd.concat(pd.read_csv(f) for f in dest.glob(f"*/{RunDir.EPISODES}"))
-    real = df[df["view"] == "real"]
+    real = df[(df["view"] == "real") & (df["policy"] == "trained")]
     for method, label in (("proposed", "Proposed"), ("comp1", "Comp1")):
         per_seed = real[real["method"] == method].groupby("seed")["return"].mean()
         row = next(line for line in out.stdout.splitlines() if line.startswith(f"| {label} | 2 |"))
@@ -181,6 +183,31 @@ def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
     row = next(line for line in comm.splitlines() if line.startswith("| Proposed |"))
     assert f"| {drop:.1f} ± " in row
     assert "Made from:" in out.stdout
+
+
+@pytest.mark.slow
+def test_the_report_of_a_collected_folder_shows_its_tables_and_figures(collected, tmp_path):
+    """``results.py report`` on what ``collect`` wrote: the tables are those ``tables`` prints, every
+    link is a file it drew, and Comp1's leader, which reads only its own row, is the probe's control
+    (every drop exactly 0)."""
+    _, dest = collected
+    run = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "report", str(dest), "--out", str(tmp_path),
+                          "--reps", "50"], capture_output=True, text=True, cwd=REPO)
+    assert run.returncode == 0, run.stderr
+    text = (tmp_path / "report.md").read_text()
+    printed = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(dest)],
+                             capture_output=True, text=True, cwd=REPO).stdout
+    headline = printed[printed.index("| method | seeds |"):printed.index("#### Per-agent")].strip()
+    assert headline in text
+    found = re.findall(r"\]\(([^)]+)\)", text)
+    assert len(found) == 10 + 3 + 2 * 3 and all((tmp_path / link).is_file() for link in found)  # curves, rliable, groups
+    for kind in ("served", "energy", "per_agent"):
+        assert f"figures/tiny_proposed_{kind}.png" in found
+    comm = text[text.index("## Does communication matter?"):]
+    comp1 = next(line for line in comm.splitlines() if line.startswith("| Comp1 |"))
+    assert all(c.strip() in ("0.0 ± 0.0", "-0.0 ± 0.0") for c in comp1.strip("|").split("|")[4:]), comp1
+    energy = text[text.index("## Residual energy"):]
+    assert "| tiny | Proposed |" in energy and "| tiny | Comp1 |" in energy  # the untrained network was collected
 
 
 @pytest.mark.slow
@@ -227,7 +254,7 @@ def test_the_papers_orderings_are_tested_against_the_dueling_comp1_in_both_envs(
 def test_tables_of_an_empty_folder_fail_clearly(tmp_path):
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(tmp_path)],
                          capture_output=True, text=True, cwd=REPO)
-    assert out.returncode == 2 and "no run folder holds an episodes.csv" in out.stderr
+    assert out.returncode == 2 and "no run folder holds episodes.csv" in out.stderr
 
 
 def test_seeds_for_a_gap_against_the_t_quantiles():

@@ -64,7 +64,7 @@ def test_optuna_study_maximises_the_held_out_return(tmp_path, method):
 def test_studies_table_lists_each_study_trial_by_trial(tmp_path):
     """``scripts/results.py studies`` prints a table per study: its finished trials in order, with their
     values and parameters, the best in bold; a failed trial is left out."""
-    from uavmarl.evaluation import studies
+    from uavmarl import tuning as studies
 
     storage = f"sqlite:///{tmp_path}/optuna.db"
     values = {"proposed": [900.0, 950.0, None, 925.0], "comp1": [800.0, 780.0]}
@@ -106,7 +106,7 @@ def test_frozen_config_is_its_studys_best_trial(path):
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    from uavmarl.evaluation import studies
+    from uavmarl import tuning as studies
     from uavmarl.training.config import validate_train_config  # registers the schema the configs name
 
     method = path.stem.removeprefix("tuned_")
@@ -124,6 +124,6 @@ def test_frozen_config_is_its_studys_best_trial(path):
 def test_every_study_has_a_frozen_config():
     if not STUDIES.exists():
         pytest.skip("no tuning study kept")
-    from uavmarl.evaluation import studies
+    from uavmarl import tuning as studies
 
     assert sorted(studies.trials(STUDIES)) == sorted(p.stem.removeprefix("tuned_") for p in FROZEN)

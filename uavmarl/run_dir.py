@@ -3,8 +3,8 @@
 Training writes ``config.yaml`` (the composed config), ``metrics.csv`` (``step,name,value``),
 ``provenance.yaml`` (commit, dirty tree, versions), ``tb/`` (TensorBoard) and
 ``checkpoints/last.pt`` with its replay buffer beside it (``uavmarl.training.checkpoint``); a results
-folder keeps ``config.yaml``, ``metrics.csv``, ``provenance.yaml`` and ``episodes.csv`` (the run's
-greedy episodes on the test worlds) per run. Standard library only, so that reading runs needs no
+folder keeps ``config.yaml``, ``metrics.csv``, ``provenance.yaml``, ``episodes.csv`` (the run's
+greedy episodes on the test worlds) and ``steps.csv`` (their means per time step) per run. Standard library only, so that reading runs needs no
 torch.
 """
 from __future__ import annotations
@@ -23,6 +23,7 @@ class RunDir:
     METRICS = "metrics.csv"
     PROVENANCE = "provenance.yaml"
     EPISODES = "episodes.csv"
+    STEPS = "steps.csv"
     CHECKPOINTS = "checkpoints"
     LAST = "last.pt"
     KEPT = (CONFIG, METRICS, PROVENANCE)  # what a results folder keeps of a run, beside its episodes
@@ -42,6 +43,7 @@ class RunDir:
     metrics = property(lambda self: self.path / self.METRICS)
     provenance = property(lambda self: self.path / self.PROVENANCE)
     episodes = property(lambda self: self.path / self.EPISODES)
+    steps = property(lambda self: self.path / self.STEPS)
     checkpoints = property(lambda self: self.path / self.CHECKPOINTS)
     last_checkpoint = property(lambda self: self.path / self.CHECKPOINTS / self.LAST)
     tb = property(lambda self: self.path / "tb")

@@ -23,7 +23,7 @@ from rliable import plot_utils
 
 from uavmarl.evaluation.plots_episode import DPI, save_png
 
-REPS = 1000  # bootstrap replications (`scripts/report.py --reps`)
+REPS = 1000  # bootstrap replications (`scripts/results.py report --reps`)
 N_TAUS = 51  # thresholds of a performance profile
 PROFILE_SIZE = (7.0, 4.5)  # inches: 700 x 450 px
 INTERVAL_ROW_IN, IMPROVEMENT_ROW_IN = 0.45, 0.45  # height per method / per pair, inches

@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
 from rliable import metrics as rly_metrics
 
 from uavmarl.evaluation.paper import Claim
@@ -56,16 +55,3 @@ def judge(claim: Claim, higher: list[float], lower: list[float]) -> Verdict:
         outcome = "not level" if abs(d.mean) > d.ci else "not separated"
     return Verdict(claim, x, y, runs, p, d, outcome)
 
-
-def verdicts(runs: pd.DataFrame, claims: tuple[Claim, ...]) -> list[Verdict]:
-    """The verdict on each claim whose env and two methods ``runs`` (one row per run: ``env``,
-    ``method`` and the metrics) holds, in ``claims``' order; a claim on a metric ``runs`` lacks is
-    left out."""
-    out = []
-    for c in claims:
-        if c.metric not in runs:
-            continue
-        a, b = (runs[(runs["env"] == c.env) & (runs["method"] == m)][c.metric].dropna().tolist() for m in (c.higher, c.lower))
-        if a and b:
-            out.append(judge(c, a, b))
-    return out

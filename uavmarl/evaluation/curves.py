@@ -165,7 +165,8 @@ def env_order(envs) -> list[str]:
 
 
 def method_order(methods) -> list[str]:
-    return sorted(methods, key=lambda m: (METHODS.index(m) if m in METHODS else len(METHODS), m))
+    """``methods`` once each, in the paper's order (:data:`METHODS`), then the others by name."""
+    return sorted(set(methods), key=lambda m: (METHODS.index(m) if m in METHODS else len(METHODS), m))
 
 
 def _label(method: str, n: int) -> str:

@@ -69,11 +69,12 @@ def pixel_size(size: tuple[float, float], dpi: int = DPI) -> tuple[int, int]:
 # ----------------------------------------------------------------------------- curves
 
 
-def plot_energy(trained: np.ndarray, untrained: np.ndarray | None, path: Path, *, title: str, dt_s: float,
+def plot_energy(trained: np.ndarray, untrained: np.ndarray | None, path: Path, *, title: str,
                 trained_label: str = "trained (greedy)") -> Path:
-    """Agents' mean residual energy over an episode, mean ± 95 % CI band over episodes.
+    """Agents' mean residual energy over an episode, mean ± 95 % CI band over runs (seeds).
 
-    ``trained``/``untrained``: ``[E, T+1]`` battery fractions at ``t = 0..T``."""
+    ``trained``/``untrained``: ``[runs, T+1]`` battery fractions at ``t = 0..T``, each row a run's
+    mean over its episodes."""
     fig = _figure(ENERGY_SIZE)
     ax = fig.add_subplot()
     for curves, label, style in ((trained, trained_label, "-"), (untrained, "untrained (initial network)", "--")):
@@ -83,18 +84,18 @@ def plot_energy(trained: np.ndarray, untrained: np.ndarray | None, path: Path, *
         t = np.arange(len(mean))
         line, = ax.plot(t, 100 * mean, style, lw=2, label=f"{label}: final {100 * mean[-1]:.1f} %, mean {100 * mean[1:].mean():.1f} %")
         ax.fill_between(t, 100 * (mean - half), 100 * (mean + half), color=line.get_color(), alpha=0.2, lw=0)
-    ax.set_xlabel(f"time step t (Δt = {dt_s:g} s)")
+    ax.set_xlabel("time step t")
     ax.set_ylabel("residual energy [% of battery]")
     ax.set_ylim(0, 102)
     ax.set_xlim(0, trained.shape[1] - 1)
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower left", fontsize=9, title=f"mean ± 95 % CI over {trained.shape[0]} episodes", title_fontsize=9)
+    ax.legend(loc="lower left", fontsize=9, title=f"mean ± 95 % CI over {trained.shape[0]} run(s)", title_fontsize=9)
     ax.set_title(title)
     return save_png(fig, path)
 
 
 def _mean_ci_rows(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Column means of ``x [E, T]`` and the half-widths of their 95 % Student-t intervals."""
+    """Column means of ``x [runs, T]`` and the half-widths of their 95 % Student-t intervals."""
     from uavmarl.evaluation.runs import mean_ci95
 
     cols = [mean_ci95([float(v) for v in x[:, t]]) for t in range(x.shape[1])]
@@ -156,7 +157,7 @@ def plot_per_agent(returns: Sequence[tuple[float, float]], qos: Sequence[tuple[f
 
 
 def plot_served(per_agent: np.ndarray, nonagents: np.ndarray, path: Path, *, title: str, leader: int | None = None) -> Path:
-    """UEs served at each state ``t = 0..T`` (mean over episodes), stacked: each agent, then
+    """UEs served at each state ``t = 0..T`` (mean over runs), stacked: each agent, then
     the non-agents ("remain" in the paper). ``per_agent [T+1, M]``, ``nonagents [T+1]``."""
     t = np.arange(per_agent.shape[0])
     M = per_agent.shape[1]
@@ -165,7 +166,7 @@ def plot_served(per_agent: np.ndarray, nonagents: np.ndarray, path: Path, *, tit
     ax.stackplot(t, *per_agent.T, nonagents, colors=[agent_colour(m) for m in range(M)] + [UE_BY_NONAGENT], alpha=0.8,
                  labels=[agent_label(m, leader) for m in range(M)] + ["non-agents"])
     ax.set_xlabel("time step t")
-    ax.set_ylabel("UEs served (mean over episodes)")
+    ax.set_ylabel("UEs served (mean over runs)")
     ax.set_xlim(0, t[-1])
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))

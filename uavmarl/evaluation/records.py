@@ -8,8 +8,9 @@ table, printout, report section and figure of the evaluation is a view
   last checkpoint; ``untrained``: the same network as initialised before training) and per
   ``view`` the leader has of the other agents (below), with the episode metrics of
   :func:`uavmarl.envs.metrics.episode_values`;
-- ``steps``: one row per state ``t = 0..T`` of each episode on the real view: the UEs served by
-  the agents, by each agent and by the non-agents, and the agents' mean battery fraction;
+- ``steps``: one row per run, ``policy`` and state ``t = 0..T`` on the real view: the UEs served by
+  the agents, by each agent and by the non-agents, and the agents' mean battery fraction, each the
+  mean over the run's episodes;
 - ``skipped``: the runs that could not be evaluated, and why.
 
 The **protocol** separates choosing from reporting: the trainer's ``final/*`` worlds
@@ -50,7 +51,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -63,7 +64,7 @@ from uavmarl.envs import UAVBSEnv
 from uavmarl.envs.config import load_env_config
 from uavmarl.envs.metrics import episode_values
 from uavmarl.envs.rollout import greedy_episodes
-from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, energy_curves, episode_record, served_counts
+from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, energy_curves, served_counts
 from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
 from uavmarl.methods import Method, method_class
 from uavmarl.models import LeaderFollowerNet
@@ -193,26 +194,15 @@ def episode_rows(rollout: TensorDictBase, policy: LeaderViewPolicy, n_agents: in
 
 
 def step_rows(rollout: TensorDictBase, n_agents: int) -> pd.DataFrame:
-    """One row per episode and state ``t = 0..T`` (``t = 0``: after reset) of a real-view rollout: ``served_by_agents``,
-    ``served_by_nonagents``, ``served_agent{m}`` (UEs) and ``energy`` (the agents' mean battery
-    fraction)."""
+    """One row per state ``t = 0..T`` (``t = 0``: after reset) of a real-view rollout: the means over its
+    episodes of ``served_by_agents``, ``served_by_nonagents``, ``served_agent{m}`` (UEs) and ``energy``
+    (the agents' mean battery fraction)."""
     by_agents, by_nonagents, per_agent = served_counts(rollout, n_agents)
-    E, T1 = by_agents.shape
-    rows = {"episode": torch.arange(E).repeat_interleave(T1).numpy(), "view": "real", "t": torch.arange(T1).repeat(E).numpy(),
-            "served_by_agents": by_agents.reshape(-1).numpy(), "served_by_nonagents": by_nonagents.reshape(-1).numpy()}
-    rows.update({f"served_agent{m}": per_agent[..., m].reshape(-1).numpy() for m in range(n_agents)})
-    rows["energy"] = energy_curves(rollout).reshape(-1).numpy()
+    rows = {"view": "real", "t": range(by_agents.shape[1]), "served_by_agents": by_agents.mean(0).numpy(),
+            "served_by_nonagents": by_nonagents.mean(0).numpy()}
+    rows.update({f"served_agent{m}": per_agent[..., m].mean(0).numpy() for m in range(n_agents)})
+    rows["energy"] = energy_curves(rollout).mean(0).numpy()
     return pd.DataFrame(rows)
-
-
-@dataclass
-class FirstEpisode:
-    """The first real-view episode of a group's first run, for the maps and the animation."""
-
-    cfg: DictConfig
-    path: Path
-    checkpoint_episodes: int
-    states: dict[str, Any]  # uavmarl.evaluation.episodes.episode_record
 
 
 @dataclass
@@ -225,7 +215,6 @@ class Records:
     episodes: pd.DataFrame
     steps: pd.DataFrame
     skipped: pd.DataFrame  # run, env, method, reason
-    first: dict[tuple[str, str], FirstEpisode] = field(default_factory=dict)
 
     @property
     def groups(self) -> list[tuple[str, str]]:
@@ -248,7 +237,7 @@ def evaluate(run_dirs: list[Path], *, episodes: int = 100, seed: int = 12345, vi
         if view not in VIEWS:
             raise ValueError(f"views: each must be one of {list(VIEWS)}, got {view!r}")
     frames: dict[str, list[pd.DataFrame]] = {"episodes": [], "steps": []}
-    skipped, first, agents_of = [], {}, {}
+    skipped, agents_of = [], {}
     for i, path in enumerate(map(Path, run_dirs), start=1):
         tic = time.perf_counter()
         try:
@@ -273,15 +262,13 @@ def evaluate(run_dirs: list[Path], *, episodes: int = 100, seed: int = 12345, vi
             frames["episodes"].append(episode_rows(rollout, policy, M).assign(policy=name, **labels))
             if view == "real":
                 frames["steps"].append(step_rows(rollout, M).assign(policy=name, **labels))
-                if name == "trained" and group not in first:
-                    first[group] = FirstEpisode(cfg, path, ckpt_episodes, episode_record(rollout, 0))
         real = frames["episodes"][-len(plays)]
         log.info("[%d/%d] %s seed %s (%s): return %.1f, support rate %.3f, final energy %.1f %% (%.1f s)",
                  i, len(run_dirs), "/".join(group), cfg.seed, path, real["return"].mean(), real["support_rate"].mean(),
                  100 * real["energy_final"].mean(), time.perf_counter() - tic)
     concat = {k: pd.concat(v, ignore_index=True) if v else pd.DataFrame(columns=["run", "env", "method", "policy", "view"])
               for k, v in frames.items()}
-    return Records(concat["episodes"], concat["steps"], pd.DataFrame(skipped, columns=["run", "env", "method", "reason"]), first)
+    return Records(concat["episodes"], concat["steps"], pd.DataFrame(skipped, columns=["run", "env", "method", "reason"]))
 
 
 def _load(path: Path, device: str) -> tuple[DictConfig, Method, int]:

@@ -146,22 +146,12 @@ def load_run(run_dir: Path, *, require_metrics: bool = True) -> Run:
     return Run(run_dir, method, env, seed, metrics, episodes, problems, algorithm)
 
 
-def find_runs(root: Path) -> list[Run]:
-    """Every run under ``root`` (a run directory or a sweep directory)."""
-    return [load_run(p) for p in find_run_dirs(root)]
-
-
-def run_dirs_under(root: Path) -> list[Path]:
-    """Directories under ``root`` (or ``root`` itself) that look like run directories: holding
-    a ``config.yaml``, a ``metrics.csv``, a ``checkpoints/`` folder or a Hydra job's ``.hydra/``."""
-    return find_run_dirs(root, started=True)
-
-
 def scan_runs(root: Path, exclude: Path | None = None) -> tuple[list[Run], list[tuple[Path, str]]]:
-    """Every readable run under ``root`` and ``(run_dir, reason)`` for each that is not,
-    the reason naming the bad file; directories under ``exclude`` are left out."""
+    """Every readable run under ``root`` (or ``root`` itself; a directory holding a ``config.yaml``, a
+    ``metrics.csv``, a ``checkpoints/`` folder or a Hydra job's ``.hydra/``) and ``(run_dir, reason)``
+    for each that is not, the reason naming the bad file; directories under ``exclude`` are left out."""
     runs, unreadable = [], []
-    for d in run_dirs_under(root):
+    for d in find_run_dirs(root, started=True):
         if exclude is not None and Path(exclude).resolve() in (d.resolve(), *d.resolve().parents):
             continue
         try:

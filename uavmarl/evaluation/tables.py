@@ -4,7 +4,7 @@ pandas frame of every evaluation episode of every run of a sweep (``episodes``),
 
 Each run (seed) is one value: its mean over the test episodes. Means are over seeds with a
 95 % Student-t CI (:func:`uavmarl.evaluation.runs.mean_ci95`); the paper's orderings are judged
-by :func:`uavmarl.evaluation.claims.judge` (separated when the two CIs do not overlap), and
+by :func:`uavmarl.evaluation.claims.judge` (on the Welch 95 % interval of the difference), and
 ``seeds for 20`` is the smallest number of seeds per method at which two CIs of the pooled
 spread over seeds ``s`` would not overlap for a 20-point gap: ``2 t_{0.975, n-1} s / sqrt(n) <= 20``.
 """
@@ -18,13 +18,12 @@ import scipy.stats
 
 from uavmarl.evaluation import paper
 from uavmarl.evaluation.claims import EQUIVALENCE, judge
-from uavmarl.evaluation.curves import METHODS, label_of
+from uavmarl.evaluation.curves import label_of, method_order
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.records import TEST_SEED
 from uavmarl.evaluation.views import agent_columns, markdown, mean_pm, per_run, select
 from uavmarl.run_dir import RunDir
 
-ORDER = METHODS  # the report's order
 GAP = EQUIVALENCE["return"]  # the gap the "seeds for 20" column is for: the bound of a level claim
 # the orderings of communication asked of this sweep, and the paper's orderings of the return again with
 # the critic whose every advantage reads the own observation (``critic.advantage: own``: ``*_own``)
@@ -53,16 +52,16 @@ TUNED_CLAIMS = tuple(Claim(c.metric, c.env, c.higher + "_tuned", c.lower + "_tun
 ) + (Claim("return", "pomdp", "comp1_dueling", "comp1", ">", "a dueling Q-network beats plain DQN"),)
 
 
-def load(*folders: Path) -> pd.DataFrame:
-    """Every run's ``episodes.csv`` under ``folders`` in one frame, with a ``run`` column: the run's
-    folder name, after its results folder's name (``NAME/run``) when there are several;
-    ``FileNotFoundError`` when a folder holds none, ``ValueError`` when two folders hold one method
-    in one env (its seeds would be pooled across sweeps)."""
+def load(*folders: Path, name: str = RunDir.EPISODES) -> pd.DataFrame:
+    """Every run's ``name`` table (``episodes.csv``, or ``steps.csv``) under ``folders`` in one frame,
+    with a ``run`` column: the run's folder name, after its results folder's name (``NAME/run``) when
+    there are several; ``FileNotFoundError`` when a folder holds none, ``ValueError`` when two
+    folders hold one method in one env (its seeds would be pooled across sweeps)."""
     frames, home = [], {}
     for folder in map(Path, folders):
-        files = sorted(folder.glob(f"*/{RunDir.EPISODES}"))
+        files = sorted(folder.glob(f"*/{name}"))
         if not files:
-            raise FileNotFoundError(f"{folder}: no run folder holds an {RunDir.EPISODES} (made by scripts/results.py collect)")
+            raise FileNotFoundError(f"{folder}: no run folder holds {name} (made by scripts/results.py collect)")
         prefix = f"{folder.name}/" if len(folders) > 1 else ""
         frames.append(pd.concat([pd.read_csv(f).assign(run=prefix + f.parent.name) for f in files], ignore_index=True))
         for env, method in frames[-1][["env", "method"]].drop_duplicates().itertuples(index=False):
@@ -70,10 +69,6 @@ def load(*folders: Path) -> pd.DataFrame:
                 raise ValueError(f"{method} in {env} is in both {home[env, method]} and {folder}: "
                                  "a method's seeds must come from one folder")
     return pd.concat(frames, ignore_index=True)
-
-
-def _order(methods) -> list[str]:
-    return sorted(set(methods), key=lambda m: (ORDER.index(m) if m in ORDER else len(ORDER), m))
 
 
 def seeds_for_gap(a: list[float], b: list[float], gap: float = GAP) -> str:
@@ -93,7 +88,7 @@ def headline(df: pd.DataFrame) -> list[str]:
     out = []
     for env, by_env in seeds.groupby("env", sort=True):
         rows = []
-        for method in _order(by_env["method"]):
+        for method in method_order(by_env["method"]):
             r = by_env[by_env["method"] == method].sort_values("seed")
             rows.append([label_of(method), str(len(r)), " / ".join(f"{v:.0f}" for v in r["return"]),
                          mean_pm(r["return"]), mean_pm(r["support_rate"], ".3f"), mean_pm(r["overlap"], ".2f")])
@@ -109,7 +104,7 @@ def per_agent(df: pd.DataFrame) -> list[str]:
     out = []
     for env, by_env in seeds.groupby("env", sort=True):
         rows = []
-        for method in _order(by_env["method"]):
+        for method in method_order(by_env["method"]):
             r = by_env[by_env["method"] == method]
             cells = [mean_pm(r[c].dropna()) for c in cols]
             rows.append([label_of(method)] + cells)
@@ -132,7 +127,7 @@ def communication(df: pd.DataFrame) -> list[str]:
     real, leader, out = per_run(df), agent_columns(df)[-1], []
     for env, by_env in real.groupby("env", sort=True):
         rows = []
-        for method in _order(by_env["method"]):
+        for method in method_order(by_env["method"]):
             r = by_env[by_env["method"] == method].set_index("run")
             if not (df[(df["method"] == method) & (df["env"] == env)]["view"] != "real").any():
                 continue

@@ -3,7 +3,7 @@ numbers every printout, report section and figure of the evaluation shows.
 
 The seed is the unit of every interval: each run is one value, its mean over its episodes
 (:func:`per_run`), and a group's interval is over its runs (:func:`over_seeds`, :func:`per_agent`;
-none with one run). Means over episodes remain where a figure draws a curve (:func:`served`). A CI
+none with one run); a curve over time (:func:`served`) is the mean over runs too. A CI
 is the half-width of the 95 % Student-t interval (:func:`ci95`). Energies are battery
 fractions in ``[0, 1]``, gains in %.
 """
@@ -81,9 +81,9 @@ def per_agent(episodes: pd.DataFrame) -> pd.DataFrame:
 
 def served(steps: pd.DataFrame, *, policy: str = "trained") -> pd.DataFrame:
     """Per group and state ``t`` (index ``env``, ``method``, ``t``; ``t = 0..T`` up to the group's
-    shortest episode): the mean over episodes of the UEs served by the agents (``agents``), by the
-    non-agents (``nonagents``), by each agent (``agent{m}``) and of the agents' battery fraction
-    (``energy``)."""
+    shortest episode): the mean over runs (each its mean over episodes, as ``steps`` holds it) of the
+    UEs served by the agents (``agents``), by the non-agents (``nonagents``), by each agent
+    (``agent{m}``) and of the agents' battery fraction (``energy``)."""
     rows = select(steps, policy=policy)
     shortest = rows.groupby([*GROUP, "run"], sort=False)["t"].max().groupby(GROUP, sort=False).min().rename("T")
     rows = rows.join(shortest, on=GROUP)

@@ -8,7 +8,7 @@ Needs BenchMARL 1.5.2 (torchrl 0.11.1, tensordict 0.11.0) in its own venv; see R
 discrete-action algorithms run on it (MAPPO, IPPO, MASAC, ISAC, QMIX, VDN, IQL).
 
 :func:`run_experiment` runs one BenchMARL experiment and writes, beside BenchMARL's own output
-(``benchmarl/``), what ``uavmarl.evaluation.runs.load_run`` and ``scripts/report.py`` read:
+(``benchmarl/``), what ``uavmarl.evaluation.runs.load_run`` reads:
 ``config.yaml`` (``method.name = benchmarl_<algorithm>``, ``env``, ``seed``,
 ``trainer.episodes``; BenchMARL's settings under ``method.benchmarl`` and
 ``trainer.experiment``) and ``metrics.csv`` (long format ``step,name,value``, step = training
