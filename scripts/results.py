@@ -32,8 +32,9 @@ from pathlib import Path
 
 from uavmarl import tuning
 from uavmarl.evaluation import aggregates, doc_figures, observability, tables
+from uavmarl.evaluation.episodes import TEST_EPISODES, TEST_SEED
 from uavmarl.evaluation.figures import episode_figures
-from uavmarl.evaluation.records import TEST_EPISODES, TEST_SEED, VIEWS, evaluate
+from uavmarl.evaluation.records import VIEWS, evaluate
 from uavmarl.evaluation.report import commits, write_report
 from uavmarl.evaluation.runs import scan_runs
 from uavmarl.run_dir import RunDir

@@ -97,9 +97,9 @@ def test_records_return_is_the_raw_reward_sum_and_a_dnn_leader_ignores_the_view(
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         rollout = env.rollout(T, method.eval_policy, break_when_any_done=False)
     rewards = rollout.get(("next", "agents", "reward")).squeeze(-1)  # [E, T, M]
-    torch.testing.assert_close(torch.tensor(real["return"].to_numpy()), rewards.sum((1, 2)), rtol=1e-5, atol=1e-4)
+    torch.testing.assert_close(torch.tensor(real["return"].to_numpy()), rewards.sum((1, 2)), rtol=1e-5, atol=1e-4, check_dtype=False)
     for m in range(M):
-        torch.testing.assert_close(torch.tensor(real[f"return_agent{m}"].to_numpy()), rewards[..., m].sum(1), rtol=1e-5, atol=1e-4)
+        torch.testing.assert_close(torch.tensor(real[f"return_agent{m}"].to_numpy()), rewards[..., m].sum(1), rtol=1e-5, atol=1e-4, check_dtype=False)
     for view in ("shuffled", "zeroed"):
         other = records_of(cfg, method, episodes=3, seed=11, view=view)
         assert (other["leader_changed"] == 0).all()

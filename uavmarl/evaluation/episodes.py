@@ -1,5 +1,7 @@
-"""What is measured on greedy evaluation episodes (played by :func:`uavmarl.evaluation.records.play`),
-and the uniform random policy of a method without one.
+"""What is measured on greedy evaluation episodes (played by :func:`uavmarl.evaluation.records.play`,
+or by a BenchMARL policy in :mod:`uavmarl.integrations.benchmarl`), the test worlds they are
+played in, and the uniform random policy of a method without one. Torch only, so that BenchMARL's
+venv writes the same tables.
 
 Shapes: ``E`` episodes, ``T`` steps, ``M`` agents, ``K`` non-agents, ``N`` UEs. A rollout is a
 TensorDict ``[E, T]``: the root holds the state *before* step ``t+1`` (index 0: the state
@@ -13,9 +15,15 @@ from typing import Any
 import torch
 from tensordict import TensorDictBase
 
+from uavmarl.envs.metrics import episode_values
 from uavmarl.envs.world import N_ACTIONS
 
 RANDOM_SEED_OFFSET = 7919  # the random policy's own generator: seed + this
+TEST_SEED = 20261218  # the test worlds: reported, never tuned on
+TEST_EPISODES = 200
+# the per-episode metrics of a row (uavmarl.envs.metrics.episode_values), beside return_agent{m}, qos_agent{m}
+COLUMNS = ("return", "support_rate", "qos_total", "overlap", "energy_mean", "energy_final", "discharged",
+           "served_by_agents", "served_by_nonagents")
 
 
 class UniformRandomPolicy:
@@ -64,4 +72,23 @@ def episode_record(rollout: TensorDictBase, index: int = 0) -> dict[str, Any]:
     return out
 
 
-__all__ = ["UniformRandomPolicy", "energy_curves", "episode_record", "served_counts", "states"]
+def episode_columns(rollout: TensorDictBase, n_agents: int) -> dict[str, list[float]]:
+    """One value per episode of ``rollout [E, T]``: :data:`COLUMNS`, then ``return_agent{m}`` and
+    ``qos_agent{m}`` (:func:`uavmarl.envs.metrics.episode_values`)."""
+    values = episode_values(rollout, n_agents)
+    out = {k: values[k].cpu().tolist() for k in COLUMNS}
+    for name in ("return_agent", "qos_agent"):
+        out.update({f"{name}{m}": col.cpu().tolist() for m, col in enumerate(values[name].T)})
+    return out
+
+
+def step_columns(rollout: TensorDictBase, n_agents: int) -> dict[str, list[float]]:
+    """One value per state ``t = 0..T`` (``t = 0``: after reset), the mean over the episodes of
+    ``rollout``: ``t``, ``served_by_agents``, ``served_by_nonagents``, ``served_agent{m}`` (UEs) and
+    ``energy`` (the agents' mean battery fraction)."""
+    by_agents, by_nonagents, per_agent = served_counts(rollout, n_agents)
+    out = {"t": list(range(by_agents.shape[1])), "served_by_agents": by_agents.mean(0).tolist(),
+           "served_by_nonagents": by_nonagents.mean(0).tolist()}
+    out.update({f"served_agent{m}": per_agent[..., m].mean(0).tolist() for m in range(n_agents)})
+    out["energy"] = energy_curves(rollout).mean(0).tolist()
+    return out

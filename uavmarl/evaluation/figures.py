@@ -18,9 +18,9 @@ import pandas as pd
 from uavmarl.envs.config import load_env_config
 from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation import views
-from uavmarl.evaluation.episodes import episode_record
+from uavmarl.evaluation.episodes import TEST_SEED, episode_record
 from uavmarl.evaluation.loading import load_trained_checkpoint
-from uavmarl.evaluation.records import TEST_SEED, play
+from uavmarl.evaluation.records import play
 
 # the figures of a group, in the report's order: kind -> what it shows
 FIGURE_KINDS = {

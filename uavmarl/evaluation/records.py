@@ -15,7 +15,7 @@ table, printout, report section and figure of the evaluation is a view
 
 The **protocol** separates choosing from reporting: the trainer's ``final/*`` worlds
 (``trainer.final_eval_seed``) are the *validation* set, the objective of tuning and of every
-decision; the *test* worlds (:data:`TEST_SEED`, :data:`TEST_EPISODES`) are evaluated only by
+decision; the *test* worlds (:data:`uavmarl.evaluation.episodes.TEST_SEED`, ``TEST_EPISODES``) are evaluated only by
 ``scripts/results.py collect`` for the tables that are reported, and by nothing else.
 
 The **leader-view probe** asks whether the leader (agent ``M - 1``, the CommNet of Proposed) uses
@@ -62,9 +62,8 @@ from tensordict import TensorDictBase
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.envs.config import load_env_config
-from uavmarl.envs.metrics import episode_values
 from uavmarl.envs.rollout import greedy_episodes
-from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, energy_curves, served_counts
+from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, episode_columns, step_columns
 from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
 from uavmarl.methods import Method, method_class
 from uavmarl.models import LeaderFollowerNet
@@ -73,14 +72,9 @@ from uavmarl.training.checkpoint import upgrade_config
 
 log = logging.getLogger(__name__)
 
-TEST_SEED = 20261218  # the test worlds: reported, never tuned on
-TEST_EPISODES = 200
 VIEWS = ("real", "shuffled", "zeroed")
 INTERVENTIONS = 8  # other worlds whose rows the leader hears at each state, for the causal influence
 OBS, ACTION, LOGITS = ("agents", "observation"), ("agents", "action"), ("agents", "logits")
-# the per-episode metrics of a row (uavmarl.envs.metrics.episode_values), beside return_agent{m}, qos_agent{m}
-COLUMNS = ("return", "support_rate", "qos_total", "overlap", "energy_mean", "energy_final", "discharged",
-           "served_by_agents", "served_by_nonagents")
 UNKNOWN = "unknown"  # env and method of a run whose config cannot be read
 
 
@@ -173,17 +167,14 @@ def play(cfg: DictConfig, method: Method, *, episodes: int, seed: int, view: str
 
 
 def episode_rows(rollout: TensorDictBase, policy: LeaderViewPolicy, n_agents: int) -> pd.DataFrame:
-    """One row per episode of ``rollout``: ``episode``, ``view``, :data:`COLUMNS`, ``return_agent{m}``,
-    ``qos_agent{m}``, ``entropy_agent{m}`` (the policy's mean entropy over the steps, nats; NaN
-    without logits: Comp1, the references), ``leader_changed``, ``followers_changed``,
-    ``leader_influence`` and ``follower_influence`` (module docstring)."""
-    values = episode_values(rollout, n_agents)
+    """One row per episode of ``rollout``: ``episode``, ``view``, the columns of
+    :func:`uavmarl.evaluation.episodes.episode_columns`, ``entropy_agent{m}`` (the policy's mean
+    entropy over the steps, nats; NaN without logits: Comp1, the references), ``leader_changed``,
+    ``followers_changed``, ``leader_influence`` and ``follower_influence`` (module docstring)."""
     E = rollout.batch_size[0]
-    rows: dict[str, Any] = {"episode": range(E), "view": policy.view}
-    rows.update({k: values[k].numpy() for k in COLUMNS})
+    rows: dict[str, Any] = {"episode": range(E), "view": policy.view, **episode_columns(rollout, n_agents)}
     entropy = torch.stack(policy.entropy, 1).mean(1).cpu() if policy.entropy else torch.full((E, n_agents), float("nan"))
-    for name, per_agent in (("return_agent", values["return_agent"]), ("qos_agent", values["qos_agent"]), ("entropy_agent", entropy)):
-        rows.update({f"{name}{m}": col.numpy() for m, col in enumerate(per_agent.T)})
+    rows.update({f"entropy_agent{m}": col.numpy() for m, col in enumerate(entropy.T)})
     changed = torch.stack(policy.changed, 1).float().mean(1).cpu()  # [E, M]
     rows["leader_changed"] = changed[:, -1].numpy()
     rows["followers_changed"] = changed[:, :-1].mean(-1).numpy()
@@ -194,15 +185,8 @@ def episode_rows(rollout: TensorDictBase, policy: LeaderViewPolicy, n_agents: in
 
 
 def step_rows(rollout: TensorDictBase, n_agents: int) -> pd.DataFrame:
-    """One row per state ``t = 0..T`` (``t = 0``: after reset) of a real-view rollout: the means over its
-    episodes of ``served_by_agents``, ``served_by_nonagents``, ``served_agent{m}`` (UEs) and ``energy``
-    (the agents' mean battery fraction)."""
-    by_agents, by_nonagents, per_agent = served_counts(rollout, n_agents)
-    rows = {"view": "real", "t": range(by_agents.shape[1]), "served_by_agents": by_agents.mean(0).numpy(),
-            "served_by_nonagents": by_nonagents.mean(0).numpy()}
-    rows.update({f"served_agent{m}": per_agent[..., m].mean(0).numpy() for m in range(n_agents)})
-    rows["energy"] = energy_curves(rollout).mean(0).numpy()
-    return pd.DataFrame(rows)
+    """One row per state ``t = 0..T`` of a real-view rollout: :func:`uavmarl.evaluation.episodes.step_columns`."""
+    return pd.DataFrame({"view": "real", **step_columns(rollout, n_agents)})
 
 
 @dataclass
