@@ -14,7 +14,9 @@
 seed 20261218, 200 worlds, never used to choose anything), with the leader-view probe and the
 untrained network beside the trained one, and writes ``results/NAME/<run>/`` with its
 ``config.yaml``, ``metrics.csv``, ``provenance.yaml``, ``episodes.csv`` and ``steps.csv`` (no
-checkpoint); a run that has not trained to its end is named and left out. Every other command reads
+checkpoint); a run that has not trained to its end is named and left out. A run without a
+checkpoint that already holds those two tables of the same worlds (a BenchMARL run, which plays
+them itself in its own venv: ``scripts/run_benchmarl.py``) is kept as it is. Every other command reads
 those files: ``tables`` prints the Markdown tables of ``uavmarl.evaluation.tables`` and the commits
 the runs were made from (given several folders, their runs together, each named ``NAME/run``);
 ``report`` writes them with the learning curves, rliable's aggregates, Table IV, the residual energy
@@ -29,6 +31,8 @@ import shutil
 import sys
 import time
 from pathlib import Path
+
+import pandas as pd
 
 from uavmarl import tuning
 from uavmarl.evaluation import aggregates, doc_figures, observability, tables
@@ -50,25 +54,34 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
         return 2
     dest.mkdir(parents=True, exist_ok=True)
     for i, run in enumerate(runs, 1):
-        out = dest / run.path.relative_to(sweep).as_posix().replace("/", "_")
+        rel = run.path.relative_to(sweep).as_posix()
+        out = dest / (run.path.resolve().name if rel == "." else rel.replace("/", "_"))  # a sweep that is one run
         if run.partial:
             print(f"results: [{i}/{len(runs)}] {run.path}: not finished, left out", file=sys.stderr, flush=True)
             continue
         if new_only and (out / RunDir.EPISODES).exists():
             continue
         tic = time.perf_counter()
-        records = evaluate([run.path], episodes=episodes, seed=seed, views=VIEWS, device=device)
-        if len(records.skipped):
-            print(f"results: [{i}/{len(runs)}] {run.path}: left out ({records.skipped['reason'].iloc[0]})", file=sys.stderr, flush=True)
-            continue
-        table = records.episodes.drop(columns="run")  # the folder names the run
+        own = RunDir(run.path)
+        if not own.last_checkpoint.exists() and own.episodes.exists() and own.steps.exists():
+            table, steps = pd.read_csv(own.episodes), pd.read_csv(own.steps)  # played by another framework (BenchMARL)
+            if set(table["worlds_seed"]) != {seed} or len(table) != episodes:
+                print(f"results: [{i}/{len(runs)}] {run.path}: left out (its own episodes.csv holds {len(table)} worlds of "
+                      f"seed {sorted(set(table['worlds_seed']))}, not {episodes} of seed {seed})", file=sys.stderr, flush=True)
+                continue
+        else:
+            records = evaluate([run.path], episodes=episodes, seed=seed, views=VIEWS, device=device)
+            if len(records.skipped):
+                print(f"results: [{i}/{len(runs)}] {run.path}: left out ({records.skipped['reason'].iloc[0]})", file=sys.stderr, flush=True)
+                continue
+            table, steps = records.episodes.drop(columns="run"), records.steps.drop(columns="run")  # the folder names the run
         out.mkdir(exist_ok=True)
         for name in RunDir.KEPT:
             if (run.path / name).exists():
                 shutil.copy2(run.path / name, out / name)
         table.to_csv(out / RunDir.EPISODES, index=False, float_format="%.6g")
-        records.steps.drop(columns="run").to_csv(out / RunDir.STEPS, index=False, float_format="%.6g")
-        real = table[table["view"] == "real"]["return"].mean()
+        steps.to_csv(out / RunDir.STEPS, index=False, float_format="%.6g")
+        real = table[(table["view"] == "real") & (table["policy"] == "trained")]["return"].mean()
         print(f"results: [{i}/{len(runs)}] {run.path}: return {real:.1f} on {episodes} worlds of seed {seed} "
               f"({time.perf_counter() - tic:.0f} s) -> {out}", file=sys.stderr, flush=True)
     return 0

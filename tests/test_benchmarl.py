@@ -1,5 +1,6 @@
 """The BenchMARL task (BenchMARL 1.5.2, torchrl 0.11): the env under this torchrl, the task's
-specs and transforms, config errors, and tiny experiments whose run directory the report reads.
+specs and transforms, config errors, and tiny experiments whose run directory holds the test-world
+tables that collect keeps.
 Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"); skipped elsewhere."""
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from torchrl.envs import TransformedEnv  # noqa: E402
 from torchrl.envs.utils import check_env_specs  # noqa: E402
 
 from uavmarl.envs import UAVBSEnv  # noqa: E402
+from uavmarl.evaluation.episodes import TEST_EPISODES, TEST_SEED  # noqa: E402
 from uavmarl.evaluation.runs import load_run  # noqa: E402
 from uavmarl.integrations import benchmarl as bm  # noqa: E402
 
@@ -105,7 +107,7 @@ def test_script_reads_override_values_as_yaml():
         _script()._pairs(["lr"], "-e")
 
 
-def test_tiny_mappo_run_via_the_script_writes_a_run_the_report_reads(tmp_path, capsys):
+def test_tiny_mappo_run_via_the_script_writes_its_curves_and_test_worlds(tmp_path, capsys):
     script = _script()
     args = ["--threads", "1", "--out", str(tmp_path / "run"), "--seed", "3"] + [f"-e{k}={v}" for k, v in TINY_ON.items()]
     assert script.main(args) == 0
@@ -120,6 +122,21 @@ def test_tiny_mappo_run_via_the_script_writes_a_run_the_report_reads(tmp_path, c
         assert 0.0 <= run.at("eval/support_rate", step) <= 1.0
         per_agent = sum(run.at(f"eval/return_agent{m}", step) for m in range(M))
         assert run.at("eval/return", step) == pytest.approx(per_agent, rel=1e-4)
+    # its greedy policy on the test worlds, in the tables collect writes
+    import csv
+
+    with open(tmp_path / "run" / "episodes.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == TEST_EPISODES and {r["worlds_seed"] for r in rows} == {str(TEST_SEED)}
+    assert list(rows[0])[:3] == ["episode", "view", "return"] and rows[0]["method"] == "benchmarl_mappo"
+    for r in rows:
+        assert float(r["return"]) == pytest.approx(sum(float(r[f"return_agent{m}"]) for m in range(M)), rel=1e-4, abs=1e-3)
+        assert 0.0 <= float(r["support_rate"]) <= 1.0 and r["env"] == "pomdp" and r["policy"] == "trained"
+    with open(tmp_path / "run" / "steps.csv") as f:
+        steps = list(csv.DictReader(f))
+    assert [int(r["t"]) for r in steps] == list(range(T + 1)) and float(steps[0]["energy"]) == 1.0
+    provenance = (tmp_path / "run" / "provenance.yaml").read_text()
+    assert "benchmarl: 1.5.2" in provenance and "torchrl: 0.11" in provenance
     # BenchMARL's own evaluation record: its return is the mean over agents, ours the sum
     seeds = _bench_json(tmp_path / "run")["mappo"]["seed_3"]
     evals = {v["step_count"] // T: v["return"] for k, v in seeds.items() if k.startswith("step_")}
@@ -140,6 +157,25 @@ def test_tiny_qmix_run(tmp_path):
     method = OmegaConf.load(tmp_path / "q" / "config.yaml").method
     assert method.benchmarl.algorithm == "qmix" and "algorithm" not in method  # not one of uavmarl's own
     assert method.benchmarl.algorithm_config.mixing_embed_dim == 32
+    with open(tmp_path / "q" / "episodes.csv") as f:
+        assert f.readline().strip().endswith("policy,env,method,seed,actor,learns,worlds_seed,checkpoint_episodes")
+        assert f.readline().strip().endswith(f"trained,pomdp+n_ues=10,benchmarl_qmix,1,qmix,True,{TEST_SEED},16")
+
+
+def test_the_test_tables_are_those_of_the_same_policy_in_the_same_worlds():
+    """``test_tables`` of a fixed policy (every agent hovers) equals the project's own columns of
+    that policy in ``UAVBSEnv(seed=TEST_SEED)``: the worlds collect plays."""
+    from tensordict.nn import TensorDictModule
+
+    from uavmarl.evaluation.episodes import episode_columns, step_columns
+
+    hover = TensorDictModule(lambda obs: torch.zeros(obs.shape[:-1], dtype=torch.long), in_keys=[("agents", "observation")],
+                             out_keys=[("agents", "action")])
+    env_cfg = bm.UAVBSTask.POMDP.get_from_yaml().env_config()
+    episodes, steps = bm.test_tables(hover, env_cfg, episodes=3)
+    rollout = UAVBSEnv(env_cfg, num_envs=3, seed=TEST_SEED).rollout(T, hover, break_when_any_done=False)
+    assert episodes == {"episode": [0, 1, 2], "view": ["real"] * 3, **episode_columns(rollout, M)}
+    assert steps == {"view": ["real"] * (T + 1), **step_columns(rollout, M)}
 
 
 @pytest.mark.parametrize("kwargs,match", [

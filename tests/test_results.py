@@ -24,10 +24,10 @@ from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation import paper, tables
 from uavmarl.evaluation.curves import label_of
 from uavmarl.evaluation.records import VIEWS, LeaderViewPolicy, episode_rows, evaluate, leader_view, play
+from uavmarl.provenance import provenance
 from uavmarl.run_dir import RunDir
 from uavmarl.training import train
 from uavmarl.training.factory import build_training
-from uavmarl.training.provenance import provenance
 
 M, T = 3, 8
 TINY = [
@@ -311,3 +311,32 @@ def test_collect_leaves_out_a_run_that_did_not_finish(collected, tmp_path):
     assert out.returncode == 0, out.stderr
     assert "cut: not finished, left out" in out.stderr
     assert not (tmp_path / "res" / "cut").exists()
+
+
+def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path):
+    """A BenchMARL run (no uavmarl checkpoint; its own episodes.csv and steps.csv of the test worlds, as
+    scripts/run_benchmarl.py writes them) is kept as it is; one of other worlds is named and left out."""
+    from uavmarl.evaluation.episodes import TEST_SEED
+
+    def benchmarl_run(name: str, worlds_seed: int) -> None:
+        d = tmp_path / "sweep" / name
+        d.mkdir(parents=True)
+        (d / "config.yaml").write_text("seed: 3\nenv:\n  name: pomdp\nmethod:\n  name: benchmarl_mappo\n  framework: benchmarl\n"
+                                       "trainer:\n  episodes: 16\n")
+        (d / "metrics.csv").write_text("step,name,value\n8,train/return,1\n16,train/return,2\n")
+        labels = dict(policy="trained", env="pomdp", method="benchmarl_mappo", seed=3, actor="mappo", learns=True,
+                      worlds_seed=worlds_seed, checkpoint_episodes=16)
+        pd.DataFrame([{"episode": e, "view": "real", "return": 100.0 + e, **labels} for e in range(4)]).to_csv(d / RunDir.EPISODES, index=False)
+        pd.DataFrame([{"view": "real", "t": t, "served_by_agents": 1.0, "served_by_nonagents": 0.0, "energy": 1.0, **labels}
+                      for t in range(3)]).to_csv(d / RunDir.STEPS, index=False)
+
+    benchmarl_run("mappo", TEST_SEED)
+    benchmarl_run("elsewhere", 7)
+    out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "collect", str(tmp_path / "sweep"),
+                          str(tmp_path / "res"), "--episodes", "4"], capture_output=True, text=True, cwd=REPO)
+    assert out.returncode == 0, out.stderr
+    assert "mappo: return 101.5 on 4 worlds" in out.stderr
+    assert "elsewhere: left out (its own episodes.csv holds 4 worlds of seed [7]" in out.stderr
+    assert sorted(p.name for p in (tmp_path / "res").iterdir()) == ["mappo"]
+    df = tables.load(tmp_path / "res")
+    assert df["return"].tolist() == [100.0, 101.0, 102.0, 103.0] and set(df["method"]) == {"benchmarl_mappo"}

@@ -24,6 +24,7 @@ import csv
 import dataclasses
 import math
 import time
+from importlib import metadata
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
@@ -36,8 +37,11 @@ from torchrl.data import Composite
 from torchrl.envs import EnvBase, ExcludeTransform, Transform
 
 from uavmarl.envs import UAVBSEnv, load_env_config
+from uavmarl.envs.config import scenario_name
 from uavmarl.envs.metrics import episode_means as project_means
 from uavmarl.envs.metrics import episode_values
+from uavmarl.evaluation.episodes import TEST_EPISODES, TEST_SEED, episode_columns, step_columns
+from uavmarl.provenance import write_provenance
 from uavmarl.run_dir import RunDir
 from uavmarl.schema import CONFIG_DIR
 
@@ -265,6 +269,35 @@ class MetricsCallback(Callback):
         self._write([(self.episodes, k, v) for k, v in self.last_eval.items()])
 
 
+# ----------------------------------------------------------------------------- the test worlds
+
+
+def test_tables(policy: Callable, env_cfg: Mapping[str, Any], *, episodes: int = TEST_EPISODES, seed: int = TEST_SEED,
+                device: Any = "cpu") -> tuple[dict[str, list], dict[str, list]]:
+    """``policy`` played greedily (deterministic actions) in the ``episodes`` worlds of ``seed`` (the test
+    worlds of ``scripts/results.py collect``: the same ``UAVBSEnv(env_cfg, seed=seed)``): the columns of
+    its per-episode and per-step tables (:mod:`uavmarl.evaluation.episodes`)."""
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    env = UAVBSEnv(dict(env_cfg), num_envs=episodes, device=device, seed=seed)
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        rollout = env.rollout(int(env_cfg["episode_steps"]), policy=policy, break_when_any_done=False, auto_cast_to_device=True)
+    rollout = rollout.to("cpu")
+    return ({"episode": list(range(episodes)), "view": ["real"] * episodes, **episode_columns(rollout, env.n_agents)},
+            {"view": ["real"] * (rollout.batch_size[1] + 1), **step_columns(rollout, env.n_agents)})
+
+
+def write_table(path: Path, columns: Mapping[str, list], labels: Mapping[str, Any]) -> Path:
+    """``columns`` (equal lengths) and the constant ``labels`` as a CSV file, as ``collect`` writes one."""
+    n = len(next(iter(columns.values())))
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow([*columns, *labels])
+        for i in range(n):
+            w.writerow([f"{v[i]:.6g}" if isinstance(v[i], float) else v[i] for v in columns.values()] + list(labels.values()))
+    return path
+
+
 # ----------------------------------------------------------------------------- runner
 
 # BenchMARL's defaults (benchmarl/conf/experiment/base_experiment.yaml) except for these: the
@@ -315,6 +348,7 @@ def run_experiment(
     experiment_overrides: Mapping[str, Any] | None = None,
     algorithm_overrides: Mapping[str, Any] | None = None,
     env_overrides: Mapping[str, Any] | None = None,
+    test_episodes: int = TEST_EPISODES,
 ) -> dict[str, float]:
     """Run one BenchMARL experiment on the uavbs task and write ``run_dir`` (see the module
     docstring). ``algorithm``: a key of ``benchmarl.algorithms.algorithm_config_registry``
@@ -322,7 +356,10 @@ def run_experiment(
     critic); ``experiment_overrides``: fields of BenchMARL's ``ExperimentConfig`` over
     :data:`RUN_DEFAULTS`; ``algorithm_overrides``: fields of the algorithm's config;
     ``env_overrides``: keys of ``configs/env/pomdp.yaml``. ``max_n_frames`` must be a multiple
-    of ``evaluation_interval``, so that the last iteration is evaluated. Returns the last
+    of ``evaluation_interval``, so that the last iteration is evaluated. At the end the greedy
+    policy plays ``test_episodes`` test worlds (:func:`test_tables`) into ``episodes.csv`` and
+    ``steps.csv``, so that ``scripts/results.py collect`` keeps the run beside the paper's methods;
+    ``provenance.yaml`` records the commit and every package of the venv. Returns the last
     ``eval/*`` metrics."""
     from benchmarl.algorithms import algorithm_config_registry
     from benchmarl.experiment import Experiment, ExperimentConfig
@@ -374,6 +411,7 @@ def run_experiment(
     }
     (run_dir / "benchmarl").mkdir(parents=True, exist_ok=True)
     OmegaConf.save(OmegaConf.create(config), RunDir(run_dir).config)
+    write_provenance(run_dir, packages=tuple(sorted({d.metadata["Name"] for d in metadata.distributions()})))
     metrics_path = RunDir(run_dir).metrics
     if metrics_path.exists():
         metrics_path.unlink()  # a fresh run in this directory
@@ -382,4 +420,9 @@ def run_experiment(
                             config=exp_cfg, critic_model_config=model_config_registry[model].get_from_yaml(),
                             callbacks=[callback])
     experiment.run()
+    episodes, steps = test_tables(experiment.policy, env_cfg, episodes=test_episodes, device=device)
+    labels = {"policy": "trained", "env": scenario_name(env_cfg), "method": config["method"]["name"], "seed": int(seed),
+              "actor": algorithm, "learns": True, "worlds_seed": TEST_SEED, "checkpoint_episodes": frames // T}
+    write_table(RunDir(run_dir).episodes, episodes, labels)
+    write_table(RunDir(run_dir).steps, steps, labels)
     return dict(callback.last_eval)

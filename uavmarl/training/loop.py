@@ -41,6 +41,7 @@ from uavmarl.envs.config import scenario_name
 from uavmarl.envs.metrics import episode_metrics
 from uavmarl.envs.rollout import greedy_episodes
 from uavmarl.methods import Method, build_method, expand_done_to_agents
+from uavmarl.provenance import write_provenance
 from uavmarl.run_dir import RunDir
 from uavmarl.training.checkpoint import (
     dump_buffer,
@@ -55,7 +56,6 @@ from uavmarl.training.checkpoint import (
 from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
 from uavmarl.training.logger import RunLogger
-from uavmarl.training.provenance import write_provenance
 from uavmarl.training.threads import resolve_num_threads
 
 

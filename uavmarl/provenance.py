@@ -24,15 +24,15 @@ def _git(*args: str, cwd: Path) -> str | None:
     return out.stdout.strip() if out.returncode == 0 else None
 
 
-def provenance(source: Path | None = None) -> dict:
+def provenance(source: Path | None = None, packages: tuple[str, ...] = PACKAGES) -> dict:
     """``commit`` (``None`` outside a git checkout), ``dirty`` (uncommitted changes to tracked or
-    untracked files, outputs ignored by git aside), ``versions`` of :data:`PACKAGES`, ``python``,
+    untracked files, outputs ignored by git aside), ``versions`` of ``packages``, ``python``,
     ``platform``, ``argv`` and ``time`` (UTC, ISO 8601)."""
     source = Path(source) if source is not None else Path(__file__).resolve().parents[2]
     commit = _git("rev-parse", "HEAD", cwd=source)
     status = _git("status", "--porcelain", cwd=source) if commit else None
     versions = {}
-    for pkg in PACKAGES:
+    for pkg in packages:
         try:
             versions[pkg] = metadata.version(pkg)
         except metadata.PackageNotFoundError:
@@ -44,11 +44,11 @@ def provenance(source: Path | None = None) -> dict:
     }
 
 
-def write_provenance(run_dir: Path, *, resumed: bool = False) -> Path:
+def write_provenance(run_dir: Path, *, resumed: bool = False, packages: tuple[str, ...] = PACKAGES) -> Path:
     """Write :func:`provenance` to ``run_dir/provenance.yaml``; on a resume, append it to the file's
     ``resumes`` list instead, so the first entry stays the one the run started with."""
     path = RunDir(run_dir).provenance
-    now = provenance()
+    now = provenance(packages=packages)
     if resumed and path.exists():
         record = yaml.safe_load(path.read_text()) or {}
         record.setdefault("resumes", []).append(now)
