@@ -244,7 +244,6 @@ def links(text: str) -> list[str]:
     return re.findall(r"\]\(([^)]+)\)", text)
 
 
-@pytest.mark.slow
 def test_the_report_reads_a_results_folder_and_plays_nothing(tmp_path, monkeypatch):
     from uavmarl.evaluation import records
 
@@ -280,6 +279,7 @@ def test_a_folder_collected_before_steps_were_kept_is_reported_without_table_iv(
     assert "no `steps.csv`" in text and "## Table IV:" not in text and "| Proposed | 2 | 1300 / 1301 | 1300 ± 6 |" in text
 
 
+@pytest.mark.slow
 def test_a_report_of_a_missing_or_empty_folder_fails_clearly(tmp_path):
     (tmp_path / "empty").mkdir()
     for folder, why in (("nope", "no run folder holds"), ("empty", "no run folder holds")):
