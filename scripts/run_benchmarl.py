@@ -6,14 +6,18 @@ Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"):
     python scripts/run_benchmarl.py --algorithm ippo --task fomdp --seed 1
     python scripts/run_benchmarl.py --algorithm qmix -e max_n_frames=655360 -a mixing_embed_dim=64
     python scripts/run_benchmarl.py --env n_ues=50 --out outputs/benchmarl/mappo_n50
+    python scripts/run_benchmarl.py --algorithm qmix --study results/tuning/optuna.db   # its equal-budget study
 
 Defaults: BenchMARL's own configs, with the budget and sampling layout of this project's quick
 trainer (327,680 frames = 8192 episodes; 64 worlds; greedy evaluation on 64 worlds every
 40,960 frames); see ``uavmarl.integrations.benchmarl.RUN_DEFAULTS``. ``-e`` sets a field of
 BenchMARL's ExperimentConfig, ``-a`` of the algorithm's config, ``--env`` a key of
-configs/env/pomdp.yaml; values are read as YAML (``-e loggers=[csv]``, ``-e lr=3e-4``).
-The run directory (default ``outputs/benchmarl/<date>/<time>_<algorithm>_<task>_seed<seed>``)
-gets ``config.yaml``, ``metrics.csv`` and BenchMARL's own output under ``benchmarl/``.
+configs/env/pomdp.yaml, ``-m`` of the model's config; values are read as YAML (``-e loggers=[csv]``,
+``-e lr=3e-4``). The run directory (default ``outputs/benchmarl/<date>/<time>_<algorithm>_<task>_seed<seed>``)
+gets ``config.yaml``, ``metrics.csv``, ``provenance.yaml``, its greedy policy's ``episodes.csv`` and
+``steps.csv`` on the test worlds, and BenchMARL's own output under ``benchmarl/``. With ``--study DB``
+it runs the algorithm's equal-budget Optuna study instead (``uavmarl.integrations.benchmarl_tuning``),
+a run directory per trial under ``--out`` (default ``outputs/tuning/benchmarl_<algorithm>``).
 """
 from __future__ import annotations
 
@@ -52,7 +56,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=None, help="run directory")
     p.add_argument("-e", dest="experiment", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("-a", dest="algo", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("-m", dest="model_kv", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--env", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--study", type=Path, default=None, metavar="DB", help="run the algorithm's study in this Optuna storage file")
+    p.add_argument("--trials", type=int, default=None, help="finished trials to reach (default: the space's n_trials)")
+    p.add_argument("--space", type=Path, default=None, help="search space (default configs/benchmarl/hparams/<algorithm>.yaml)")
     args = p.parse_args(argv)
 
     import torch
@@ -60,12 +68,25 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(args.threads)
     from uavmarl.integrations.benchmarl import run_experiment
 
+    if args.study is not None:
+        from uavmarl.integrations.benchmarl_tuning import tune
+
+        try:
+            study = tune(args.algorithm, args.study, args.out or Path("outputs/tuning") / f"benchmarl_{args.algorithm}",
+                         task=args.task, seed=args.seed, space_path=args.space, trials=args.trials,
+                         experiment_overrides=_pairs(args.experiment, "-e"), log=lambda line: print(line, flush=True))
+        except ValueError as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+        print(f"{args.study}: study {study.study_name}, best final/return {study.best_value:.1f}: {study.best_params}")
+        return 0
     out = args.out or Path("outputs/benchmarl") / time.strftime("%Y-%m-%d") / (
         f"{time.strftime('%H-%M-%S')}_{args.algorithm}_{args.task}_seed{args.seed}")
     try:
         final = run_experiment(out, algorithm=args.algorithm, task=args.task, seed=args.seed, model=args.model,
                                device=args.device, experiment_overrides=_pairs(args.experiment, "-e"),
-                               algorithm_overrides=_pairs(args.algo, "-a"), env_overrides=_pairs(args.env, "--env"))
+                               algorithm_overrides=_pairs(args.algo, "-a"), env_overrides=_pairs(args.env, "--env"),
+                               model_overrides=_pairs(args.model_kv, "-m"))
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

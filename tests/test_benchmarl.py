@@ -191,3 +191,38 @@ def test_bad_runs_fail_before_any_work(tmp_path, kwargs, match):
     with pytest.raises(ValueError, match=match):
         bm.run_experiment(tmp_path / "bad", **kwargs)
     assert not (tmp_path / "bad" / "metrics.csv").exists()
+
+
+def test_an_equal_budget_study_starts_from_the_defaults_and_goes_on_where_it_stopped(tmp_path):
+    """Two trials of a tiny space, then a third on the same storage: trial 0 is BenchMARL's defaults,
+    every value is the trial's final/return on the validation worlds, and a bad space is refused."""
+    optuna = pytest.importorskip("optuna")
+    from uavmarl.integrations import benchmarl_tuning as bt
+
+    space = tmp_path / "mappo.yaml"
+    space.write_text("n_trials: 2\nsampler: {seed: 0, n_startup_trials: 1}\nparams:\n"
+                     "  experiment.lr: {log: [1.0e-5, 1.0e-3]}\n  algorithm.clip_epsilon: {choice: [0.1, 0.2]}\n"
+                     "  model.width: {choice: [16, 256]}\n")
+    db, out = tmp_path / "studies.db", tmp_path / "trials"
+    study = bt.tune("mappo", db, out, space_path=space, experiment_overrides=TINY_ON, log=lambda line: None)
+    assert [t.state for t in study.trials] == [optuna.trial.TrialState.COMPLETE] * 2
+    assert study.trials[0].params == {"experiment.lr": 5e-5, "algorithm.clip_epsilon": 0.2, "model.width": 256}
+    for t in study.trials:
+        logged = load_run(out / str(t.number))
+        assert t.value == pytest.approx(logged.last("final/return"), rel=1e-5)
+    again = bt.tune("mappo", db, out, space_path=space, trials=3, experiment_overrides=TINY_ON, log=lambda line: None)
+    assert len(again.trials) == 3 and again.trials[0].params == study.trials[0].params
+    space.write_text("n_trials: 2\nparams:\n  model.width: {choice: [16, 32]}\n")
+    with pytest.raises(ValueError, match="the default 256 lies outside"):
+        bt.tune("mappo", tmp_path / "other.db", out, space_path=space, experiment_overrides=TINY_ON)
+    space.write_text("n_trials: 2\nparams:\n  trainer.lr: {log: [1.0e-5, 1.0e-3]}\n")
+    with pytest.raises(ValueError, match="trainer.lr"):
+        bt.load_space("mappo", space)
+
+
+@pytest.mark.parametrize("algorithm", ["mappo", "qmix", "masac"])
+def test_the_shipped_spaces_hold_every_default(algorithm):
+    from uavmarl.integrations import benchmarl_tuning as bt
+
+    space = bt.load_space(algorithm)
+    assert space["n_trials"] == 24 and set(bt.defaults(algorithm, space)) == set(space["params"])

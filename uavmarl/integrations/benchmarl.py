@@ -348,6 +348,7 @@ def run_experiment(
     experiment_overrides: Mapping[str, Any] | None = None,
     algorithm_overrides: Mapping[str, Any] | None = None,
     env_overrides: Mapping[str, Any] | None = None,
+    model_overrides: Mapping[str, Any] | None = None,
     test_episodes: int = TEST_EPISODES,
 ) -> dict[str, float]:
     """Run one BenchMARL experiment on the uavbs task and write ``run_dir`` (see the module
@@ -355,12 +356,15 @@ def run_experiment(
     (discrete-action ones); ``model``: of ``benchmarl.models.model_config_registry`` (policy and
     critic); ``experiment_overrides``: fields of BenchMARL's ``ExperimentConfig`` over
     :data:`RUN_DEFAULTS`; ``algorithm_overrides``: fields of the algorithm's config;
-    ``env_overrides``: keys of ``configs/env/pomdp.yaml``. ``max_n_frames`` must be a multiple
+    ``model_overrides``: fields of the model's config (policy and critic); ``env_overrides``: keys
+    of ``configs/env/pomdp.yaml``. ``max_n_frames`` must be a multiple
     of ``evaluation_interval``, so that the last iteration is evaluated. At the end the greedy
-    policy plays ``test_episodes`` test worlds (:func:`test_tables`) into ``episodes.csv`` and
-    ``steps.csv``, so that ``scripts/results.py collect`` keeps the run beside the paper's methods;
-    ``provenance.yaml`` records the commit and every package of the venv. Returns the last
-    ``eval/*`` metrics."""
+    policy plays the validation worlds of this project's trainer (``final_eval_envs`` worlds of
+    ``final_eval_seed``, ``configs/trainer/quick.yaml``), logged as ``final/*`` (the objective of
+    tuning, as for the paper's methods), and ``test_episodes`` test worlds (:func:`test_tables`)
+    into ``episodes.csv`` and ``steps.csv``, so that ``scripts/results.py collect`` keeps the run
+    beside the paper's methods; ``provenance.yaml`` records the commit and every package of the
+    venv. Returns the last ``eval/*`` and the ``final/*`` metrics."""
     from benchmarl.algorithms import algorithm_config_registry
     from benchmarl.experiment import Experiment, ExperimentConfig
     from benchmarl.models import model_config_registry
@@ -379,7 +383,7 @@ def run_experiment(
     algo_cfg = _override(algorithm_config_registry[algorithm].get_from_yaml(), algorithm_overrides or {}, "algorithm")
     if not algo_cfg.supports_discrete_actions():
         raise ValueError(f"algorithm {algorithm!r} needs continuous actions; the uavbs task has 7 discrete actions")
-    model_cfg = model_config_registry[model].get_from_yaml()
+    model_cfg = _override(model_config_registry[model].get_from_yaml(), model_overrides or {}, "model")
     exp_cfg = ExperimentConfig.get_from_yaml()
     exp_cfg = _override(exp_cfg, {**RUN_DEFAULTS, "sampling_device": device, "train_device": device,
                                   "buffer_device": device, "save_folder": str(run_dir / "benchmarl")}, "experiment")
@@ -417,12 +421,18 @@ def run_experiment(
         metrics_path.unlink()  # a fresh run in this directory
     callback = MetricsCallback(metrics_path, M, T)
     experiment = Experiment(task=task_obj, algorithm_config=algo_cfg, model_config=model_cfg, seed=int(seed),
-                            config=exp_cfg, critic_model_config=model_config_registry[model].get_from_yaml(),
+                            config=exp_cfg, critic_model_config=_override(model_config_registry[model].get_from_yaml(),
+                                                                          model_overrides or {}, "model"),
                             callbacks=[callback])
     experiment.run()
+    trainer = OmegaConf.load(CONFIG_DIR / "trainer" / "quick.yaml")
+    validation, _ = test_tables(experiment.policy, env_cfg, episodes=int(trainer.final_eval_envs),
+                                seed=int(trainer.final_eval_seed), device=device)
+    final = {f"final/{k}": sum(v) / len(v) for k, v in validation.items() if k not in ("episode", "view")}
+    callback._write([(frames // T, k, v) for k, v in final.items()])
     episodes, steps = test_tables(experiment.policy, env_cfg, episodes=test_episodes, device=device)
     labels = {"policy": "trained", "env": scenario_name(env_cfg), "method": config["method"]["name"], "seed": int(seed),
               "actor": algorithm, "learns": True, "worlds_seed": TEST_SEED, "checkpoint_episodes": frames // T}
     write_table(RunDir(run_dir).episodes, episodes, labels)
     write_table(RunDir(run_dir).steps, steps, labels)
-    return dict(callback.last_eval)
+    return {**callback.last_eval, **final}

@@ -1,0 +1,140 @@
+"""Equal tuning of BenchMARL's algorithms on the UAV-BS world: an Optuna study per algorithm with
+the budget of Proposed's (``configs/hparams/proposed.yaml``: 24 trials of the quick budget, TPE
+seeded 0 after 8 random trials, the shipped defaults as the first trial), whose objective is the
+greedy return on the validation worlds (``final/return``: ``trainer.final_eval_envs`` worlds of
+``trainer.final_eval_seed``), never the test worlds.
+
+The search space of an algorithm is ``configs/benchmarl/hparams/<algorithm>.yaml``: ``n_trials``,
+``sampler`` (``seed``, ``n_startup_trials``), ``fixed`` (settings of every trial) and ``params``, each
+``{choice: [...]}``, ``{log: [low, high]}`` or ``{interval: [low, high]}``, keyed ``experiment.<field>``
+(BenchMARL's ``ExperimentConfig``), ``algorithm.<field>`` (the algorithm's config) or ``model.width``
+(the units of both hidden layers of the policy's and the critic's MLP). Every default must lie in
+the space, so that a study is never worse on its objective than the defaults it starts from.
+
+The study lives in an Optuna storage file (``results/tuning/optuna.db``, beside the paper's methods'
+studies, named ``benchmarl_<algorithm>``; ``scripts/results.py studies`` prints it); each trial is a
+run directory ``<out>/<trial number>`` (:func:`uavmarl.integrations.benchmarl.run_experiment`). A
+study that stops (killed, out of time) goes on from its finished trials when started again.
+"""
+from __future__ import annotations
+
+import time
+import warnings
+from pathlib import Path
+from typing import Any
+
+from omegaconf import OmegaConf
+
+from uavmarl.integrations.benchmarl import RUN_DEFAULTS, run_experiment
+from uavmarl.schema import CONFIG_DIR
+
+SPACE_DIR = CONFIG_DIR / "benchmarl" / "hparams"
+KINDS = ("choice", "log", "interval")
+SECTIONS = ("experiment", "algorithm", "model")
+
+
+def load_space(algorithm: str, path: Path | None = None) -> dict[str, Any]:
+    """The checked search space of ``algorithm`` (``path`` or ``configs/benchmarl/hparams/<algorithm>.yaml``);
+    ``ValueError`` naming the key that is wrong."""
+    path = Path(path) if path is not None else SPACE_DIR / f"{algorithm}.yaml"
+    if not path.is_file():
+        raise ValueError(f"no search space for {algorithm!r}: {path} does not exist")
+    space = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    unknown = sorted(set(space) - {"n_trials", "sampler", "fixed", "params"})
+    if unknown:
+        raise ValueError(f"{path}: unknown key(s) {unknown}")
+    if not isinstance(space.get("n_trials"), int) or space["n_trials"] < 1:
+        raise ValueError(f"{path}: n_trials must be a positive integer, got {space.get('n_trials')!r}")
+    for name in {**space.get("fixed", {}), **space.get("params", {})}:
+        section, _, field = name.partition(".")
+        if section not in SECTIONS or not field or (section == "model" and field != "width"):
+            raise ValueError(f"{path}: {name!r} must be experiment.<field>, algorithm.<field> or model.width")
+    for name, spec in space.get("params", {}).items():
+        if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in KINDS:
+            raise ValueError(f"{path}: params.{name} must be one of {{choice: [...]}}, {{log: [low, high]}}, "
+                             f"{{interval: [low, high]}}, got {spec!r}")
+        kind, values = next(iter(spec.items()))
+        if kind != "choice" and (len(values) != 2 or not values[0] < values[1] or (kind == "log" and values[0] <= 0)):
+            raise ValueError(f"{path}: params.{name}: {kind} needs [low, high] with 0 < low < high, got {values!r}")
+    return space
+
+
+def overrides(values: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """Flat ``section.field`` values as ``run_experiment``'s experiment, algorithm and model overrides."""
+    out: dict[str, dict[str, Any]] = {s: {} for s in SECTIONS}
+    for name, value in values.items():
+        section, _, field = name.partition(".")
+        out[section].update({"num_cells": [int(value)] * 2} if name == "model.width" else {field: value})
+    return out
+
+
+def defaults(algorithm: str, space: dict[str, Any]) -> dict[str, Any]:
+    """BenchMARL's default of every searched key (its ``ExperimentConfig`` under this project's
+    :data:`RUN_DEFAULTS`); ``ValueError`` if one lies outside the space."""
+    from benchmarl.algorithms import algorithm_config_registry
+    from benchmarl.experiment import ExperimentConfig
+    from benchmarl.models import MlpConfig
+
+    configs = {"experiment": ExperimentConfig.get_from_yaml(), "algorithm": algorithm_config_registry[algorithm].get_from_yaml()}
+    out = {}
+    for name, spec in space["params"].items():
+        section, _, field = name.partition(".")
+        if name == "model.width":
+            value = MlpConfig.get_from_yaml().num_cells[0]
+        else:
+            value = RUN_DEFAULTS[field] if section == "experiment" and field in RUN_DEFAULTS else getattr(configs[section], field)
+        kind, values = next(iter(spec.items()))
+        inside = value in values if kind == "choice" else values[0] <= value <= values[1]
+        if not inside:
+            raise ValueError(f"params.{name}: the default {value!r} lies outside {spec}; the space must hold every default")
+        out[name] = value
+    return out
+
+
+def suggest(trial, params: dict[str, Any]) -> dict[str, Any]:
+    """One value per searched key from an Optuna ``trial``."""
+    out = {}
+    for name, spec in params.items():
+        kind, values = next(iter(spec.items()))
+        if kind == "choice":
+            out[name] = trial.suggest_categorical(name, values)
+        else:
+            out[name] = trial.suggest_float(name, values[0], values[1], log=kind == "log")
+    return out
+
+
+def tune(algorithm: str, storage: Path, out: Path, *, task: str = "pomdp", seed: int = 0, space_path: Path | None = None,
+         trials: int | None = None, experiment_overrides: dict[str, Any] | None = None, log=print) -> Any:
+    """Run ``algorithm``'s study up to its ``n_trials`` finished trials (or ``trials``) and return it
+    (module docstring); ``experiment_overrides`` go over the space's ``fixed`` settings and the
+    trial's values (a smaller world or budget for a test)."""
+    import optuna
+
+    space = load_space(algorithm, space_path)
+    first = defaults(algorithm, space)
+    sampler = optuna.samplers.TPESampler(**space.get("sampler", {}))
+    study = optuna.create_study(study_name=f"benchmarl_{algorithm}", storage=f"sqlite:///{Path(storage)}",
+                                direction="maximize", sampler=sampler, load_if_exists=True)
+    states = [t.state for t in study.trials]
+    if optuna.trial.TrialState.COMPLETE not in states and optuna.trial.TrialState.WAITING not in states:
+        with warnings.catch_warnings():  # enqueue_trial is "experimental" in optuna 2.10, and what it does is all we need
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            study.enqueue_trial(first)
+    fixed = space.get("fixed", {})
+
+    def objective(trial) -> float:
+        values = {**fixed, **suggest(trial, space["params"])}
+        o = overrides(values)
+        tic = time.perf_counter()
+        final = run_experiment(Path(out) / str(trial.number), algorithm=algorithm, task=task, seed=seed,
+                               experiment_overrides={**o["experiment"], **(experiment_overrides or {})},
+                               algorithm_overrides=o["algorithm"], model_overrides=o["model"])
+        log(f"trial {trial.number}: final/return {final['final/return']:.1f} in {(time.perf_counter() - tic) / 60:.1f} min; "
+            + " ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in values.items()))
+        return float(final["final/return"])
+
+    done = sum(s == optuna.trial.TrialState.COMPLETE for s in states)
+    left = (trials if trials is not None else space["n_trials"]) - done
+    if left > 0:
+        study.optimize(objective, n_trials=left)
+    return study
