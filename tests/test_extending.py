@@ -15,7 +15,7 @@ import torch
 from hydra import compose, initialize_config_dir
 from tensordict.nn import TensorDictModule
 from torchrl.modules import QValueModule, SafeSequential
-from torchrl.objectives import DQNLoss, ValueEstimators
+from torchrl.objectives import DQNLoss
 
 from uavmarl.evaluation.records import evaluate
 from uavmarl.methods import method_class
@@ -47,7 +47,6 @@ class SharedQ(OffPolicyMethod):
         self.loss = DQNLoss(qnet, delay_value=True, action_space=env.full_action_spec_unbatched["agents", "action"])
         self.loss.set_keys(action_value=VALUE, action=env.action_key, value=CHOSEN, reward=env.reward_key,
                            done=("agents", "done"), terminated=("agents", "terminated"))
-        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
         self._finish(qnet, [{"name": "qvalue", "params": list(self.loss.value_network_params.values(True, True)), "lr": cfg.lr}])
 
 
@@ -64,6 +63,7 @@ reward_scale: 0.1
 lr: 1.0e-3
 max_grad_norm: 10.0
 gamma: 0.5
+n_step: 1
 eps_init: 0.5
 eps_end: 0.05
 eps_anneal_fraction: 0.5

@@ -299,6 +299,43 @@ def test_transitions_team_or_individual_reward(reward, scale):
                 assert got[e, t, m].item() == pytest.approx(scale * float(want), rel=1e-5)
 
 
+def test_n_step_transitions_by_hand():
+    """Rewards 0, 2, 4, 6, 8 (agent 0) with γ = 0.5 and n = 3: the target's reward is r_t + r_t+1 / 2 + r_t+2 / 4,
+    its next state three steps on; a window that meets a done stops there, with that done."""
+    from uavmarl.methods.base import n_step_transitions
+
+    E, T, M = 2, 5, 2
+    r = torch.arange(E * T * M, dtype=torch.float32).reshape(E, T, M, 1)
+    done = torch.zeros(E, T, 1, dtype=torch.bool)
+    done[:, -1] = done[1, 1] = True  # row 1 holds two episodes, of 2 and 3 steps
+    obs = torch.arange(E * T, dtype=torch.float32).reshape(E, T, 1)
+    nxt = TensorDict({"obs": obs + 100, "done": done, "agents": TensorDict({"reward": r}, batch_size=(E, T, M))}, batch_size=(E, T))
+    batch = TensorDict({"obs": obs, "next": nxt}, batch_size=(E, T))
+    out = n_step_transitions(batch, 3, 0.5, ("next", "agents", "reward"))
+    assert out["next", "agents", "reward"][..., 0, 0].tolist() == [[0 + 1 + 1, 2 + 2 + 1.5, 4 + 3 + 2, 6 + 4, 8],
+                                                                    [10 + 6, 12, 14 + 8 + 4.5, 16 + 9, 18]]
+    assert out["next", "obs"].squeeze(-1).tolist() == [[102, 103, 104, 104, 104], [106, 106, 109, 109, 109]]
+    assert out["next", "done"].squeeze(-1).tolist() == [[False, False, True, True, True], [True] * 5]
+    assert torch.equal(out["obs"], obs)  # the state a transition starts from is its own
+    assert torch.equal(n_step_transitions(batch, 1, 0.5, ("next", "agents", "reward"))["next", "obs"], obs + 100)
+    done[0, -1] = False
+    with pytest.raises(ValueError, match="whole episodes"):
+        n_step_transitions(batch, 3, 0.5, ("next", "agents", "reward"))
+
+
+@pytest.mark.parametrize("method_name", ["proposed", "comp1"])
+def test_n_step_targets_bootstrap_at_gamma_to_the_n(method_name):
+    cfg, env, method = make_method(f"method={method_name}", "method.gamma=0.7", "method.n_step=3", "method.reward=individual",
+                                   "method.reward_scale=1.0", num_envs=2)
+    assert float(method.loss.value_estimator.gamma) == pytest.approx(0.7**3)
+    batch = expand_done_to_agents(env.rollout(4, break_when_any_done=False))  # one whole episode of 4 steps per world
+    flat = method.transitions(batch).view(2, 4)
+    r = batch["next", "agents", "reward"]
+    assert torch.allclose(flat["next", "agents", "reward"][:, 0], r[:, 0] + 0.7 * r[:, 1] + 0.49 * r[:, 2])
+    assert torch.equal(flat["next", "agents", "observation"][:, 0], batch["next", "agents", "observation"][:, 2])
+    assert flat["next", "agents", "done"][:, 1:].all() and not flat["next", "agents", "done"][:, 0].any()
+
+
 @pytest.mark.parametrize("method_name", ["proposed", "comp2", "comp1"])
 def test_greedy_policy_ignores_epsilon(method_name):
     cfg, env, method = make_method(f"method={method_name}", num_envs=64)

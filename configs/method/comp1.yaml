@@ -19,6 +19,7 @@ reward_scale: 0.1
 lr: 1.0e-3
 max_grad_norm: 10.0
 gamma: 0.5
+n_step: 1                      # n-step TD targets (see proposed.yaml)
 eps_init: 0.5
 eps_end: 0.02
 eps_anneal_fraction: 0.5

@@ -30,6 +30,7 @@ actor_lr: 1.0e-3               # Adam, actor
 alpha_lr: 1.0e-3               # Adam, SAC temperature
 max_grad_norm: 10.0            # per network (actor, critic, temperature)
 gamma: 0.8
+n_step: 1                      # n-step TD targets: r_t + γ r_t+1 + ... + γ^n V(s_t+n), cut at the episode's end
 eps_init: 0.5                  # epsilon-greedy on top of the sampled action
 eps_end: 0.0
 eps_anneal_fraction: 0.5       # of the run's frames

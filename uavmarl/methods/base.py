@@ -14,7 +14,7 @@ from torch.profiler import record_function
 from torchrl.data import ReplayBuffer
 from torchrl.envs import EnvBase
 from torchrl.modules import EGreedyModule
-from torchrl.objectives import HardUpdate, SoftUpdate
+from torchrl.objectives import HardUpdate, SoftUpdate, ValueEstimators
 
 
 def expand_done_to_agents(td: TensorDictBase) -> TensorDictBase:
@@ -24,6 +24,33 @@ def expand_done_to_agents(td: TensorDictBase) -> TensorDictBase:
     for key in ("done", "terminated", "truncated"):
         td.set(("next", "agents", key), td.get(("next", key)).unsqueeze(-1).expand(shape))
     return td
+
+
+def n_step_transitions(batch: TensorDictBase, n: int, gamma: float, reward_key) -> TensorDictBase:
+    """``batch [E, T]`` (rows of whole episodes, each ending in ``done``) with each transition's
+    ``next`` replaced by the state ``n`` steps on and its reward by ``r_t + γ r_{t+1} + ... + γ^{n-1}
+    r_{t+n-1}`` (docs/model.md "Choices where the paper is silent or differs"); a window that meets the episode's end stops there, with that
+    end's ``done``, so the target bootstraps only after exactly ``n`` rewards, at ``γ^n``."""
+    E, T = batch.shape
+    nxt = batch.get("next")
+    done = nxt.get("done").reshape(E, T)
+    if not bool(done[:, -1].all()):
+        raise ValueError("n-step targets need rows of whole episodes: every row must end with done")
+    t = torch.arange(T, device=done.device).expand(E, T)
+    reward = batch.get(reward_key)  # a ("next", ...) key
+    total, last, open_ = reward.clone(), t, ~done  # open_: the window from t runs past step t + k - 1
+    for k in range(1, n):
+        j = (t + k).clamp(max=T - 1)
+        step = open_ & (t + k < T)
+        r = reward.gather(1, j.reshape(E, T, *([1] * (reward.dim() - 2))).expand_as(reward))
+        total = total + gamma**k * r * step.reshape(E, T, *([1] * (reward.dim() - 2)))
+        last = torch.where(step, j, last)
+        open_ = step & ~done.gather(1, j)
+    shifted = nxt[torch.arange(E, device=done.device).unsqueeze(-1), last]
+    shifted.set(reward_key[1:], total)
+    out = batch.clone(False)
+    out.set("next", shifted)
+    return out
 
 
 class Method:
@@ -86,15 +113,18 @@ class OffPolicyMethod(Method):
 
     def transitions(self, batch: TensorDictBase) -> TensorDictBase:
         """A collector batch ``[E, T]`` as flat replay transitions ``[E * T]``: the large ``info``
-        keys dropped, and with ``reward: team`` every agent's reward replaced by the team's
-        (the sum over agents, the return that is reported), times ``reward_scale``."""
-        flat = batch.exclude("info", ("next", "info")).reshape(-1)
+        keys dropped, with ``reward: team`` every agent's reward replaced by the team's (the sum
+        over agents, the return that is reported), times ``reward_scale``, and with ``n_step`` > 1
+        as :func:`n_step_transitions`."""
+        batch = batch.exclude("info", ("next", "info"))
         key = ("next", "agents", "reward")
-        reward = flat.get(key)
+        reward = batch.get(key)
         if self.cfg.reward == "team":
             reward = reward.sum(-2, keepdim=True).expand_as(reward)
-        flat.set(key, reward * self.cfg.reward_scale)
-        return flat
+        batch.set(key, reward * self.cfg.reward_scale)
+        if self.cfg.n_step > 1:
+            batch = n_step_transitions(batch, self.cfg.n_step, self.cfg.gamma, key)
+        return batch.reshape(-1)
 
     def learn(self, batch: TensorDictBase, buffer: ReplayBuffer, *, warm: bool) -> dict[str, float]:
         """The batch's transitions into ``buffer``; once ``warm``, ``updates_per_batch`` steps on samples of it."""
@@ -128,6 +158,8 @@ class OffPolicyMethod(Method):
         self.optimizer = torch.optim.Adam(param_groups)
         # trainer.compile: the loss's forward and backward through torch.compile (same values as eager)
         self.loss_fn = torch.compile(self.loss) if self.compile else self.loss
+        # the TD target bootstraps after n_step rewards (a window cut by the episode's end does not bootstrap)
+        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma ** cfg.n_step)
         if cfg.target_update == "hard":
             # the paper copies the targets every `target_update_episodes` episodes
             interval = max(1, math.ceil(cfg.target_update_episodes / self.episodes_per_batch * self.updates_per_batch))

@@ -9,7 +9,6 @@ from __future__ import annotations
 import torch
 from tensordict.nn import TensorDictModule
 from torchrl.modules import ProbabilisticActor, ValueOperator
-from torchrl.objectives import ValueEstimators
 
 from uavmarl.methods.base import OffPolicyMethod
 from uavmarl.methods.losses import DiscreteSACActorLoss
@@ -41,7 +40,6 @@ class CTDEActorCritic(OffPolicyMethod):
             action_value=ACTION_VALUE, action=env.action_key, reward=env.reward_key,
             done=("agents", "done"), terminated=("agents", "terminated"),
         )
-        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
         groups = [
             {"name": "actor", "params": list(self.loss.actor_network_params.values(True, True)), "lr": cfg.actor_lr},
             {"name": "critic", "params": list(self.loss.qvalue_network_params.values(True, True)), "lr": cfg.lr},

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from tensordict.nn import TensorDictModule
 from torchrl.modules import QValueModule, SafeSequential
-from torchrl.objectives import DQNLoss, ValueEstimators
+from torchrl.objectives import DQNLoss
 
 from uavmarl.methods.base import OffPolicyMethod
 from uavmarl.models.nets import build_q_net
@@ -29,6 +29,5 @@ class IndependentQLearning(OffPolicyMethod):
             action_value=ACTION_VALUE, action=env.action_key, value=CHOSEN, reward=env.reward_key,
             done=("agents", "done"), terminated=("agents", "terminated"),
         )
-        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
         groups = [{"name": "qvalue", "params": list(self.loss.value_network_params.values(True, True)), "lr": cfg.lr}]
         self._finish(qnet, groups)

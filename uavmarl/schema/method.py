@@ -90,6 +90,7 @@ class OffPolicyConfig(MethodConfig):
     lr: float = rate()
     max_grad_norm: float = number(gt=0)
     gamma: float = number(ge=0, lt=1)
+    n_step: int = number(ge=1, le=40)  # rewards in a TD target before it bootstraps (docs/model.md, "Choices where the paper is silent")
     eps_init: float = unit()
     eps_end: float = unit()
     eps_anneal_fraction: float = unit()

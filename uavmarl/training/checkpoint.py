@@ -133,7 +133,8 @@ def resolve_checkpoint(resume: str) -> Path:
 # method.algorithm values the field belongs to (None: every one that has its parent node); and
 # fields removed since (read by nothing then either)
 ADDED_FIELDS = {"method.actor.share_params": (False, None), "method.critic.advantage": ("own", None),
-                "method.double_dqn": (False, ("iql",)), "method.dueling": (False, ("iql",))}
+                "method.double_dqn": (False, ("iql",)), "method.dueling": (False, ("iql",)),
+                "method.n_step": (1, ("iql", "ctde_sac"))}
 REMOVED_FIELDS = ("env.interferer_boresight",)
 
 
