@@ -28,7 +28,7 @@ def provenance(source: Path | None = None, packages: tuple[str, ...] = PACKAGES)
     """``commit`` (``None`` outside a git checkout), ``dirty`` (uncommitted changes to tracked or
     untracked files, outputs ignored by git aside), ``versions`` of ``packages``, ``python``,
     ``platform``, ``argv`` and ``time`` (UTC, ISO 8601)."""
-    source = Path(source) if source is not None else Path(__file__).resolve().parents[2]
+    source = Path(source) if source is not None else Path(__file__).resolve().parents[1]
     commit = _git("rev-parse", "HEAD", cwd=source)
     status = _git("status", "--porcelain", cwd=source) if commit else None
     versions = {}
