@@ -340,3 +340,4 @@ def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path):
     assert sorted(p.name for p in (tmp_path / "res").iterdir()) == ["mappo"]
     df = tables.load(tmp_path / "res")
     assert df["return"].tolist() == [100.0, 101.0, 102.0, 103.0] and set(df["method"]) == {"benchmarl_mappo"}
+    assert label_of("benchmarl_mappo") == "MAPPO (BenchMARL)"

@@ -74,7 +74,10 @@ def _shown(method: str, key: str) -> str | None:
 
 def label_of(method: str) -> str:
     """What tables and figures call ``method``: the ``label`` of ``configs/method/<method>.yaml``,
-    else an earlier variant's name (:data:`METHOD_LABELS`), else the name itself."""
+    else an earlier variant's name (:data:`METHOD_LABELS`), ``MAPPO (BenchMARL)`` for a BenchMARL
+    run's ``benchmarl_mappo``, else the name itself."""
+    if method.startswith("benchmarl_"):
+        return f"{method.removeprefix('benchmarl_').upper()} (BenchMARL)"
     return str(_shown(method, "label") or METHOD_LABELS.get(method, method))
 
 
