@@ -183,6 +183,7 @@ def test_tables_print_the_means_over_seeds_of_the_episode_means(collected):
     row = next(line for line in comm.splitlines() if line.startswith("| Proposed |"))
     assert f"| {drop:.1f} ± " in row
     assert "Made from:" in out.stdout
+    assert out.stdout.startswith("Greedy evaluation per run: 4 episodes of seed 5 (not the test worlds); 4 runs.")  # trained only
 
 
 @pytest.mark.slow

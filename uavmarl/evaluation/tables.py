@@ -201,7 +201,7 @@ def render(folders: tuple[Path, ...], only: tuple[str, ...] = ()) -> str:
     for the results under ``folders`` taken together, as Markdown, after a line naming the worlds
     the runs were evaluated on."""
     df = load(*folders)
-    worlds = ", ".join(f"{n} episodes of seed {s}" for s, n in df[df["view"] == "real"].groupby(["worlds_seed", "run"])
+    worlds = ", ".join(f"{n} episodes of seed {s}" for s, n in select(df).groupby(["worlds_seed", "run"])
                        .size().groupby("worlds_seed").max().items())
     test = set(df["worlds_seed"]) == {TEST_SEED}
     lines = [f"Greedy evaluation per run: {worlds}" + (" (the test worlds)" if test else " (not the test worlds)")
