@@ -183,7 +183,7 @@ def write_report(folders: list[Path], out: Path, *, reps: int = aggregates.REPS,
              "folders' files alone. Paper values: `uavmarl/evaluation/paper.py`. Made from:", ""]
     lines += [x for f in folders for x in commits(f, len(folders) > 1)] + [""]
     lines += learning_curves(runs, out)
-    lines += tables.render(tuple(folders)).replace("#### ", "## ").splitlines() + [""]
+    lines += tables.sections(df).replace("#### ", "## ").splitlines() + [""]
     lines += over_seeds(df, out, reps, seed)
     if steps is None:
         lines += ["## Table IV and residual energy", "", "A folder holds no `steps.csv` (collected before it was kept): "

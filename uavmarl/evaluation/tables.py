@@ -200,7 +200,11 @@ def render(folders: tuple[Path, ...], only: tuple[str, ...] = ()) -> str:
     """The sections of :data:`SECTIONS` (those whose view function is named in ``only``, or every one)
     for the results under ``folders`` taken together, as Markdown, after a line naming the worlds
     the runs were evaluated on."""
-    df = load(*folders)
+    return sections(load(*folders), only)
+
+
+def sections(df: pd.DataFrame, only: tuple[str, ...] = ()) -> str:
+    """:func:`render` of an already loaded results table ``df``."""
     worlds = ", ".join(f"{n} episodes of seed {s}" for s, n in select(df).groupby(["worlds_seed", "run"])
                        .size().groupby("worlds_seed").max().items())
     test = set(df["worlds_seed"]) == {TEST_SEED}
