@@ -266,3 +266,25 @@ def test_extending_episodes_continues_the_run(reference, finished, tmp_path):
     steps = lambda c: [v for k, v in leaves(c["method"]) if k.startswith("optimizer.state.") and k.endswith(".step")]  # noqa: E731
     assert steps(ck) and all(int(a) == int(b) + 2 * 2 for a, b in zip(steps(ck), steps(checkpoint(reference))))
     assert len(buffer_contents(finished)) == 8 * NUM_ENVS * 8  # the buffer was kept, not restarted
+
+
+@pytest.mark.slow
+def test_prioritized_replay_resumes_exactly(tmp_path, monkeypatch):
+    """With prioritized replay the priorities travel with the buffer: a run cut after iteration 4
+    and resumed is the uninterrupted one, priorities included."""
+    per = "trainer.priority_alpha=0.6"
+    ref = tmp_path / "ref"
+    train(compose_cfg(per), ref)
+    run_dir = tmp_path / "cut"
+    crash_in(monkeypatch, "save_checkpoint", 4, lambda real, state, path: real(state, path))
+    with pytest.raises(KeyboardInterrupt):
+        train(compose_cfg(per), run_dir)
+    monkeypatch.undo()
+    train(compose_cfg(per, f"resume={run_dir}"), tmp_path / "unused")
+    assert_same_run(run_dir, ref)
+
+    def priorities(d: Path) -> torch.Tensor:
+        return torch.load(d / "checkpoints" / checkpoint(d)["buffer"], weights_only=True)["_sampler"]["priority"]
+
+    assert torch.equal(priorities(run_dir), priorities(ref))
+    assert priorities(ref)[:ITERATIONS * NUM_ENVS * 8].unique().numel() > 10  # TD errors, not the insert value

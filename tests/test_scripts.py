@@ -71,7 +71,8 @@ SMALL = ["trainer.batch_size=16", "trainer.updates_per_batch=2", "trainer.final_
     (["--methods", "comp1", "--iterations", "1", "--no-compile", "num_envs=4", "env.n_ues=5", "env.n_agents=2"],
      "train-benchmark", "| comp1 | eager |"),
     (["--to-quality", "1", "1e9", "--methods", "comp1", "--parallel", "num_envs=4", "env.n_ues=5", "env.n_agents=2",
-      "trainer.episodes=8", "trainer.eval_every=1", "trainer.warmup_episodes=4", "--variant", "g05", "method.gamma=0.5"],
+      "trainer.episodes=8", "trainer.eval_every=1", "trainer.warmup_episodes=4", "--seeds", "3", "4",
+      "--variant", "g05", "method.gamma=0.5"],
      "quality-benchmark", "| comp1 | g05 |"),
     (["--agents", "1", "2", "--ues", "3", "--methods", "comp1", "--iterations", "1", "--num-envs", "2"],
      "scaling-benchmark", "| 2 | 3 |"),
@@ -83,11 +84,14 @@ def test_benchmark_train_writes_its_section(tmp_path, mode, marker, row):
     text = out_md.read_text()
     assert f"<!-- {marker}:start -->" in text and f"<!-- {marker}:end -->" in text
     assert row in text and "Command: `python scripts/bench.py train" in text and row in out
+    if "--seeds" in mode:  # one run per seed and variant, each printed with its seed's reach of the targets
+        assert text.count("(2/2)") == text.count("(0/2)") == 2 and out.count("comp1 g05: final") == 2
 
 
 @pytest.mark.parametrize("args", [["--variant", "g05", "method.gamma=0.5"],  # without --to-quality
                                   ["--to-quality", "1", "--variant", "g05"],  # no override
-                                  ["--to-quality", "1", "--variant", "this tree", "method.gamma=0.5"]])  # a taken label
+                                  ["--to-quality", "1", "--variant", "this tree", "method.gamma=0.5"],  # a taken label
+                                  ["--seeds", "1", "2"]])  # without --to-quality
 @pytest.mark.slow
 def test_benchmark_train_refuses_a_bad_variant(args):
     proc = subprocess.run([sys.executable, "scripts/bench.py", "train", *args], cwd=REPO, capture_output=True, text=True)

@@ -8,6 +8,8 @@ episodes: 8192                 # training episodes in all (num_envs per iteratio
 updates_per_batch: 32          # gradient steps per collected batch of num_envs episodes
 batch_size: 256                # transitions per gradient step
 buffer_size: 100000            # transitions kept in the replay buffer
+priority_alpha: 0.0            # prioritized replay: P(i) ~ (|TD error| + 1e-6)^alpha; 0 = uniform (TorchRL's RandomSampler)
+priority_beta: 0.4             # importance weights (N P(i))^-beta, normalised to max 1, on the TD terms
 warmup_episodes: 128           # collect this many episodes before the first update
 eval_every: 8                  # iterations between greedy evaluations
 eval_envs: 64                  # worlds in a greedy evaluation

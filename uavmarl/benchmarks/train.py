@@ -7,6 +7,8 @@ validation worlds first reaches each target.
     python scripts/bench.py train --methods proposed comp1 comp2 --repeats 3 trainer.updates_per_batch=32
     python scripts/bench.py train --to-quality 950 1000 --methods proposed --baseline-src /tmp/main --parallel --threads 1
     python scripts/bench.py train --to-quality 950 1000 --methods proposed --variant eps02 method.eps_anneal_fraction=0.2
+    python scripts/bench.py train --to-quality 950 1000 --methods proposed --seeds 100 101 --parallel --threads 1 \
+        --variant nstep3 method.n_step=3 --variant per trainer.priority_alpha=0.6
 
 Time to quality: each variant trains the whole run its overrides give (the quick defaults unless
 told otherwise) in a fresh process; every greedy evaluation of the run (each ``eval_every``
@@ -15,8 +17,8 @@ worlds of ``final_eval_seed``, rebuilt for each, so always the same worlds), and
 run's wall time with those evaluations taken out. ``--parallel`` runs a repeat's variants at
 once (equal load for all; give ``--threads 1`` on 2 cores). ``--variant LABEL OVERRIDE...`` adds
 this tree with more overrides as another variant (repeatable), so that two settings are timed side
-by side; the overrides of every variant come before the first ``--variant``. The table goes
-between its own markers.
+by side; the overrides of every variant come before the first ``--variant``; ``--seeds S...`` makes one
+repeat per seed (each variant with ``seed=S``). The table goes between its own markers.
 
 Each measurement is a fresh process that trains one method for ``--iterations`` iterations after
 a warm-up iteration (updates on from the first; compilation happens there) and reports the
@@ -127,8 +129,8 @@ def quality(args, variants: list) -> tuple[list[str], list[str]]:
     rows = []
     for method in args.methods:
         got = {label: [] for label, _, _ in variants}
-        for _ in range(args.repeats):
-            batch = [(label, tree, ov) for label, tree, ov in variants]
+        for seed in args.seeds or [None] * args.repeats:  # --seeds: one repeat per seed
+            batch = [(label, tree, ov if seed is None else [*ov, f"seed={seed}"]) for label, tree, ov in variants]
             if args.parallel:
                 procs = [(label, start_quality(tree, method, ov)) for label, tree, ov in batch]
                 results = [(label, finish(proc, f"{method} {label}")) for label, proc in procs]
@@ -197,6 +199,7 @@ def main(argv: list[str]) -> None:
     p.add_argument("--to-quality", type=float, nargs="+", metavar="RETURN",
                    help="time to these greedy returns on the validation worlds instead of throughput")
     p.add_argument("--parallel", action="store_true", help="run a repeat's variants at once (--to-quality)")
+    p.add_argument("--seeds", type=int, nargs="+", help="--to-quality: one repeat per seed (instead of --repeats of the config's seed)")
     p.add_argument("--variant", nargs="+", action="append", default=[], metavar=("LABEL", "OVERRIDE"),
                    help="--to-quality: also this tree with these Hydra overrides, labelled LABEL (repeatable; "
                         "the overrides of every variant go before the first --variant)")
@@ -209,8 +212,8 @@ def main(argv: list[str]) -> None:
         p.error("--iterations and --repeats must be at least 1")
     if args.baseline_src is not None and not (args.baseline_src / "uavmarl").is_dir():
         p.error(f"--baseline-src {args.baseline_src} holds no uavmarl package")
-    if args.variant and not args.to_quality:
-        p.error("--variant is for --to-quality runs")
+    if (args.variant or args.seeds) and not args.to_quality:
+        p.error("--variant and --seeds are for --to-quality runs")
     if any(len(v) < 2 for v in args.variant):
         p.error("each --variant needs a label and at least one override: --variant LABEL KEY=VALUE ...")
     common = [f"trainer.num_threads={args.threads}", *args.overrides]

@@ -136,8 +136,18 @@ class OffPolicyMethod(Method):
         for _ in range(self.updates_per_batch):
             with record_function("buffer_sample"):
                 sample = buffer.sample()
+            prioritized = "priority_weight" in sample.keys()
+            if prioritized:  # one weight per transition [B], for every agent's TD term [B, M]
+                sample.set("priority_weight", sample.get("priority_weight").unsqueeze(-1).expand(-1, self.n_agents))
             losses.append(self.update(sample))
+            if prioritized:
+                buffer.update_priority(sample.get("index"), self.priority(sample))
         return {k: sum(d[k] for d in losses) / len(losses) for k in (losses[0] if losses else {})}
+
+    def priority(self, sample: TensorDictBase) -> torch.Tensor:
+        """Each transition's replay priority ``[B]`` after :meth:`update` on ``sample``: the largest
+        of its agents' ``|TD error|`` (the loss's ``td_error [B, M(, 1)]``, docs/model.md)."""
+        return sample.get("td_error").reshape(sample.shape[0], -1).amax(-1)
 
     def after_batch(self, frames: int) -> None:
         """Anneal epsilon linearly by ``frames`` env steps (one tensor write, not one per frame)."""

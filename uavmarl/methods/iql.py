@@ -5,6 +5,7 @@ et al., 2016), instead of the target network's max; with ``method.dueling`` each
 gives a state value and the advantages, ``Q = V + A - mean A`` (Wang et al., 2016)."""
 from __future__ import annotations
 
+from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule
 from torchrl.modules import QValueModule, SafeSequential
 from torchrl.objectives import DQNLoss
@@ -31,3 +32,7 @@ class IndependentQLearning(OffPolicyMethod):
         )
         groups = [{"name": "qvalue", "params": list(self.loss.value_network_params.values(True, True)), "lr": cfg.lr}]
         self._finish(qnet, groups)
+
+    def priority(self, sample: TensorDictBase):
+        """``DQNLoss`` writes the squared TD error as ``td_error``: its root is the ``|TD error|``."""
+        return super().priority(sample).sqrt()

@@ -67,14 +67,20 @@ class DiscreteSACActorLoss(DiscreteSACLoss):
         """TorchRL's three terms with the critic run once on ``s``: its output, detached, is the
         actor term's ``min_k Q_k(s, .)`` (TorchRL's ``actor_loss`` runs the critic again, with
         detached parameters, for the same values). The TD target and the temperature term are
-        TorchRL's; each term is the mean over the batch (TorchRL's default ``reduction``; the
-        replay buffer is uniform, so there are no priority weights to apply)."""
+        TorchRL's; each term is the mean over the batch (TorchRL's default ``reduction``), the TD
+        term weighted by ``priority_weight`` where a prioritized buffer gave it; ``td_error``
+        ``[*B, M]`` is written into ``tensordict``."""
         target = self._compute_target(tensordict)  # [*B, M]
         q = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys),
                                   self.qvalue_network_params).get(self.tensor_keys.action_value)  # [K, *B, M, A]
         action = tensordict.get(self.tensor_keys.action)
         chosen = q.gather(-1, action.expand(q.shape[0], *action.shape).unsqueeze(-1)).squeeze(-1)  # [K, *B, M]
-        loss_qvalue = distance_loss(chosen, target.expand_as(chosen), loss_function=self.loss_function).sum(0).mean()
+        # prioritized replay: the batch's importance weights [*B, M] on the TD term (TorchRL's weighted mean),
+        # and each agent's |TD error| (the larger over the critics) as its priority
+        weights = self._maybe_get_priority_weight(tensordict)
+        loss_qvalue = self._reduce_loss(distance_loss(chosen, target.expand_as(chosen), loss_function=self.loss_function).sum(0),
+                                        weights=weights)
+        tensordict.set(self.tensor_keys.priority, (chosen.detach() - target).abs().amax(0))
 
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
             dist = self.actor_network.get_dist(tensordict.clone(False))

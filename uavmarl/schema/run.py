@@ -31,6 +31,8 @@ class TrainerConfig(Schema):
     updates_per_batch: int = number(ge=0)
     batch_size: int = number(ge=1)
     buffer_size: int = number(ge=1)
+    priority_alpha: float = number(ge=0, le=1)  # prioritized replay's exponent (0: uniform replay; docs/model.md)
+    priority_beta: float = number(ge=0, le=1)  # how much of its bias the importance weights correct (1: all)
     warmup_episodes: int = number(ge=0)
     eval_every: int = number(ge=0)
     eval_envs: int = number(ge=1)

@@ -134,7 +134,8 @@ def resolve_checkpoint(resume: str) -> Path:
 # fields removed since (read by nothing then either)
 ADDED_FIELDS = {"method.actor.share_params": (False, None), "method.critic.advantage": ("own", None),
                 "method.double_dqn": (False, ("iql",)), "method.dueling": (False, ("iql",)),
-                "method.n_step": (1, ("iql", "ctde_sac"))}
+                "method.n_step": (1, ("iql", "ctde_sac")), "trainer.priority_alpha": (0.0, None),
+                "trainer.priority_beta": (0.4, None)}
 REMOVED_FIELDS = ("env.interferer_boresight",)
 
 

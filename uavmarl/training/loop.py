@@ -31,7 +31,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from torch.profiler import record_function
 from torchrl.collectors import Collector
-from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.data import LazyTensorStorage, RandomSampler, TensorDictReplayBuffer
 from torchrl.envs.utils import ExplorationType
 from torchrl.record.loggers import TensorboardLogger
 from tqdm import tqdm
@@ -56,6 +56,7 @@ from uavmarl.training.checkpoint import (
 from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
 from uavmarl.training.logger import RunLogger
+from uavmarl.training.prioritized import PrioritizedSampler
 from uavmarl.training.threads import resolve_num_threads
 
 
@@ -191,7 +192,11 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
     start = 0
     run = RunDir(run_dir)
     checkpoints = run.checkpoints
-    buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(t.buffer_size, device=env.device), batch_size=t.batch_size)
+    # trainer.priority_alpha > 0: prioritized replay (uavmarl.training.prioritized), else TorchRL's uniform sampler
+    sampler = (PrioritizedSampler(t.buffer_size, t.priority_alpha, t.priority_beta, device=env.device)
+               if t.priority_alpha > 0 else RandomSampler())
+    buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(t.buffer_size, device=env.device), sampler=sampler,
+                                    batch_size=t.batch_size)
     if ckpt is not None:
         method.load_state_dict(ckpt["method"])
         start = ckpt["iteration"]
