@@ -122,6 +122,11 @@ def test_tiny_mappo_run_via_the_script_writes_its_curves_and_test_worlds(tmp_pat
         assert 0.0 <= run.at("eval/support_rate", step) <= 1.0
         per_agent = sum(run.at(f"eval/return_agent{m}", step) for m in range(M))
         assert run.at("eval/return", step) == pytest.approx(per_agent, rel=1e-4)
+    # the training clock: the iterations' seconds (frames / fps) summed
+    clock, fps = run.metrics["time/train_s"], run.metrics["time/fps"]
+    assert sorted(clock) == sorted(fps) == [8, 16]
+    per_iteration = 320 / fps[8], 320 / fps[16]
+    assert clock[8] == pytest.approx(per_iteration[0], rel=1e-4) and clock[16] == pytest.approx(sum(per_iteration), rel=1e-4)
     # its greedy policy on the test worlds, in the tables collect writes
     import csv
 

@@ -248,6 +248,19 @@ def test_same_seed_same_metrics_different_seed_different(runs, tmp_path):
         assert other[(s, "eval/return")] != reference[(s, "eval/return")]
 
 
+def test_train_seconds_sum_the_iterations_that_fps_timed(runs):
+    """``time/train_s``: the seconds of collection and updates so far, the clock of the
+    equal-wall-time comparisons; the checkpoint keeps it, so that a resumed run goes on counting."""
+    run_dir, _, _ = runs["proposed"]
+    got = as_dict(read_csv(run_dir), skip_time=False)
+    cfg = OmegaConf.load(run_dir / "config.yaml")
+    frames, total = cfg.num_envs * cfg.env.episode_steps, 0.0
+    for s in STEPS:
+        total += frames / float(got[(s, "time/fps")])
+        assert float(got[(s, "time/train_s")]) == pytest.approx(total, rel=1e-4)
+    assert load_ckpt(run_dir)["train_s"] == pytest.approx(total, rel=1e-4)
+
+
 # ---------------------------------------------------------------- resume
 
 
@@ -289,8 +302,10 @@ def test_resume_after_crash_finishes_the_run_without_lost_or_repeated_steps(runs
     assert set(got) == set(ref)  # every metric at every step, none lost
     # rows before the checkpoint are kept as written (B equals the uninterrupted run there)
     assert {k: v for k, v in got.items() if k[0] <= 8} == {k: v for k, v in ref.items() if k[0] <= 8}
-    # the exploration schedule is restored from the checkpoint, not restarted
+    # the exploration schedule is restored from the checkpoint, not restarted, and so is the training clock
     assert got[(12, "train/epsilon")] == ref[(12, "train/epsilon")]
+    clock = as_dict(rows, skip_time=False)
+    assert float(clock[(12, "time/train_s")]) > float(clock[(8, "time/train_s")]) > 0
     assert math.isclose(final["train/return"], float(got[(12, "train/return")]), rel_tol=1e-5)
 
     tb = tb_steps(run_b)  # the purged step-12 events of the crashed run are not shown

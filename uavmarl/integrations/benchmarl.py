@@ -209,14 +209,18 @@ class MetricsCallback(Callback):
     """Appends the project's metrics to ``metrics_path`` (``step,name,value``; step = training
     episodes so far): ``train/*`` for each collected batch, ``eval/*`` for each evaluation and
     for the untrained policy at step 0 (on BenchMARL's evaluation worlds, the same settings),
-    ``time/episodes``, ``time/frames`` and ``time/fps`` (env steps per second over the
-    iteration: collection, updates and evaluation)."""
+    ``time/episodes``, ``time/frames``, ``time/fps`` (env steps per second over the
+    iteration: collection and updates, BenchMARL's evaluation left out as the trainer leaves out
+    its own) and ``time/train_s`` (those seconds summed since the start: the clock of
+    equal-wall-time comparisons, like the trainer's). BenchMARL evaluates right after an
+    iteration's updates, so an evaluation's time is the time from the last ``on_train_end`` to its
+    ``on_evaluation_end``."""
 
     def __init__(self, metrics_path: Path, n_agents: int, episode_steps: int):
         super().__init__()
         self.path, self.M, self.T = Path(metrics_path), n_agents, episode_steps
         self._last_time: float | None = None
-        self._last_frames = 0
+        self._last_frames, self._train_s, self._eval_s = 0, 0.0, 0.0  # _eval_s: evaluation since the last iteration
         self.last_eval: dict[str, float] = {}
         if not self.path.exists():
             self._write([], header=True)
@@ -256,11 +260,16 @@ class MetricsCallback(Callback):
     def on_train_end(self, training_td: TensorDictBase, group: str) -> None:
         now = time.perf_counter()
         frames = int(self.experiment.total_frames)
-        if self._last_time is not None and now > self._last_time:
-            self._write([(self.episodes, "time/fps", (frames - self._last_frames) / (now - self._last_time))])
-        self._last_time, self._last_frames = now, frames
+        spent = now - self._last_time - self._eval_s if self._last_time is not None else 0.0
+        if spent > 0:
+            self._train_s += spent
+            self._write([(self.episodes, "time/fps", (frames - self._last_frames) / spent),
+                         (self.episodes, "time/train_s", self._train_s)])
+        self._last_time, self._last_frames, self._eval_s = now, frames, 0.0
 
     def on_evaluation_end(self, rollouts: list[TensorDictBase]) -> None:
+        if self._last_time is not None:  # not the untrained policy's, from on_setup
+            self._eval_s = time.perf_counter() - self._last_time
         whole = [r for r in rollouts if r.batch_size[0] == self.T]
         if not whole:
             return

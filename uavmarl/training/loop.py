@@ -230,6 +230,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
         logger.log({f"eval/{k}": v for k, v in untrained.items()}, step=0)
         last_eval = untrained["return"]
     try:
+        train_s = float(ckpt.get("train_s", 0.0)) if ckpt is not None else 0.0
         tic = time.perf_counter()
         for it, batch in enumerate(collector, start=start + 1):
             episodes = it * cfg.num_envs
@@ -252,6 +253,8 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
                 metrics["train/epsilon"] = method.epsilon
             toc = time.perf_counter()
             metrics["time/fps"] = batch.numel() / (toc - tic)
+            train_s += toc - tic
+            metrics["time/train_s"] = train_s  # collection and updates so far, evaluations and checkpoints left out
             metrics["time/episodes"] = float(episodes)
             if t.eval_every and (it % t.eval_every == 0 or it == iterations):
                 metrics.update({f"eval/{k}": v for k, v in evaluate(method, eval_env).items()})
@@ -264,7 +267,7 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
                 # the buffer directory first, then last.pt naming it: a kill between the two
                 # leaves the previous last.pt and its own buffer directory
                 name = dump_buffer(buffer, checkpoints, it) if len(buffer) and t.checkpoint_buffer else None
-                state = dict(iteration=it, episodes=episodes, method=method.state_dict(), buffer=name,
+                state = dict(iteration=it, episodes=episodes, method=method.state_dict(), buffer=name, train_s=train_s,
                              **_generators(env, eval_env), config=OmegaConf.to_yaml(cfg))
                 save_checkpoint(state, run.last_checkpoint)
                 prune_buffers(checkpoints, keep=name)
