@@ -4,6 +4,7 @@
     python scripts/results.py tables results/NAME [results/OTHER ...]  # the headline tables, from those files alone
     python scripts/results.py report results/NAME [...] [--out DIR]    # a report with figures, from those files alone
     python scripts/results.py map results/map_quick_* --figure docs/figures/observability_map.png  # the observability map
+    python scripts/results.py budget results/A results/B [--figure F.png]  # side by side at equal frames and wall time
     python scripts/results.py figures                          # every figure of docs/results.md, from results/, into docs/figures/
     python scripts/results.py episode RUN_DIR [--out DIR]      # the maps and animation of one test world played by a run
     python scripts/results.py studies results/tuning/optuna.db # the tuning studies' trials, a table per method
@@ -35,7 +36,7 @@ from pathlib import Path
 import pandas as pd
 
 from uavmarl import tuning
-from uavmarl.evaluation import aggregates, doc_figures, observability, tables
+from uavmarl.evaluation import aggregates, budget, doc_figures, observability, tables
 from uavmarl.evaluation.episodes import TEST_EPISODES, TEST_SEED
 from uavmarl.evaluation.figures import episode_figures
 from uavmarl.evaluation.records import VIEWS, evaluate
@@ -114,6 +115,10 @@ def main(argv: list[str] | None = None) -> int:
                        "(one results folder per scenario)")
     m.add_argument("folders", type=Path, nargs="+")
     m.add_argument("--figure", type=Path, help="also draw the map's figure here (PNG)")
+    b = sub.add_parser("budget", help="learners side by side at equal frames and equal wall time: frames, training minutes, "
+                       "frames/s, test return, curves")
+    b.add_argument("folders", type=Path, nargs="+")
+    b.add_argument("--figure", type=Path, help="also draw the return against frames and against minutes here (PNG)")
     f = sub.add_parser("figures", help="draw the figures of docs/results.md from results/ into docs/figures/ (PNG and its points, CSV)")
     f.add_argument("names", nargs="*", default=list(doc_figures.DOC_FIGURES), help=f"default: all ({', '.join(doc_figures.DOC_FIGURES)})")
     f.add_argument("--results", type=Path, default=Path("results"))
@@ -161,6 +166,12 @@ def main(argv: list[str] | None = None) -> int:
                 p.error("--reps must be at least 1")
             out = args.out or Path("outputs") / "report" / args.folders[0].resolve().name
             print(write_report(args.folders, out, reps=args.reps))
+            return 0
+        if args.command == "budget":
+            side = budget.runs_table(tuple(args.folders), tables.load(*args.folders))
+            print(budget.render(side), end="")
+            if args.figure:
+                print(f"\nfigure: {budget.figure(side, args.figure)}")
             return 0
         if args.command == "map":
             df = tables.load(*args.folders)

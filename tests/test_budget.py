@@ -1,0 +1,87 @@
+"""The side-by-side view at equal frames and equal wall time (uavmarl.evaluation.budget) on a
+hand-written results folder: a run's training clock from ``time/train_s`` or rebuilt from
+``time/fps``, frames/s, the return at the shortest method's median time, the figure."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from uavmarl.evaluation import budget, tables
+
+T, EPISODES = 10, 40  # steps per episode, episodes per run: 400 frames
+
+
+def run_folder(root: Path, method: str, seed: int, *, algorithm: str, fps: float | None, train_s=None, test: float) -> Path:
+    """One run: evaluations at steps 0, 20, 40 of returns 500, 600 + seed, 700 + seed; iterations of
+    20 episodes (200 frames) at ``fps`` or a hand-given ``time/train_s``; two test episodes of mean ``test``."""
+    d = root / f"{method}_seed{seed}"
+    d.mkdir(parents=True)
+    (d / "config.yaml").write_text(f"seed: {seed}\nenv:\n  name: pomdp\n  episode_steps: {T}\nmethod:\n  name: {method}\n"
+                                   f"  algorithm: {algorithm}\ntrainer:\n  episodes: {EPISODES}\n")
+    lines = ["step,name,value", "0,eval/return,500"]
+    for step in (20, 40):
+        lines.append(f"{step},eval/return,{500 + 5 * step + seed}")
+        if fps is not None:
+            lines.append(f"{step},time/fps,{fps}")
+        if train_s is not None:
+            lines.append(f"{step},time/train_s,{train_s[step]}")
+    (d / "metrics.csv").write_text("\n".join(lines) + "\n")
+    labels = dict(env="pomdp", method=method, seed=seed, policy="trained", view="real", learns=algorithm != "random",
+                  worlds_seed=20261218)
+    pd.DataFrame([{"episode": e, "return": test + s, "support_rate": 0.5, **labels} for e, s in enumerate((-1, 1))]
+                 ).to_csv(d / "episodes.csv", index=False)
+    return d
+
+
+@pytest.fixture
+def folder(tmp_path) -> Path:
+    root = tmp_path / "results" / "side"
+    for seed in (0, 1):  # "fast": 100 frames/s, so 2 s per iteration; "slow": its own clock, 10 s and 30 s
+        run_folder(root, "comp1", seed, algorithm="iql", fps=100.0, test=800.0 + seed)
+        run_folder(root, "proposed", seed, algorithm="ctde_sac", fps=None, train_s={20: 10.0, 40: 30.0}, test=900.0 + 2 * seed)
+    run_folder(root, "random", 0, algorithm="random", fps=5000.0, test=400.0)  # does not train: left out
+    return root
+
+
+def test_the_clock_is_train_s_or_the_iterations_frames_over_fps(folder):
+    side = budget.runs_table((folder,), tables.load(folder)).set_index("run")
+    assert sorted(side.index) == ["comp1_seed0", "comp1_seed1", "proposed_seed0", "proposed_seed1"]
+    fast, slow = side.loc["comp1_seed0"], side.loc["proposed_seed1"]
+    assert fast["frames"] == slow["frames"] == EPISODES * T
+    assert fast["seconds"] == pytest.approx(2 * 200 / 100.0) and fast["fps"] == pytest.approx(400 / 4.0)
+    assert slow["seconds"] == 30.0 and slow["fps"] == pytest.approx(400 / 30.0)
+    assert slow["curve"] == [(0, 0.0, 500.0), (200, 10.0, 601.0), (400, 30.0, 701.0)]  # (frames, seconds, return)
+    assert slow["test"] == 902.0
+    assert budget.at_time(slow["curve"], 29.9) == 601.0 and budget.at_time(slow["curve"], 30.0) == 701.0
+    assert math.isnan(budget.at_time([(200, 10.0, 601.0)], 5.0))
+
+
+def test_the_table_sets_the_methods_side_by_side_at_the_shortest_median_time(folder, tmp_path):
+    text = budget.render(budget.runs_table((folder,), tables.load(folder)))
+    rows = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in text.splitlines()[2:]}
+    assert set(rows) == {"Comp1", "Proposed"}  # the reference does not train
+    assert "evaluation return at 0.1 min" in text  # Comp1's 4 s
+    comp1, proposed = rows["Comp1"], rows["Proposed"]
+    assert comp1[1:5] == ["2", "400", "0.1 (0.1–0.1)", "100"] and proposed[3] == "0.5 (0.5–0.5)"
+    # at 4 s: Comp1 at its end (700 and 701), Proposed before its first iteration (the untrained 500)
+    assert comp1[6].startswith("700") and proposed[6] == "500 ± 0 |"
+    assert proposed[5].startswith("901 ± ")  # the test worlds: 900 and 902 over seeds
+    png = budget.figure(budget.runs_table((folder,), tables.load(folder)), tmp_path / "side.png")
+    assert png.stat().st_size > 10_000
+    assert budget.render(pd.DataFrame(columns=["method"])).startswith("(no run")
+
+
+def test_the_budget_command_prints_the_table_and_draws_the_figure(folder, tmp_path):
+    import subprocess
+    import sys
+
+    from repo import REPO
+
+    png = tmp_path / "fig.png"
+    proc = subprocess.run([sys.executable, "scripts/results.py", "budget", str(folder), "--figure", str(png)], cwd=REPO,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "| Comp1 | 2 | 400 |" in proc.stdout and f"figure: {png}" in proc.stdout and png.is_file()
