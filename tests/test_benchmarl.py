@@ -230,4 +230,5 @@ def test_the_shipped_spaces_hold_every_default(algorithm):
     from uavmarl.integrations import benchmarl_tuning as bt
 
     space = bt.load_space(algorithm)
-    assert space["n_trials"] == 24 and set(bt.defaults(algorithm, space)) == set(space["params"])
+    # Proposed's study: 10 trials (results/tuning/optuna.db)
+    assert space["n_trials"] == 10 and set(bt.defaults(algorithm, space)) == set(space["params"])

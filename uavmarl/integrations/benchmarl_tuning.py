@@ -1,6 +1,7 @@
 """Equal tuning of BenchMARL's algorithms on the UAV-BS world: an Optuna study per algorithm with
-the budget of Proposed's (``configs/hparams/proposed.yaml``: 24 trials of the quick budget, TPE
-seeded 0 after 8 random trials, the shipped defaults as the first trial), whose objective is the
+the budget Proposed's study had (``results/tuning/optuna.db``, docs/decisions.md "Equal tuning": 10
+trials of the quick budget at decision seed 200, the shipped defaults as the first trial, then TPE
+seeded 0 with 8 random trials), whose objective is the
 greedy return on the validation worlds (``final/return``: ``trainer.final_eval_envs`` worlds of
 ``trainer.final_eval_seed``), never the test worlds.
 

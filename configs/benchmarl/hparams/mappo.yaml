@@ -1,9 +1,10 @@
 # The search space of MAPPO's equal-budget study (uavmarl/integrations/benchmarl_tuning.py): the
-# budget of Proposed's (configs/hparams/proposed.yaml: 24 trials of the quick budget, TPE seeded 0
-# after 8 random trials, the defaults first), objective final/return on the validation worlds.
+# budget Proposed's study had (results/tuning/optuna.db, docs/decisions.md "Equal tuning": 10 trials
+# of the quick budget at decision seed 200, the defaults first, then TPE seeded 0 with 8 random
+# trials), objective final/return on the validation worlds.
 # Keys: experiment.* (BenchMARL's ExperimentConfig), algorithm.* (the algorithm's config),
 # model.width (the MLP's two hidden layers, policy and critic). Every default lies in the space.
-n_trials: 24
+n_trials: 10
 sampler: {seed: 0, n_startup_trials: 8}
 fixed:                                   # every trial: one greedy evaluation, at the end
   experiment.evaluation_interval: 327680

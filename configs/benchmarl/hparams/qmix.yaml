@@ -1,5 +1,5 @@
 # The search space of QMIX's equal-budget study (see mappo.yaml).
-n_trials: 24
+n_trials: 10
 sampler: {seed: 0, n_startup_trials: 8}
 fixed:
   experiment.evaluation_interval: 327680
