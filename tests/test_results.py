@@ -342,3 +342,23 @@ def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path):
     df = tables.load(tmp_path / "res")
     assert df["return"].tolist() == [100.0, 101.0, 102.0, 103.0] and set(df["method"]) == {"benchmarl_mappo"}
     assert label_of("benchmarl_mappo") == "MAPPO (BenchMARL)"
+
+
+def test_the_variants_in_results_take_label_and_colour_from_their_configs():
+    """Labels and colours come from configs (a method's YAML, or the experiment that names it), not
+    from the plotting code; a name no config holds is shown as it is."""
+    from omegaconf import OmegaConf
+
+    from uavmarl.evaluation.curves import colour_of
+
+    held = {OmegaConf.load(p).method.name for p in (REPO / "results").glob("*/*/config.yaml")}
+    variants = {"proposed_own": "Proposed-own", "proposed_shared": "Proposed-shared", "comp2_own": "Comp2-own",
+                "comp1_individual": "Comp1-individual", "comp1_double": "Comp1-double", "comp1_dueling": "Comp1-dueling"}
+    assert set(variants) <= held
+    for method, label in variants.items():
+        cfg = OmegaConf.load(REPO / "configs" / "method" / f"{method}.yaml")
+        assert (label_of(method), colour_of(method)) == (label, cfg.color)
+    for method in ("proposed_tuned", "comp1_tuned", "comp2_tuned"):
+        tuned = OmegaConf.load(REPO / "configs" / "experiment" / f"tuned_{method.removesuffix('_tuned')}.yaml").method
+        assert method in held and (label_of(method), colour_of(method)) == (tuned.label, tuned.color)
+    assert (label_of("no_such_method"), colour_of("no_such_method")) == ("no_such_method", None)

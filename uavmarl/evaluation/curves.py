@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from omegaconf import OmegaConf
 
 from uavmarl.evaluation.plots_episode import DPI, save_png
 from uavmarl.evaluation.runs import Run
@@ -49,42 +50,34 @@ ENVS = ("pomdp", "fomdp")
 ENV_LABELS = {"pomdp": "POMDP (partial observation)", "fomdp": "FOMDP (full observation)"}
 METHODS = ("proposed", "proposed_tuned", "proposed_own", "proposed_shared", "comp1", "comp1_individual", "comp1_double", "comp1_dueling",
            "comp1_tuned", "comp2", "comp2_tuned", "comp2_own", "ctde_dnn", "random", "spread", "formation", "planner")
-# what tables and figures call a method: the ``label`` of configs/method/<name>.yaml (label_of); these
-# are the names of earlier variants that have no file of their own
-METHOD_LABELS = {"proposed_own": "Proposed-own", "proposed_shared": "Proposed-shared", "comp1_individual": "Comp1-individual",
-                 "comp1_double": "Comp1-double", "comp1_dueling": "Comp1-dueling", "proposed_tuned": "Proposed-tuned",
-                 "comp1_tuned": "Comp1-tuned", "comp2_tuned": "Comp2-tuned", "comp2_own": "Comp2-own"}
-# the variants: -own, every critic advantage on the agent's own observation (critic.advantage: own); -shared, one set of
-# weights per kind of agent (actor.share_params); -individual, each agent learns its own reward; -double, double DQN
-# (method.double_dqn); -dueling, a dueling Q-network (method.dueling); -tuned, the best trial of the method's
-# equal-budget study (configs/experiment/tuned_*.yaml); CTDE-DNN, Proposed
-# without communication (every actor a DNN)
-COLORS = {"proposed_own": "tab:orange", "proposed_shared": "tab:pink", "comp1_individual": "tab:cyan", "comp1_double": "navy",
-          "comp1_dueling": "slateblue", "comp2_own": "tab:olive", "proposed_tuned": "darkred", "comp1_tuned": "darkblue",
-          "comp2_tuned": "darkgreen"}  # the earlier variants' colours; the rest are the method YAMLs' ``color``
 
 
 @functools.cache
 def _shown(method: str, key: str) -> str | None:
+    """``key`` of ``configs/method/<method>.yaml``, else of the experiment that names its method
+    ``method`` (``configs/experiment/tuned_*.yaml``), else None."""
     try:
         return compose_file(CONFIG_DIR / "method", method).get(key) or None
     except FileNotFoundError:
-        return None
+        pass
+    for path in sorted((CONFIG_DIR / "experiment").glob("*.yaml")):
+        node = OmegaConf.load(path).get("method") or {}
+        if node.get("name") == method:
+            return node.get(key) or None
+    return None
 
 
 def label_of(method: str) -> str:
-    """What tables and figures call ``method``: the ``label`` of ``configs/method/<method>.yaml``,
-    else an earlier variant's name (:data:`METHOD_LABELS`), ``MAPPO (BenchMARL)`` for a BenchMARL
-    run's ``benchmarl_mappo``, else the name itself."""
+    """What tables and figures call ``method``: the ``label`` of its config (:func:`_shown`),
+    ``MAPPO (BenchMARL)`` for a BenchMARL run's ``benchmarl_mappo``, else the name itself."""
     if method.startswith("benchmarl_"):
         return f"{method.removeprefix('benchmarl_').upper()} (BenchMARL)"
-    return str(_shown(method, "label") or METHOD_LABELS.get(method, method))
+    return str(_shown(method, "label") or method)
 
 
 def colour_of(method: str) -> str | None:
-    """The ``color`` of ``configs/method/<method>.yaml``, else an earlier variant's (:data:`COLORS`),
-    else None (matplotlib's next colour)."""
-    return _shown(method, "color") or COLORS.get(method)
+    """The ``color`` of its config (:func:`_shown`), else None (matplotlib's next colour)."""
+    return _shown(method, "color")
 
 
 QUANTITIES = {

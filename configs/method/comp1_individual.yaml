@@ -1,0 +1,10 @@
+# Comp1 (plain DQN, as when it ran) with each agent learning its own reward r_m instead of the team's.
+defaults:
+  - comp1
+  - _self_
+
+name: comp1_individual
+label: "Comp1-individual"
+color: "tab:cyan"
+reward: individual
+dueling: false
