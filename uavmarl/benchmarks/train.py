@@ -151,10 +151,13 @@ def quality(args, variants: list) -> tuple[list[str], list[str]]:
                 cells.append(f"{statistics.median(reached) / 60:.1f} min ({len(reached)}/{len(rs)})" if reached else f"not reached (0/{len(rs)})")
             wall = statistics.median(r["wall_s"] for r in rs)
             final = statistics.median(r["points"][-1][1] for r in rs)
-            rows.append(f"| {method} | {label} | {final:.0f} | " + " | ".join(cells) + f" | {wall / 60:.1f} min | {wall / base_wall:.2f}x |")
-    head = ["| method | variant | final validation return (median) | "
+            # equal wall time: each run's last validation return within the first variant's median whole run
+            equal = statistics.median(next((v for t, v in reversed(r["points"]) if t <= base_wall), math.nan) for r in rs)
+            rows.append(f"| {method} | {label} | {final:.0f} | {equal:.0f} | " + " | ".join(cells)
+                        + f" | {wall / 60:.1f} min | {wall / base_wall:.2f}x |")
+    head = ["| method | variant | final validation return (median) | validation return at the first variant's whole run (median) | "
             + " | ".join(f"wall time to {q:g} (runs reaching it)" for q in args.to_quality)
-            + " | whole run | vs first variant |", "|---|---|---|" + "---|" * len(args.to_quality) + "---|---|"]
+            + " | whole run | vs first variant |", "|---|---|---|---|" + "---|" * len(args.to_quality) + "---|---|"]
     return head, rows
 
 
