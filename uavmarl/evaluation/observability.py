@@ -33,11 +33,16 @@ from uavmarl.evaluation.views import markdown, mean_pm, per_run, select
 from uavmarl.schema import CONFIG_DIR, compose_file
 
 CONTROL = "ctde_dnn_all"  # no communication, the crediting critic
-# (method, control): the gains the map reports, where the folders hold both
-# (the last: what the centralised critic earns over independent learners, in the table only)
+# (method, control): the gains the map reports, where the folders hold both: against the same critic
+# without communication; the per-actor critic's Proposed against CTDE-DNN at its own critic (every
+# advantage on the own row: for DNN actors, what each actor reads) and what that critic gives the
+# control; the broadcast over the leader alone; and what the centralised critic earns over
+# independent learners (the last three in the table only)
 GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", CONTROL),
-         ("broadcast", "proposed_all"), (CONTROL, "comp1"))
-ORDER = ("proposed_all", "broadcast", "ctde_dnn_all", "comp2_all", "proposed_actor", "comp1")
+         ("proposed_actor", "ctde_dnn"), ("ctde_dnn", CONTROL), ("broadcast", "proposed_all"), (CONTROL, "comp1"))
+# the gains the figure draws: each method's communication against CTDE-DNN at the same critic
+FIGURE_GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", "ctde_dnn"))
+ORDER = ("proposed_all", "broadcast", "ctde_dnn_all", "comp2_all", "proposed_actor", "ctde_dnn", "comp1")
 
 
 def radius_of(env: str) -> float:
@@ -159,10 +164,10 @@ def figure_points(df: pd.DataFrame) -> pd.DataFrame:
         for radius, g in seeds[seeds["method"] == method].groupby("radius"):
             mean, half = mean_ci95(g["return"].tolist())
             rows.append(("return", method, radius, mean, half, len(g)))
-    for method, control in GAINS:
+    for method, control in FIGURE_GAINS:
         for radius, g in seeds.groupby("radius"):
             a, b = (g[g["method"] == m].set_index("seed")["return"] for m in (method, control))
-            if control == CONTROL and len(a) and len(b):
+            if len(a) and len(b):
                 d = difference(a, b)
                 rows.append(("gain", f"{method} - {control}", radius, d.mean, d.paired, d.seeds))
     return pd.DataFrame(rows, columns=["panel", "series", "radius", "mean", "half", "seeds"])
@@ -170,7 +175,7 @@ def figure_points(df: pd.DataFrame) -> pd.DataFrame:
 
 def figure(df: pd.DataFrame, path: Path) -> Path:
     """Two panels over the radii (evenly spaced, full observability last): the team return per method
-    with its 95 % band over seeds, and below it each gain over :data:`CONTROL` with its paired
+    with its 95 % band over seeds, and below it each gain of :data:`FIGURE_GAINS` with its paired
     95 % band; written to ``path`` (PNG), with its :func:`figure_points` beside it (``.csv``)."""
     points = figure_points(df)
     radii = sorted(set(points["radius"]))
