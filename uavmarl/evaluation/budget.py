@@ -49,7 +49,7 @@ def runs_table(folders: tuple[Path, ...], episodes: pd.DataFrame) -> pd.DataFram
     rows = []
     for folder in map(Path, folders):
         for run_dir in sorted(p.parent for p in folder.glob("*/episodes.csv")):
-            name = run_dir.name if run_dir.name in tests.index else f"{folder.name}/{run_dir.name}"
+            name = f"{folder.name}/{run_dir.name}" if len(folders) > 1 else run_dir.name  # tables.load's run names
             if name not in tests.index:
                 continue
             run, cfg = load_run(run_dir, require_metrics=False), OmegaConf.load(run_dir / "config.yaml")
