@@ -24,7 +24,7 @@ def test_new_transitions_get_the_largest_priority_and_sampling_follows_the_td_er
     rb.update_priority(torch.tensor([0, 1, 2, 3]), torch.tensor([-3.0, 0.0, 8.0, 1.0]))  # |δ|, the sign dropped
     want = (torch.tensor([3.0, 0.0, 8.0, 1.0]) + 1e-6).sqrt()
     torch.testing.assert_close(s.priority[:4], want)
-    assert s.max_priority == pytest.approx(float(want.max()))
+    assert float(s.max_priority) == pytest.approx(float(want.max()))
     rb.extend(TensorDict({"x": torch.tensor([9.0])}, [1]))
     assert s.priority[4].item() == pytest.approx(float(want.max()))  # the newcomer: the largest so far
     torch.manual_seed(0)
@@ -56,13 +56,13 @@ def test_the_sample_carries_its_slots_and_weights_and_the_state_round_trips():
     state = rb.state_dict()["_sampler"]
     other = PrioritizedSampler(16, 1.0, 1.0)
     other.load_state_dict(state)
-    assert torch.equal(other.priority, s.priority) and other.max_priority == s.max_priority
+    assert torch.equal(other.priority, s.priority) and float(other.max_priority) == float(s.max_priority)
     with pytest.raises(ValueError, match="trainer.buffer_size"):
         PrioritizedSampler(32, 1.0, 1.0).load_state_dict(state)
     with pytest.raises(ValueError, match="capacity"):
         PrioritizedSampler(0, 1.0, 1.0)
     s._empty()
-    assert s.priority.eq(0).all() and s.max_priority == 1.0
+    assert s.priority.eq(0).all() and float(s.max_priority) == 1.0
     with pytest.raises(RuntimeError, match="empty"):
         s.sample([], 4)
 

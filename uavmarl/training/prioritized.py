@@ -27,7 +27,7 @@ class PrioritizedSampler(Sampler):
             raise ValueError(f"capacity: must be >= 1, got {capacity}")
         self.alpha, self.beta, self.eps = float(alpha), float(beta), float(eps)
         self.priority = torch.zeros(capacity, device=device)  # p_i of each slot (the storage's device); 0: never written
-        self.max_priority = 1.0  # the largest p given so far: a new slot's
+        self.max_priority = torch.ones((), device=device)  # the largest p given so far: a new slot's (kept on the device: no sync per update)
 
     def extend(self, index: torch.Tensor) -> None:
         self.priority[torch.as_tensor(index, dtype=torch.long, device=self.priority.device)] = self.max_priority
@@ -49,21 +49,21 @@ class PrioritizedSampler(Sampler):
         device = self.priority.device
         p = (torch.as_tensor(priority, dtype=torch.float32, device=device).detach().abs() + self.eps).pow(self.alpha)
         self.priority[torch.as_tensor(index, dtype=torch.long, device=device)] = p
-        self.max_priority = max(self.max_priority, float(p.max()))
+        self.max_priority = torch.maximum(self.max_priority, p.max())
 
     def state_dict(self) -> dict:
-        return {"priority": self.priority.clone(), "max_priority": self.max_priority}
+        return {"priority": self.priority.clone(), "max_priority": self.max_priority.clone()}
 
     def load_state_dict(self, state_dict: dict) -> None:
         if state_dict["priority"].shape != self.priority.shape:
             raise ValueError(f"prioritized replay: the saved priorities have {state_dict['priority'].shape[0]} slots, "
                              f"the buffer {self.priority.shape[0]} (trainer.buffer_size changed)")
         self.priority.copy_(state_dict["priority"].to(self.priority.device))
-        self.max_priority = float(state_dict["max_priority"])
+        self.max_priority = torch.as_tensor(state_dict["max_priority"], dtype=torch.float32, device=self.priority.device)
 
     def _empty(self) -> None:
         self.priority.zero_()
-        self.max_priority = 1.0
+        self.max_priority = torch.ones((), device=self.priority.device)
 
     def dumps(self, path) -> None:
         torch.save(self.state_dict(), f"{path}/sampler.pt")
