@@ -34,6 +34,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import torch
 
 from uavmarl import tuning
 from uavmarl.evaluation import aggregates, budget, doc_figures, observability, tables
@@ -43,6 +44,8 @@ from uavmarl.evaluation.records import VIEWS, evaluate
 from uavmarl.evaluation.report import commits, write_report
 from uavmarl.evaluation.runs import scan_runs
 from uavmarl.run_dir import RunDir
+from uavmarl.schema.run import AUTO
+from uavmarl.training.threads import resolve_num_threads
 
 
 def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, new_only: bool = False) -> int:
@@ -88,6 +91,23 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
     return 0
 
 
+def _threads(text: str) -> int | str:
+    """``--threads``: ``auto`` or an int >= 1, as ``trainer.num_threads``."""
+    if text == AUTO:
+        return text
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be '{AUTO}' or an integer >= 1, got {text!r}")
+    return value
+
+
+THREADS_HELP = (f"torch threads (default {AUTO}: as trainer.num_threads=auto, one thread where other work holds "
+                "the cores; several threads on busy cores make scoring many times slower)")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="results.py", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -98,6 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--seed", type=int, default=TEST_SEED)
     c.add_argument("--device", default="cpu")
     c.add_argument("--new-only", action="store_true", help="leave the runs already collected into DEST as they are")
+    c.add_argument("--threads", type=_threads, default=AUTO, help=THREADS_HELP)
     r = sub.add_parser("report", help="a Markdown report with figures of results folders, from their files alone")
     r.add_argument("folders", type=Path, nargs="+")
     r.add_argument("--out", type=Path, default=None, help="output folder (default: outputs/report/<first folder's name>)")
@@ -107,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     ep.add_argument("--out", type=Path, default=Path("outputs") / "episode")
     ep.add_argument("--seed", type=int, default=TEST_SEED, help="seed of the worlds (default: the test worlds)")
     ep.add_argument("--device", default="cpu")
+    ep.add_argument("--threads", type=_threads, default=AUTO, help=THREADS_HELP)
     t = sub.add_parser("tables", help="print the headline tables of one results folder, or of several together")
     t.add_argument("folders", type=Path, nargs="+")
     t.add_argument("--only", nargs="+", default=(), choices=[view.__name__ for _, view in tables.SECTIONS],
@@ -131,6 +153,8 @@ def main(argv: list[str] | None = None) -> int:
     st.add_argument("method")
     st.add_argument("--hparams", help="the search space in configs/hparams/ (default: METHOD)")
     args = p.parse_args(argv)
+    if args.command in ("collect", "episode"):  # the commands that play policies
+        torch.set_num_threads(resolve_num_threads(args.threads))
     if args.command == "start-study":
         try:
             defaults = tuning.start(args.db, args.method, args.hparams)

@@ -129,9 +129,16 @@ def collected(tmp_path_factory):
             train(compose_cfg(f"method={m}", f"seed={s}"), root / f"{m}_{s}")
     dest = root.parent / (root.name + "_results")
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "collect", str(root), str(dest),
-                          "--episodes", "4", "--seed", "5"], capture_output=True, text=True, cwd=REPO)
+                          "--episodes", "4", "--seed", "5", "--threads", "1"], capture_output=True, text=True, cwd=REPO)
     assert out.returncode == 0, out.stderr
     return root, dest
+
+
+@pytest.mark.parametrize("threads", ["0", "-1", "two"])
+def test_collect_refuses_a_thread_count_that_is_not_auto_or_positive(threads, tmp_path):
+    out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "collect", str(tmp_path), str(tmp_path / "dest"),
+                          "--threads", threads], capture_output=True, text=True, cwd=REPO)
+    assert out.returncode == 2 and f"--threads: must be 'auto' or an integer >= 1, got '{threads}'" in out.stderr
 
 
 @pytest.mark.slow
