@@ -44,7 +44,7 @@ from uavmarl.evaluation.records import VIEWS, evaluate
 from uavmarl.evaluation.report import commits, write_report
 from uavmarl.evaluation.runs import scan_runs
 from uavmarl.run_dir import RunDir
-from uavmarl.schema.run import AUTO
+from uavmarl.schema.run import AUTO, check_num_threads
 from uavmarl.training.threads import resolve_num_threads
 
 
@@ -92,15 +92,12 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
 
 
 def _threads(text: str) -> int | str:
-    """``--threads``: ``auto`` or an int >= 1, as ``trainer.num_threads``."""
-    if text == AUTO:
-        return text
+    """``--threads``: ``auto`` or an int >= 1, the rule of ``trainer.num_threads`` (``check_num_threads``)."""
+    value = int(text) if text.lstrip("-").isdigit() else text
     try:
-        value = int(text)
+        check_num_threads(value)
     except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be '{AUTO}' or an integer >= 1, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be '{AUTO}' or an integer >= 1, got {text!r}") from None
     return value
 
 
