@@ -1,0 +1,21 @@
+commit: f6209a192c2cf99dcdfd9b143c0af1508e713afe
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v5701-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- env=pomdp_leader_high
+- method=comp2_all
+- seed=304
+- trainer.num_threads=1
+- trainer.progress=false
+- trainer.checkpoint_buffer=false
+- hydra.run.dir=outputs/map/leader_high/comp2_all_seed304
+time: '2026-12-23T22:22:53+00:00'
