@@ -1,0 +1,21 @@
+commit: 7bf0f1edd990e316db2d3c5fabf9999705db76b3
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v5701-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- env=pomdp_r1000
+- method=proposed_actor
+- seed=300
+- trainer.num_threads=1
+- trainer.progress=false
+- trainer.checkpoint_buffer=false
+- hydra.run.dir=outputs/map/r1000/proposed_actor_seed300
+time: '2026-12-23T22:34:16+00:00'
