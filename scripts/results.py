@@ -43,6 +43,7 @@ from uavmarl.evaluation.figures import episode_figures
 from uavmarl.evaluation.records import VIEWS, evaluate
 from uavmarl.evaluation.report import commits, write_report
 from uavmarl.evaluation.runs import scan_runs
+from uavmarl.notices import one_line_warnings
 from uavmarl.run_dir import RunDir
 from uavmarl.schema.run import AUTO, check_num_threads
 from uavmarl.training.threads import resolve_num_threads
@@ -209,4 +210,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
+    one_line_warnings()
     sys.exit(main())

@@ -6,25 +6,18 @@
 """
 from __future__ import annotations
 
-import sys
-import warnings
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from uavmarl.notices import one_line_warnings
 from uavmarl.run_dir import RunDir
 from uavmarl.training import train
 from uavmarl.training.checkpoint import resolve_checkpoint
 
-
-def _notice(message, category, filename, lineno, file=None, line=None) -> None:
-    """A warning as one plain line (no source line): ``notice: <message>``."""
-    print(f"notice: {message}", file=sys.stderr if file is None else file)
-
-
-warnings.showwarning = _notice
+one_line_warnings()
 
 
 @hydra.main(config_path="../configs", config_name="config", version_base=None)
