@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import socket
+import subprocess
 
 import pytest
 import torch
@@ -199,24 +202,40 @@ def test_bad_runs_fail_before_any_work(tmp_path, kwargs, match):
 
 
 def test_an_equal_budget_study_starts_from_the_defaults_and_goes_on_where_it_stopped(tmp_path):
-    """Two trials of a tiny space, then a third on the same storage: trial 0 is BenchMARL's defaults,
-    every value is the trial's final/return on the validation worlds, and a bad space is refused."""
+    """Two trials of a tiny space, then a trial left running by a killed process and a restart to
+    three: trial 0 is BenchMARL's defaults, every value is the trial's final/return on the
+    validation worlds, the stale trial is marked failed and the finished trials are those of an
+    uninterrupted study; a trial of a live process and a bad space are refused."""
     optuna = pytest.importorskip("optuna")
     from uavmarl.integrations import benchmarl_tuning as bt
 
     space = tmp_path / "mappo.yaml"
-    space.write_text("n_trials: 2\nsampler: {seed: 0, n_startup_trials: 1}\nparams:\n"
+    space.write_text("n_trials: 2\nsampler: {seed: 0, n_startup_trials: 5}\nparams:\n"
                      "  experiment.lr: {log: [1.0e-5, 1.0e-3]}\n  algorithm.clip_epsilon: {choice: [0.1, 0.2]}\n"
                      "  model.width: {choice: [16, 256]}\n")
     db, out = tmp_path / "studies.db", tmp_path / "trials"
-    study = bt.tune("mappo", db, out, space_path=space, experiment_overrides=TINY_ON, log=lambda line: None)
+    quiet = dict(space_path=space, experiment_overrides=TINY_ON, log=lambda line: None)
+    study = bt.tune("mappo", db, out, **quiet)
     assert [t.state for t in study.trials] == [optuna.trial.TrialState.COMPLETE] * 2
     assert study.trials[0].params == {"experiment.lr": 5e-5, "algorithm.clip_epsilon": 0.2, "model.width": 256}
     for t in study.trials:
         logged = load_run(out / str(t.number))
         assert t.value == pytest.approx(logged.last("final/return"), rel=1e-5)
-    again = bt.tune("mappo", db, out, space_path=space, trials=3, experiment_overrides=TINY_ON, log=lambda line: None)
-    assert len(again.trials) == 3 and again.trials[0].params == study.trials[0].params
+    gone = subprocess.Popen(["true"])
+    gone.wait()
+    stale = study.ask()
+    stale.set_user_attr("host", socket.gethostname())
+    stale.set_user_attr("pid", gone.pid)
+    again = bt.tune("mappo", db, out, trials=3, **quiet)
+    assert [t.state.name for t in again.trials] == ["COMPLETE", "COMPLETE", "FAIL", "COMPLETE"]
+    straight = bt.tune("mappo", tmp_path / "straight.db", tmp_path / "straight", trials=3, **quiet)
+    assert [t.params for t in again.trials if t.state.name == "COMPLETE"] == [t.params for t in straight.trials]
+    assert len({tuple(t.params.values()) for t in straight.trials}) == 3
+    live = again.ask()
+    live.set_user_attr("host", socket.gethostname())
+    live.set_user_attr("pid", os.getpid())
+    with pytest.raises(ValueError, match=f"running in process {os.getpid()}; one process per study"):
+        bt.tune("mappo", db, out, trials=4, **quiet)
     space.write_text("n_trials: 2\nparams:\n  model.width: {choice: [16, 32]}\n")
     with pytest.raises(ValueError, match="the default 256 lies outside"):
         bt.tune("mappo", tmp_path / "other.db", out, space_path=space, experiment_overrides=TINY_ON)

@@ -1,7 +1,7 @@
 """Equal tuning of BenchMARL's algorithms on the UAV-BS world: an Optuna study per algorithm with
 the budget Proposed's study had (``results/tuning/optuna.db``, docs/decisions.md "Equal tuning": 10
 trials of the quick budget at decision seed 200, the shipped defaults as the first trial, then TPE
-seeded 0 with 8 random trials), whose objective is the
+with 8 start-up trials, the defaults among them: 7 random draws and 2 TPE trials), whose objective is the
 greedy return on the validation worlds (``final/return``: ``trainer.final_eval_envs`` worlds of
 ``trainer.final_eval_seed``), never the test worlds.
 
@@ -14,11 +14,18 @@ the space, so that a study is never worse on its objective than the defaults it 
 
 The study lives in an Optuna storage file (``results/tuning/optuna.db``, beside the paper's methods'
 studies, named ``benchmarl_<algorithm>``; ``scripts/results.py studies`` prints it); each trial is a
-run directory ``<out>/<trial number>`` (:func:`uavmarl.integrations.benchmarl.run_experiment`). A
-study that stops (killed, out of time) goes on from its finished trials when started again.
+run directory ``<out>/<trial number>`` (:func:`uavmarl.integrations.benchmarl.run_experiment`).
+
+Resume is exact: the sampler of the trial that follows ``k`` finished trials is seeded
+``sampler.seed + k``, so what it draws depends only on the finished trials. A study that stops
+(killed, out of time) goes on from its finished trials when started again; a trial that a stopped
+process left running is marked failed and its configuration runs again (the same ``k``, the same
+draw). One process per study: a trial still running in a live process on this host is refused.
 """
 from __future__ import annotations
 
+import os
+import socket
 import time
 import warnings
 from pathlib import Path
@@ -113,9 +120,9 @@ def tune(algorithm: str, storage: Path, out: Path, *, task: str = "pomdp", seed:
 
     space = load_space(algorithm, space_path)
     first = defaults(algorithm, space)
-    sampler = optuna.samplers.TPESampler(**space.get("sampler", {}))
     study = optuna.create_study(study_name=f"benchmarl_{algorithm}", storage=f"sqlite:///{Path(storage)}",
-                                direction="maximize", sampler=sampler, load_if_exists=True)
+                                direction="maximize", load_if_exists=True)
+    release_stale(study, log)
     states = [t.state for t in study.trials]
     if optuna.trial.TrialState.COMPLETE not in states and optuna.trial.TrialState.WAITING not in states:
         with warnings.catch_warnings():  # enqueue_trial is "experimental" in optuna 2.10, and what it does is all we need
@@ -124,6 +131,8 @@ def tune(algorithm: str, storage: Path, out: Path, *, task: str = "pomdp", seed:
     fixed = space.get("fixed", {})
 
     def objective(trial) -> float:
+        trial.set_user_attr("host", socket.gethostname())
+        trial.set_user_attr("pid", os.getpid())
         values = {**fixed, **suggest(trial, space["params"])}
         o = overrides(values)
         tic = time.perf_counter()
@@ -134,8 +143,34 @@ def tune(algorithm: str, storage: Path, out: Path, *, task: str = "pomdp", seed:
             + " ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in values.items()))
         return float(final["final/return"])
 
-    done = sum(s == optuna.trial.TrialState.COMPLETE for s in states)
-    left = (trials if trials is not None else space["n_trials"]) - done
-    if left > 0:
-        study.optimize(objective, n_trials=left)
+    target = trials if trials is not None else space["n_trials"]
+    sampler = dict(space.get("sampler", {}))
+    while (done := len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))) < target:
+        study.sampler = optuna.samplers.TPESampler(**{**sampler, "seed": sampler.get("seed", 0) + done})
+        study.optimize(objective, n_trials=1)
     return study
+
+
+def release_stale(study, log=print) -> None:
+    """Mark failed each trial of ``study`` left running by a process that is gone (module
+    docstring); ``ValueError`` if one is running in a live process on this host."""
+    import optuna
+
+    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        pid, host = t.user_attrs.get("pid"), t.user_attrs.get("host")
+        if host == socket.gethostname() and pid is not None and _alive(pid):
+            raise ValueError(f"trial {t.number} of {study.study_name} is running in process {pid}; "
+                             "one process per study")
+        study._storage.set_trial_state(t._trial_id, optuna.trial.TrialState.FAIL)
+        log(f"trial {t.number} of {study.study_name} was left running by a stopped process: marked failed, "
+            "its configuration runs again")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, another user's
+        pass
+    return True

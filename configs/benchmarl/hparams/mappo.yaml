@@ -1,7 +1,8 @@
 # The search space of MAPPO's equal-budget study (uavmarl/integrations/benchmarl_tuning.py): the
 # budget Proposed's study had (results/tuning/optuna.db, docs/decisions.md "Equal tuning": 10 trials
-# of the quick budget at decision seed 200, the defaults first, then TPE seeded 0 with 8 random
-# trials), objective final/return on the validation worlds.
+# of the quick budget at decision seed 200, the defaults first, then TPE with 8 start-up trials,
+# the defaults among them), objective final/return on the validation worlds. The trial after k
+# finished ones draws with seed sampler.seed + k, so a restarted study draws what it would have.
 # Keys: experiment.* (BenchMARL's ExperimentConfig), algorithm.* (the algorithm's config),
 # model.width (the MLP's two hidden layers, policy and critic). Every default lies in the space.
 n_trials: 10
