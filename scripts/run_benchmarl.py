@@ -7,6 +7,8 @@ Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"):
     python scripts/run_benchmarl.py --algorithm qmix -e max_n_frames=655360 -a mixing_embed_dim=64
     python scripts/run_benchmarl.py --env n_ues=50 --out outputs/benchmarl/mappo_n50
     python scripts/run_benchmarl.py --algorithm qmix --study results/tuning/optuna.db   # its equal-budget study
+    python scripts/run_benchmarl.py --algorithm qmix --study results/tuning/optuna.db --freeze   # its best -> configs/benchmarl/tuned/qmix.yaml
+    python scripts/run_benchmarl.py --algorithm vdn --tuned configs/benchmarl/tuned/qmix.yaml --seed 300   # a sibling's best
 
 Defaults: BenchMARL's own configs, with the budget and sampling layout of this project's quick
 trainer (327,680 frames = 8192 episodes; 64 worlds; greedy evaluation on 64 worlds every
@@ -17,7 +19,9 @@ configs/env/pomdp.yaml, ``-m`` of the model's config; values are read as YAML (`
 gets ``config.yaml``, ``metrics.csv``, ``provenance.yaml``, its greedy policy's ``episodes.csv`` and
 ``steps.csv`` on the test worlds, and BenchMARL's own output under ``benchmarl/``. With ``--study DB``
 it runs the algorithm's equal-budget Optuna study instead (``uavmarl.integrations.benchmarl_tuning``),
-a run directory per trial under ``--out`` (default ``outputs/tuning/benchmarl_<algorithm>``).
+a run directory per trial under ``--out`` (default ``outputs/tuning/benchmarl_<algorithm>``);
+``--freeze`` writes the finished study's best trial to ``configs/benchmarl/tuned/<algorithm>.yaml``
+(or ``--out``), and ``--tuned FILE`` runs with such a file's values under the ``-e``/``-a``/``-m`` ones.
 """
 from __future__ import annotations
 
@@ -61,6 +65,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--study", type=Path, default=None, metavar="DB", help="run the algorithm's study in this Optuna storage file")
     p.add_argument("--trials", type=int, default=None, help="finished trials to reach (default: the space's n_trials)")
     p.add_argument("--space", type=Path, default=None, help="search space (default configs/benchmarl/hparams/<algorithm>.yaml)")
+    p.add_argument("--freeze", action="store_true", help="with --study: write its best trial to configs/benchmarl/tuned/")
+    p.add_argument("--tuned", type=Path, default=None, metavar="FILE", help="a frozen study's values (configs/benchmarl/tuned/*.yaml)")
     args = p.parse_args(argv)
 
     import torch
@@ -68,6 +74,17 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(args.threads)
     from uavmarl.integrations.benchmarl import run_experiment
 
+    if args.freeze:
+        from uavmarl.integrations.benchmarl_tuning import freeze
+
+        if args.study is None:
+            raise SystemExit("--freeze needs --study DB")
+        try:
+            print(f"wrote {freeze(args.algorithm, args.study, args.out, space_path=args.space)}")
+        except ValueError as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+        return 0
     if args.study is not None:
         from uavmarl.integrations.benchmarl_tuning import tune
 
@@ -83,10 +100,16 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or Path("outputs/benchmarl") / time.strftime("%Y-%m-%d") / (
         f"{time.strftime('%H-%M-%S')}_{args.algorithm}_{args.task}_seed{args.seed}")
     try:
+        base = {"experiment": {}, "algorithm": {}, "model": {}}
+        if args.tuned is not None:
+            from uavmarl.integrations.benchmarl_tuning import tuned
+
+            base = tuned(args.algorithm, args.tuned, log=lambda line: print(f"notice: {line}", flush=True))
         final = run_experiment(out, algorithm=args.algorithm, task=args.task, seed=args.seed, model=args.model,
-                               device=args.device, experiment_overrides=_pairs(args.experiment, "-e"),
-                               algorithm_overrides=_pairs(args.algo, "-a"), env_overrides=_pairs(args.env, "--env"),
-                               model_overrides=_pairs(args.model_kv, "-m"))
+                               device=args.device, experiment_overrides={**base["experiment"], **_pairs(args.experiment, "-e")},
+                               algorithm_overrides={**base["algorithm"], **_pairs(args.algo, "-a")},
+                               env_overrides=_pairs(args.env, "--env"),
+                               model_overrides={**base["model"], **_pairs(args.model_kv, "-m")})
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -12,6 +12,7 @@ import subprocess
 
 import pytest
 import torch
+from omegaconf import OmegaConf
 from tensordict import TensorDict
 
 pytest.importorskip("benchmarl")
@@ -112,10 +113,16 @@ def test_script_reads_override_values_as_yaml():
 
 def test_tiny_mappo_run_via_the_script_writes_its_curves_and_test_worlds(tmp_path, capsys):
     script = _script()
-    args = ["--threads", "1", "--out", str(tmp_path / "run"), "--seed", "3"] + [f"-e{k}={v}" for k, v in TINY_ON.items()]
-    assert script.main(args) == 0
+    frozen = tmp_path / "tuned.yaml"  # a frozen study's values, under the command line's
+    frozen.write_text("params: {experiment.lr: 1.0e-4, algorithm.clip_epsilon: 0.3, model.width: 32}\n")
+    args = ["--threads", "1", "--out", str(tmp_path / "run"), "--seed", "3", "--tuned", str(frozen), "-aclip_epsilon=0.1"]
+    assert script.main(args + [f"-e{k}={v}" for k, v in TINY_ON.items()]) == 0
     assert "eval/return=" in capsys.readouterr().out
     run = load_run(tmp_path / "run")
+    config = OmegaConf.load(tmp_path / "run" / "config.yaml")
+    settings = config.trainer.experiment, config.method.benchmarl
+    assert settings[0]["lr"] == 1e-4 and settings[1]["algorithm_config"]["clip_epsilon"] == 0.1
+    assert settings[1]["model_config"]["num_cells"] == [32, 32]
     assert (run.method, run.env, run.seed, run.episodes) == ("benchmarl_mappo", "pomdp", 3, 640 // T)
     assert run.trained == 640 // T and not run.problems
     for prefix, steps in (("train", [8, 16]), ("eval", [0, 8, 16])):  # eval at 0: the untrained policy
@@ -242,6 +249,41 @@ def test_an_equal_budget_study_starts_from_the_defaults_and_goes_on_where_it_sto
     space.write_text("n_trials: 2\nparams:\n  trainer.lr: {log: [1.0e-5, 1.0e-3]}\n")
     with pytest.raises(ValueError, match="trainer.lr"):
         bt.load_space("mappo", space)
+
+
+def test_a_frozen_study_gives_its_best_to_the_algorithm_and_to_a_sibling(tmp_path, capsys):
+    """``--freeze`` writes the best finished trial once the study has its trials; ``tuned`` turns
+    it into overrides, leaving out (and naming) a field the sibling's config lacks."""
+    optuna = pytest.importorskip("optuna")
+    from uavmarl.integrations import benchmarl_tuning as bt
+
+    space = tmp_path / "qmix.yaml"
+    space.write_text("n_trials: 2\nparams:\n  experiment.lr: {log: [1.0e-5, 1.0e-3]}\n"
+                     "  algorithm.mixing_embed_dim: {choice: [32, 64]}\n  model.width: {choice: [64, 256]}\n")
+    db, frozen = tmp_path / "studies.db", tmp_path / "tuned" / "qmix.yaml"
+    script = _script()
+    freeze = ["--algorithm", "qmix", "--study", str(db), "--space", str(space), "--freeze", "--out", str(frozen)]
+    assert script.main(freeze) == 2 and "no study 'benchmarl_qmix'" in capsys.readouterr().err
+    study = optuna.create_study(study_name="benchmarl_qmix", storage=f"sqlite:///{db}", direction="maximize")
+    dists = {"experiment.lr": optuna.distributions.LogUniformDistribution(1e-5, 1e-3),
+             "algorithm.mixing_embed_dim": optuna.distributions.CategoricalDistribution([32, 64]),
+             "model.width": optuna.distributions.CategoricalDistribution([64, 256])}
+    for value, params in ((700.0, {"experiment.lr": 5e-5, "algorithm.mixing_embed_dim": 32, "model.width": 256}),
+                          (900.0, {"experiment.lr": 3e-4, "algorithm.mixing_embed_dim": 64, "model.width": 64})):
+        assert script.main(freeze) == 2 and f"{len(study.trials)} of 2 trials finished" in capsys.readouterr().err
+        study.add_trial(optuna.trial.create_trial(value=value, params=params, distributions=dists))
+    assert script.main(freeze) == 0 and f"wrote {frozen}" in capsys.readouterr().out
+    best = {"experiment.lr": 3e-4, "algorithm.mixing_embed_dim": 64, "model.width": 64}
+    assert OmegaConf.to_container(OmegaConf.load(frozen)) == {"study": "benchmarl_qmix", "trial": 1, "value": 900.0,
+                                                              "finished": 2, "params": best}
+    own = bt.tuned("qmix", frozen, log=lambda line: pytest.fail(line))
+    assert own == {"experiment": {"lr": 3e-4}, "algorithm": {"mixing_embed_dim": 64}, "model": {"num_cells": [64, 64]}}
+    said = []
+    assert bt.tuned("vdn", frozen, log=said.append) == {**own, "algorithm": {}}
+    assert said == [f"{frozen}: algorithm.mixing_embed_dim is not a field of vdn's config; left out"]
+    frozen.write_text("study: x\n")
+    with pytest.raises(ValueError, match="needs params"):
+        bt.tuned("qmix", frozen)
 
 
 @pytest.mark.parametrize("algorithm", ["mappo", "qmix", "masac"])

@@ -21,6 +21,10 @@ Resume is exact: the sampler of the trial that follows ``k`` finished trials is 
 (killed, out of time) goes on from its finished trials when started again; a trial that a stopped
 process left running is marked failed and its configuration runs again (the same ``k``, the same
 draw). One process per study: a trial still running in a live process on this host is refused.
+
+A finished study is frozen (:func:`freeze`) into ``configs/benchmarl/tuned/<algorithm>.yaml``: its
+best trial's values, which :func:`tuned` turns into a run's overrides, for the algorithm itself or
+for a sibling (IPPO from MAPPO's, VDN and IQL from QMIX's), whose config may lack a searched field.
 """
 from __future__ import annotations
 
@@ -37,6 +41,7 @@ from uavmarl.integrations.benchmarl import RUN_DEFAULTS, run_experiment
 from uavmarl.schema import CONFIG_DIR
 
 SPACE_DIR = CONFIG_DIR / "benchmarl" / "hparams"
+TUNED_DIR = CONFIG_DIR / "benchmarl" / "tuned"
 KINDS = ("choice", "log", "interval")
 SECTIONS = ("experiment", "algorithm", "model")
 
@@ -174,3 +179,50 @@ def _alive(pid: int) -> bool:
     except PermissionError:  # alive, another user's
         pass
     return True
+
+
+def freeze(algorithm: str, storage: Path, path: Path | None = None, *, space_path: Path | None = None) -> Path:
+    """Write the best finished trial of ``algorithm``'s study in ``storage`` to ``path`` (default
+    ``configs/benchmarl/tuned/<algorithm>.yaml``): ``study``, ``trial``, ``value``, ``finished``
+    (trials) and ``params`` (flat ``section.field`` values, as the search space names them);
+    ``ValueError`` if the study has no finished trial or fewer than the space's ``n_trials``."""
+    import optuna
+
+    name, url = f"benchmarl_{algorithm}", f"sqlite:///{Path(storage)}"
+    names = [st.study_name for st in optuna.get_all_study_summaries(url)] if Path(storage).is_file() else []
+    if name not in names:
+        raise ValueError(f"{storage}: no study {name!r} (studies there: {sorted(names)})")
+    study = optuna.load_study(study_name=name, storage=url)
+    finished = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    wanted = load_space(algorithm, space_path)["n_trials"]
+    if len(finished) < wanted:
+        raise ValueError(f"{study.study_name}: {len(finished)} of {wanted} trials finished; run the study to its end first")
+    best = study.best_trial
+    path = Path(path) if path is not None else TUNED_DIR / f"{algorithm}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(OmegaConf.create({"study": study.study_name, "trial": best.number, "value": float(best.value),
+                                     "finished": len(finished), "params": dict(best.params)}), path)
+    return path
+
+
+def tuned(algorithm: str, path: Path, log=print) -> dict[str, dict[str, Any]]:
+    """The experiment, algorithm and model overrides of the frozen ``path`` for ``algorithm``;
+    an ``algorithm.<field>`` that ``algorithm``'s config lacks (a sibling's mixer, say) is left
+    out and named through ``log``; ``ValueError`` for a file without ``params``."""
+    import dataclasses
+
+    from benchmarl.algorithms import algorithm_config_registry
+
+    frozen = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    if not isinstance(frozen, dict) or not isinstance(frozen.get("params"), dict):
+        raise ValueError(f"{path}: a frozen study needs params: {{section.field: value}}")
+    if algorithm not in algorithm_config_registry:
+        raise ValueError(f"algorithm must be one of {sorted(algorithm_config_registry)}, got {algorithm!r}")
+    fields = {f.name for f in dataclasses.fields(algorithm_config_registry[algorithm])}
+    values = dict(frozen["params"])
+    for name in sorted(values):
+        section, _, field = name.partition(".")
+        if section == "algorithm" and field not in fields:
+            log(f"{path}: {name} is not a field of {algorithm}'s config; left out")
+            del values[name]
+    return overrides(values)
