@@ -122,8 +122,26 @@ def test_frozen_config_is_its_studys_best_trial(path):
 
 
 def test_every_study_has_a_frozen_config():
+    """Each study of the paper's methods has its ``configs/experiment/tuned_<method>.yaml``; each
+    BenchMARL study (``benchmarl_<algorithm>``) that has its ``n_trials`` finished trials has
+    ``configs/benchmarl/tuned/<algorithm>.yaml`` holding its best trial, and one still running has none."""
     if not STUDIES.exists():
         pytest.skip("no tuning study kept")
     from uavmarl import tuning as studies
 
-    assert sorted(studies.trials(STUDIES)) == sorted(p.stem.removeprefix("tuned_") for p in FROZEN)
+    found = studies.trials(STUDIES)
+    ours = sorted(n for n in found if not n.startswith("benchmarl_"))
+    assert ours == sorted(p.stem.removeprefix("tuned_") for p in FROZEN)
+    for name in sorted(set(found) - set(ours)):
+        algorithm = name.removeprefix("benchmarl_")
+        wanted = yaml.safe_load((REPO / "configs" / "benchmarl" / "hparams" / f"{algorithm}.yaml").read_text())["n_trials"]
+        frozen = REPO / "configs" / "benchmarl" / "tuned" / f"{algorithm}.yaml"
+        frame = found[name]
+        if len(frame) < wanted:
+            assert not frozen.exists(), f"{frozen}: its study has {len(frame)} of {wanted} trials"
+            continue
+        best = frame.loc[frame["value"].idxmax()]
+        held = yaml.safe_load(frozen.read_text())
+        assert (held["study"], held["trial"], held["finished"]) == (name, int(best["number"]), len(frame))
+        assert held["value"] == pytest.approx(best["value"], rel=1e-6)
+        assert held["params"] == pytest.approx(best.drop(["number", "value"]).to_dict(), rel=1e-6)
