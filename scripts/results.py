@@ -7,7 +7,7 @@
     python scripts/results.py budget results/A results/B [--figure F.png]  # side by side at equal frames and wall time
     python scripts/results.py figures                          # every figure of docs/results.md, from results/, into docs/figures/
     python scripts/results.py episode RUN_DIR [--out DIR]      # the maps and animation of one test world played by a run
-    python scripts/results.py studies results/tuning/optuna.db # the tuning studies' trials, a table per method
+    python scripts/results.py studies results/tuning/optuna.db [--only STUDY ...]  # the tuning studies' trials, a table per study
     python scripts/results.py start-study DB METHOD            # a study whose first trial is METHOD's defaults
 
 ``collect`` is the one evaluation: it plays every run directory under ``SWEEP_DIR`` (one holding a
@@ -145,6 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     f.add_argument("--out", type=Path, default=Path("docs") / "figures")
     s = sub.add_parser("studies", help="print the trials of the tuning studies in an Optuna storage file")
     s.add_argument("db", type=Path)
+    s.add_argument("--only", nargs="+", metavar="STUDY", help="these studies only (default: every study in DB)")
     st = sub.add_parser("start-study", help="create METHOD's study in DB, its first trial the shipped defaults; "
                         "then run it with: scripts/train.py -m method=METHOD +hparams=METHOD hydra.sweeper.storage=sqlite:///DB")
     st.add_argument("db", type=Path)
@@ -181,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{path} (points: {path.with_suffix('.csv')})")
             return 0
         if args.command == "studies":
-            print(tuning.render(args.db), end="")
+            print(tuning.render(args.db, args.only), end="")
             return 0
         if args.command == "report":
             if args.reps < 1:

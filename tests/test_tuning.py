@@ -88,8 +88,14 @@ def test_studies_table_lists_each_study_trial_by_trial(tmp_path):
                          cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert "#### proposed: 3 trials, best 950.0 (trial 1)" in out.stdout
-    assert "| trial | validation return | gamma | batch_size |" in out.stdout
-    assert f"| **1** | **950.0** | **{best['method.gamma']}** | **{best['trainer.batch_size']}** |" in out.stdout
+    assert "| trial | validation return | minutes | gamma | batch_size |" in out.stdout
+    took = found["proposed"]["minutes"][1]
+    assert 0 <= took < 1 and f"| **1** | **950.0** | **{took:.1f}** | **{best['method.gamma']}** | **{best['trainer.batch_size']}** |" in out.stdout
+    alone = subprocess.run([sys.executable, "scripts/results.py", "studies", str(tmp_path / "optuna.db"), "--only", "comp1"],
+                           cwd=REPO, capture_output=True, text=True)
+    assert alone.returncode == 0 and "#### comp1: 2 trials" in alone.stdout and "proposed" not in alone.stdout
+    with pytest.raises(ValueError, match=r"no study \['qmix'\] \(studies there: \['comp1', 'proposed'\]\)"):
+        studies.trials(tmp_path / "optuna.db", ["qmix"])
     missing = subprocess.run([sys.executable, "scripts/results.py", "studies", str(tmp_path / "none.db")],
                              cwd=REPO, capture_output=True, text=True)
     assert missing.returncode == 2 and "no such Optuna storage file" in missing.stderr
@@ -144,4 +150,4 @@ def test_every_study_has_a_frozen_config():
         held = yaml.safe_load(frozen.read_text())
         assert (held["study"], held["trial"], held["finished"]) == (name, int(best["number"]), len(frame))
         assert held["value"] == pytest.approx(best["value"], rel=1e-6)
-        assert held["params"] == pytest.approx(best.drop(["number", "value"]).to_dict(), rel=1e-6)
+        assert held["params"] == pytest.approx(best.drop(["number", "value", "minutes"]).to_dict(), rel=1e-6)

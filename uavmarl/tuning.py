@@ -26,25 +26,30 @@ def _storage(db: Path, *, exists: bool = True) -> str:
     return f"sqlite:///{Path(db).resolve()}"
 
 
-def trials(db: Path) -> dict[str, pd.DataFrame]:
-    """Every study in ``db``, by name: its finished trials, one row each (``number``, ``value`` and
-    one column per searched parameter, named as its Hydra override), in trial order."""
+def trials(db: Path, only: list[str] | None = None) -> dict[str, pd.DataFrame]:
+    """Every study in ``db`` (or those named in ``only``), by name: its finished trials, one row each
+    (``number``, ``value``, ``minutes`` from start to end and one column per searched parameter,
+    named as its override), in trial order; ``ValueError`` for a name of ``only`` not in ``db``."""
     import optuna  # the [tune] extra; reading runs does not need it
 
     storage = _storage(db)
+    names = sorted(s.study_name for s in optuna.get_all_study_summaries(storage))
+    missing = sorted(set(only or ()) - set(names))
+    if missing:
+        raise ValueError(f"{db}: no study {missing} (studies there: {names})")
     out = {}
-    for summary in sorted(optuna.get_all_study_summaries(storage), key=lambda s: s.study_name):
-        frame = optuna.load_study(study_name=summary.study_name, storage=storage).trials_dataframe()
-        frame = frame[frame["state"] == "COMPLETE"]
+    for name in (n for n in names if only is None or n in only):
+        frame = optuna.load_study(study_name=name, storage=storage).trials_dataframe()
+        frame = frame[frame["state"] == "COMPLETE"].assign(minutes=lambda f: f["duration"].dt.total_seconds() / 60)
         params = {c: c.removeprefix("params_") for c in frame.columns if c.startswith("params_")}
-        out[summary.study_name] = frame[["number", "value", *params]].rename(columns=params).reset_index(drop=True)
+        out[name] = frame[["number", "value", "minutes", *params]].rename(columns=params).reset_index(drop=True)
     return out
 
 
 def best_params(db: Path, study: str) -> dict[str, object]:
     """The parameters of ``study``'s best finished trial, by Hydra override name."""
-    frame = trials(db)[study]
-    return frame.drop(columns=["number", "value"]).loc[frame["value"].idxmax()].to_dict()
+    frame = trials(db, [study])[study]
+    return frame.drop(columns=["number", "value", "minutes"]).loc[frame["value"].idxmax()].to_dict()
 
 
 def start(db: Path, method: str, hparams: str | None = None) -> dict[str, object]:
@@ -77,20 +82,21 @@ def start(db: Path, method: str, hparams: str | None = None) -> dict[str, object
 
 
 def _cell(v) -> str:
-    if isinstance(v, float):
-        return f"{v:.3g}"
+    if isinstance(v, float):  # a whole number (frames per batch, say) as one, however pandas stored it
+        return str(int(v)) if v.is_integer() and abs(v) >= 1 else f"{v:.3g}"
     return str(v)
 
 
-def render(db: Path) -> str:
-    """A table per study: its trials in order, the best in bold, after a line saying how many."""
+def render(db: Path, only: list[str] | None = None) -> str:
+    """A table per study (:func:`trials`): its trials in order, each with its minutes, the best in
+    bold, after a line saying how many."""
     lines = []
-    for name, frame in trials(db).items():
+    for name, frame in trials(db, only).items():
         best = frame["value"].idxmax()
-        header = ["trial", "validation return", *(c.split(".", 1)[-1] for c in frame.columns[2:])]
+        header = ["trial", "validation return", "minutes", *(c.split(".", 1)[-1] for c in frame.columns[3:])]
         rows = []
         for i, row in frame.iterrows():
-            cells = [str(int(row["number"])), f"{row['value']:.1f}", *(_cell(v) for v in row.iloc[2:])]
+            cells = [str(int(row["number"])), f"{row['value']:.1f}", f"{row['minutes']:.1f}", *(_cell(v) for v in row.iloc[3:])]
             rows.append([f"**{c}**" for c in cells] if i == best else cells)
         lines += [f"#### {name}: {len(frame)} trials, best {frame['value'].max():.1f} (trial {int(frame['number'][best])})", "",
                   *markdown(header, rows), ""]
