@@ -284,6 +284,8 @@ def test_a_frozen_study_gives_its_best_to_the_algorithm_and_to_a_sibling(tmp_pat
     frozen.write_text("study: x\n")
     with pytest.raises(ValueError, match="needs params"):
         bt.tuned("qmix", frozen)
+    with pytest.raises(ValueError, match=r"none.yaml: no such frozen study \(configs/benchmarl/tuned/ has \[.*'mappo.yaml'"):
+        bt.tuned("qmix", tmp_path / "none.yaml")
 
 
 @pytest.mark.parametrize("algorithm", ["mappo", "qmix", "masac"])

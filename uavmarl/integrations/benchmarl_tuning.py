@@ -208,11 +208,13 @@ def freeze(algorithm: str, storage: Path, path: Path | None = None, *, space_pat
 def tuned(algorithm: str, path: Path, log=print) -> dict[str, dict[str, Any]]:
     """The experiment, algorithm and model overrides of the frozen ``path`` for ``algorithm``;
     an ``algorithm.<field>`` that ``algorithm``'s config lacks (a sibling's mixer, say) is left
-    out and named through ``log``; ``ValueError`` for a file without ``params``."""
+    out and named through ``log``; ``ValueError`` for a missing file or one without ``params``."""
     import dataclasses
 
     from benchmarl.algorithms import algorithm_config_registry
 
+    if not Path(path).is_file():
+        raise ValueError(f"{path}: no such frozen study (configs/benchmarl/tuned/ has {sorted(p.name for p in TUNED_DIR.glob('*.yaml'))})")
     frozen = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
     if not isinstance(frozen, dict) or not isinstance(frozen.get("params"), dict):
         raise ValueError(f"{path}: a frozen study needs params: {{section.field: value}}")
