@@ -263,7 +263,7 @@ def test_a_frozen_study_gives_its_best_to_the_algorithm_and_to_a_sibling(tmp_pat
     db, frozen = tmp_path / "studies.db", tmp_path / "tuned" / "qmix.yaml"
     script = _script()
     freeze = ["--algorithm", "qmix", "--study", str(db), "--space", str(space), "--freeze", "--out", str(frozen)]
-    assert script.main(freeze) == 2 and "no study 'benchmarl_qmix'" in capsys.readouterr().err
+    assert script.main(freeze) == 2 and "no study ['benchmarl_qmix']" in capsys.readouterr().err
     study = optuna.create_study(study_name="benchmarl_qmix", storage=f"sqlite:///{db}", direction="maximize")
     dists = {"experiment.lr": optuna.distributions.LogUniformDistribution(1e-5, 1e-3),
              "algorithm.mixing_embed_dim": optuna.distributions.CategoricalDistribution([32, 64]),

@@ -63,7 +63,7 @@ def test_optuna_study_maximises_the_held_out_return(tmp_path, method):
 
 def test_studies_table_lists_each_study_trial_by_trial(tmp_path):
     """``scripts/results.py studies`` prints a table per study: its finished trials in order, with their
-    values and parameters, the best in bold; a failed trial is left out."""
+    values and parameters, the best in bold; a failed trial is left out, a study with none finished says so."""
     from uavmarl import tuning as studies
 
     storage = f"sqlite:///{tmp_path}/optuna.db"
@@ -78,8 +78,10 @@ def test_studies_table_lists_each_study_trial_by_trial(tmp_path):
                 study.tell(trial, state=optuna.trial.TrialState.FAIL)
             else:
                 study.tell(trial, v)
+    started = optuna.create_study(study_name="comp2", storage=storage, direction="maximize")
+    started.ask({"method.gamma": optuna.distributions.CategoricalDistribution([0.5, 0.8])})  # running, not finished
     found = studies.trials(tmp_path / "optuna.db")
-    assert list(found) == ["comp1", "proposed"]
+    assert list(found) == ["comp1", "comp2", "proposed"] and found["comp2"].empty
     assert found["proposed"]["number"].tolist() == [0, 1, 3]
     assert found["proposed"]["value"].tolist() == [900.0, 950.0, 925.0]
     best = optuna.load_study(study_name="proposed", storage=storage).best_trial.params
@@ -87,14 +89,14 @@ def test_studies_table_lists_each_study_trial_by_trial(tmp_path):
     out = subprocess.run([sys.executable, "scripts/results.py", "studies", str(tmp_path / "optuna.db")],
                          cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert "#### proposed: 3 trials, best 950.0 (trial 1)" in out.stdout
+    assert "#### proposed: 3 trials, best 950.0 (trial 1)" in out.stdout and "#### comp2: no trial finished yet" in out.stdout
     assert "| trial | validation return | minutes | gamma | batch_size |" in out.stdout
     took = found["proposed"]["minutes"][1]
     assert 0 <= took < 1 and f"| **1** | **950.0** | **{took:.1f}** | **{best['method.gamma']}** | **{best['trainer.batch_size']}** |" in out.stdout
     alone = subprocess.run([sys.executable, "scripts/results.py", "studies", str(tmp_path / "optuna.db"), "--only", "comp1"],
                            cwd=REPO, capture_output=True, text=True)
     assert alone.returncode == 0 and "#### comp1: 2 trials" in alone.stdout and "proposed" not in alone.stdout
-    with pytest.raises(ValueError, match=r"no study \['qmix'\] \(studies there: \['comp1', 'proposed'\]\)"):
+    with pytest.raises(ValueError, match=r"no study \['qmix'\] \(studies there: \['comp1', 'comp2', 'proposed'\]\)"):
         studies.trials(tmp_path / "optuna.db", ["qmix"])
     missing = subprocess.run([sys.executable, "scripts/results.py", "studies", str(tmp_path / "none.db")],
                              cwd=REPO, capture_output=True, text=True)

@@ -17,13 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from uavmarl.evaluation.views import markdown
-
-
-def _storage(db: Path, *, exists: bool = True) -> str:
-    """The SQLite URL of ``db``; ``FileNotFoundError`` when it must exist and does not."""
-    if exists and not Path(db).is_file():
-        raise FileNotFoundError(f"{db}: no such Optuna storage file")
-    return f"sqlite:///{Path(db).resolve()}"
+from uavmarl.studies import storage_url, study_names
 
 
 def trials(db: Path, only: list[str] | None = None) -> dict[str, pd.DataFrame]:
@@ -32,17 +26,15 @@ def trials(db: Path, only: list[str] | None = None) -> dict[str, pd.DataFrame]:
     named as its override), in trial order; ``ValueError`` for a name of ``only`` not in ``db``."""
     import optuna  # the [tune] extra; reading runs does not need it
 
-    storage = _storage(db)
-    names = sorted(s.study_name for s in optuna.get_all_study_summaries(storage))
-    missing = sorted(set(only or ()) - set(names))
-    if missing:
-        raise ValueError(f"{db}: no study {missing} (studies there: {names})")
+    storage = storage_url(db)
+    names = study_names(db, only or ())
     out = {}
     for name in (n for n in names if only is None or n in only):
-        frame = optuna.load_study(study_name=name, storage=storage).trials_dataframe()
-        frame = frame[frame["state"] == "COMPLETE"].assign(minutes=lambda f: f["duration"].dt.total_seconds() / 60)
-        params = {c: c.removeprefix("params_") for c in frame.columns if c.startswith("params_")}
-        out[name] = frame[["number", "value", "minutes", *params]].rename(columns=params).reset_index(drop=True)
+        done = optuna.load_study(study_name=name, storage=storage).get_trials(
+            deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+        params = sorted({key for t in done for key in t.params})
+        rows = [{"number": t.number, "value": t.value, "minutes": t.duration.total_seconds() / 60, **t.params} for t in done]
+        out[name] = pd.DataFrame(rows, columns=["number", "value", "minutes", *params])
     return out
 
 
@@ -69,7 +61,7 @@ def start(db: Path, method: str, hparams: str | None = None) -> dict[str, object
     name = cfg.hydra.sweeper.study_name
     swept = OverridesParser.create().parse_overrides([f"{k}={v}" for k, v in cfg.hydra.sweeper.params.items()])
     defaults = {o.key_or_group: OmegaConf.select(cfg, o.key_or_group) for o in swept}
-    storage = _storage(db, exists=False)
+    storage = storage_url(db, exists=False)
     Path(db).parent.mkdir(parents=True, exist_ok=True)
     try:
         study = optuna.create_study(study_name=name, storage=storage, direction="maximize")
@@ -89,9 +81,12 @@ def _cell(v) -> str:
 
 def render(db: Path, only: list[str] | None = None) -> str:
     """A table per study (:func:`trials`): its trials in order, each with its minutes, the best in
-    bold, after a line saying how many."""
+    bold, after a line saying how many; a study without a finished trial gets that line alone."""
     lines = []
     for name, frame in trials(db, only).items():
+        if frame.empty:
+            lines += [f"#### {name}: no trial finished yet", ""]
+            continue
         best = frame["value"].idxmax()
         header = ["trial", "validation return", "minutes", *(c.split(".", 1)[-1] for c in frame.columns[3:])]
         rows = []

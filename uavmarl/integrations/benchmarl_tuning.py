@@ -39,6 +39,7 @@ from omegaconf import OmegaConf
 
 from uavmarl.integrations.benchmarl import RUN_DEFAULTS, run_experiment
 from uavmarl.schema import CONFIG_DIR
+from uavmarl.studies import storage_url, study_names
 
 SPACE_DIR = CONFIG_DIR / "benchmarl" / "hparams"
 TUNED_DIR = CONFIG_DIR / "benchmarl" / "tuned"
@@ -125,7 +126,7 @@ def tune(algorithm: str, storage: Path, out: Path, *, task: str = "pomdp", seed:
 
     space = load_space(algorithm, space_path)
     first = defaults(algorithm, space)
-    study = optuna.create_study(study_name=f"benchmarl_{algorithm}", storage=f"sqlite:///{Path(storage)}",
+    study = optuna.create_study(study_name=f"benchmarl_{algorithm}", storage=storage_url(storage, exists=False),
                                 direction="maximize", load_if_exists=True)
     release_stale(study, log)
     states = [t.state for t in study.trials]
@@ -188,11 +189,9 @@ def freeze(algorithm: str, storage: Path, path: Path | None = None, *, space_pat
     ``ValueError`` if the study has no finished trial or fewer than the space's ``n_trials``."""
     import optuna
 
-    name, url = f"benchmarl_{algorithm}", f"sqlite:///{Path(storage)}"
-    names = [st.study_name for st in optuna.get_all_study_summaries(url)] if Path(storage).is_file() else []
-    if name not in names:
-        raise ValueError(f"{storage}: no study {name!r} (studies there: {sorted(names)})")
-    study = optuna.load_study(study_name=name, storage=url)
+    name = f"benchmarl_{algorithm}"
+    study_names(storage, [name])
+    study = optuna.load_study(study_name=name, storage=storage_url(storage))
     finished = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     wanted = load_space(algorithm, space_path)["n_trials"]
     if len(finished) < wanted:
