@@ -46,3 +46,9 @@ def test_time_to_quality_is_the_first_evaluation_at_or_above_the_target():
     points = [(10.0, 900.0), (20.0, 1000.0), (30.0, 950.0), (40.0, 1010.0)]
     assert (train.first_reach(points, 950), train.first_reach(points, 1000), train.first_reach(points, 1005)) == (20.0, 20.0, 40.0)
     assert train.first_reach(points, 2000) is None
+
+
+def test_return_at_equal_wall_time_is_the_last_evaluation_by_then():
+    run = {"points": [(10.0, 900.0), (20.0, 1000.0), (30.0, 950.0)]}
+    assert (train.return_at(run, 25.0), train.return_at(run, 30.0), train.return_at(run, 99.0)) == (1000.0, 950.0, 950.0)
+    assert math.isnan(train.return_at(run, 5.0))

@@ -124,6 +124,11 @@ def first_reach(points: list, target: float) -> float | None:
     return next((s for s, r in points if r >= target), None)
 
 
+def return_at(run: dict, seconds: float) -> float:
+    """The last validation return logged at or before ``seconds`` of training wall time (NaN if none)."""
+    return next((v for t, v in reversed(run["points"]) if t <= seconds), math.nan)
+
+
 def quality(args, variants: list) -> tuple[list[str], list[str]]:
     """The time-to-quality table: (header, rows)."""
     rows = []
@@ -136,10 +141,12 @@ def quality(args, variants: list) -> tuple[list[str], list[str]]:
                 results = [(label, finish(proc, f"{method} {label}")) for label, proc in procs]
             else:
                 results = [(label, finish(start_quality(tree, method, ov), f"{method} {label}")) for label, tree, ov in batch]
+            seed_wall = results[0][1]["wall_s"]  # this seed's first variant: the paired equal-wall-time point
             for label, r in results:
                 got[label].append(r)
                 reach = ", ".join(f"{q:g}: {first_reach(r['points'], q) or float('nan'):.0f} s" for q in args.to_quality)
-                print(f"{method} {label}: final {r['points'][-1][1]:.0f}, whole run {r['wall_s']:.0f} s; {reach}", flush=True)
+                print(f"{method} {label}: final {r['points'][-1][1]:.0f}, at {seed_wall:.0f} s {return_at(r, seed_wall):.0f}, "
+                      f"whole run {r['wall_s']:.0f} s; {reach}", flush=True)
         first = variants[0][0]
         base_wall = statistics.median(r["wall_s"] for r in got[first])
         for label, _, _ in variants:
@@ -152,7 +159,7 @@ def quality(args, variants: list) -> tuple[list[str], list[str]]:
             wall = statistics.median(r["wall_s"] for r in rs)
             final = statistics.median(r["points"][-1][1] for r in rs)
             # equal wall time: each run's last validation return within the first variant's median whole run
-            equal = statistics.median(next((v for t, v in reversed(r["points"]) if t <= base_wall), math.nan) for r in rs)
+            equal = statistics.median(return_at(r, base_wall) for r in rs)
             rows.append(f"| {method} | {label} | {final:.0f} | {equal:.0f} | " + " | ".join(cells)
                         + f" | {wall / 60:.1f} min | {wall / base_wall:.2f}x |")
     head = ["| method | variant | final validation return (median) | validation return at the first variant's whole run (median) | "
