@@ -21,7 +21,7 @@ import torch
 from uavmarl.envs import UAVBSEnv
 from uavmarl.envs.metrics import episode_values
 from uavmarl.envs.rollout import greedy_episodes
-from uavmarl.evaluation.loading import load_trained
+from uavmarl.training.factory import load_trained
 
 
 def action_values(method, td):
@@ -48,7 +48,7 @@ def main() -> None:
     ap.add_argument("--worlds", type=int, default=100)
     ap.add_argument("--seed", type=int, default=777)
     args = ap.parse_args()
-    cfg, method = load_trained(args.run)
+    cfg, method, _ = load_trained(args.run)
     env = UAVBSEnv(cfg.env, num_envs=args.worlds, seed=args.seed)
     ro = greedy_episodes(env, method.eval_policy)
     v, M = episode_values(ro, env.n_agents), env.n_agents

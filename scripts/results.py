@@ -37,8 +37,8 @@ import pandas as pd
 import torch
 
 from uavmarl import tuning
+from uavmarl.envs.rollout import TEST_EPISODES, TEST_SEED
 from uavmarl.evaluation import aggregates, budget, doc_figures, observability, tables
-from uavmarl.evaluation.episodes import TEST_EPISODES, TEST_SEED
 from uavmarl.evaluation.figures import episode_figures
 from uavmarl.evaluation.records import VIEWS, evaluate
 from uavmarl.evaluation.report import commits, write_report

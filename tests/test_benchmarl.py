@@ -21,7 +21,7 @@ from torchrl.envs import TransformedEnv  # noqa: E402
 from torchrl.envs.utils import check_env_specs  # noqa: E402
 
 from uavmarl.envs import UAVBSEnv  # noqa: E402
-from uavmarl.evaluation.episodes import TEST_EPISODES, TEST_SEED  # noqa: E402
+from uavmarl.envs.rollout import TEST_EPISODES, TEST_SEED  # noqa: E402
 from uavmarl.evaluation.runs import load_run  # noqa: E402
 from uavmarl.integrations import benchmarl as bm  # noqa: E402
 
@@ -182,7 +182,7 @@ def test_the_test_tables_are_those_of_the_same_policy_in_the_same_worlds():
     that policy in ``UAVBSEnv(seed=TEST_SEED)``: the worlds collect plays."""
     from tensordict.nn import TensorDictModule
 
-    from uavmarl.evaluation.episodes import episode_columns, step_columns
+    from uavmarl.envs.metrics import episode_columns, step_columns
 
     hover = TensorDictModule(lambda obs: torch.zeros(obs.shape[:-1], dtype=torch.long), in_keys=[("agents", "observation")],
                              out_keys=[("agents", "action")])

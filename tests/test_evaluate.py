@@ -24,15 +24,14 @@ from PIL import Image
 from repo import REPO
 
 import uavmarl.training.loop as loop
-from uavmarl.envs.metrics import episode_metrics
+from uavmarl.envs.metrics import episode_metrics, served_counts, states
 from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation import views
-from uavmarl.evaluation.episodes import served_counts, states
 from uavmarl.evaluation.figures import episode_figures, group_figures
-from uavmarl.evaluation.loading import load_trained, untrained_like
 from uavmarl.evaluation.records import evaluate, play
 from uavmarl.evaluation.views import METRICS, energy_gain_pct
 from uavmarl.training import train
+from uavmarl.training.factory import load_trained, untrained_like
 
 M, K, T = 3, 1, 8
 EPISODES, SEED = 6, 4321
@@ -103,7 +102,7 @@ def _tensors_equal(a: dict, b: dict) -> None:
 def test_load_trained_restores_the_trained_weights(runs):
     run_dir, trained, init = runs["proposed"]
     for path in (run_dir, run_dir / "checkpoints" / "last.pt"):
-        cfg, method = load_trained(path)
+        cfg, method, _ = load_trained(path)
         assert cfg.method.name == "proposed" and cfg.env.n_agents == M
         _tensors_equal(method.state_dict()["loss"], trained.state_dict()["loss"])
         got = greedy_rollout(cfg, method, episodes=4, seed=3)
@@ -116,7 +115,7 @@ def test_load_trained_restores_the_trained_weights(runs):
 
 def test_untrained_like_is_the_network_as_built_by_train(runs):
     run_dir, _, init = runs["proposed"]
-    cfg, _ = load_trained(run_dir)
+    cfg, *_ = load_trained(run_dir)
     torch.manual_seed(99)
     before = torch.get_rng_state()
     fresh = untrained_like(cfg)
@@ -133,7 +132,7 @@ def test_a_checkpoint_of_another_optimiser_layout_still_evaluates(runs, tmp_path
     group["params"] = [*group["params"], max(p for g in state["method"]["optimizer"]["param_groups"] for p in g["params"]) + 1]
     (tmp_path / "checkpoints").mkdir()
     torch.save(state, tmp_path / "checkpoints" / "last.pt")
-    cfg, method = load_trained(tmp_path)
+    cfg, method, _ = load_trained(tmp_path)
     want = greedy_rollout(cfg, trained, episodes=3, seed=3)["agents", "action"]
     assert torch.equal(greedy_rollout(cfg, method, episodes=3, seed=3)["agents", "action"], want)
     with pytest.raises(ValueError, match="parameter group"):
@@ -141,7 +140,7 @@ def test_a_checkpoint_of_another_optimiser_layout_still_evaluates(runs, tmp_path
 
 
 def test_random_run_loads_without_a_policy(runs):
-    cfg, method = load_trained(runs["random"][0])
+    cfg, method, _ = load_trained(runs["random"][0])
     assert cfg.method.name == "random" and method.eval_policy is None
 
 
@@ -149,7 +148,7 @@ def test_random_run_loads_without_a_policy(runs):
 
 
 def test_greedy_rollouts_share_the_worlds_and_are_deterministic(runs):
-    cfg, trained = load_trained(runs["proposed"][0])
+    cfg, trained, _ = load_trained(runs["proposed"][0])
     a = greedy_rollout(cfg, trained, episodes=5, seed=11)
     b = greedy_rollout(cfg, None, episodes=5, seed=11)
     c = greedy_rollout(cfg, trained, episodes=5, seed=11)
@@ -197,7 +196,7 @@ def test_results_table_layout(runs, evaluated):
 def test_metrics_match_the_training_logs_definitions(runs, evaluated, name):
     """Means equal ``episode_metrics`` (the ``eval/`` metrics of training) on the same rollout."""
     g = pooled_of(evaluated[0], name)
-    cfg, method = load_trained(runs[name][0])
+    cfg, method, _ = load_trained(runs[name][0])
     rollout = greedy_rollout(cfg, method, episodes=EPISODES, seed=SEED)
     ref = episode_metrics(rollout, M)
     for metric in METRICS:
@@ -221,7 +220,7 @@ def test_metrics_match_the_training_logs_definitions(runs, evaluated, name):
 
 def test_table_iv_is_an_independent_recount_of_serving_uav(runs, evaluated):
     tab = views.served(evaluated[0].steps).loc[(ENV, "proposed")]  # index t = 0..T
-    cfg, method = load_trained(runs["proposed"][0])
+    cfg, method, _ = load_trained(runs["proposed"][0])
     rollout = greedy_rollout(cfg, method, episodes=EPISODES, seed=SEED)
 
     def serving_at(e, t):  # t = 0 from the root (after reset), t >= 1 after step t
@@ -259,7 +258,7 @@ def test_table_iv_stops_at_the_groups_shortest_episode():
 
 def test_energy_gain_against_the_untrained_network(runs, evaluated):
     e = views.energy(evaluated[0].episodes).loc[(ENV, "proposed")]
-    cfg, _ = load_trained(runs["proposed"][0])
+    cfg, *_ = load_trained(runs["proposed"][0])
     energy = greedy_rollout(cfg, untrained_like(cfg), episodes=EPISODES, seed=SEED)["next", "info", "energy"]  # [E, T, M]
     untrained_final = sum(float(energy[ep, T - 1, m]) for ep in range(EPISODES) for m in range(M)) / (EPISODES * M)
     untrained_mean = float(energy.double().mean())
@@ -296,7 +295,7 @@ def test_a_reference_method_acts_with_its_own_policy_and_has_no_untrained_baseli
     records = evaluate([tmp_path / "spread"], episodes=3, seed=5)
     assert records.groups == [(ENV, "spread")] and set(records.episodes["policy"]) == {"trained"}
     assert not records.episodes["learns"].any()
-    cfg, method = load_trained(tmp_path / "spread")
+    cfg, method, _ = load_trained(tmp_path / "spread")
     ref = episode_metrics(greedy_rollout(cfg, method, episodes=3, seed=5), M)
     got = pooled_of(records, "spread")[("return", "mean")]
     assert got == pytest.approx(ref["return"], rel=1e-5)

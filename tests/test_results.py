@@ -324,7 +324,7 @@ def test_collect_leaves_out_a_run_that_did_not_finish(collected, tmp_path):
 def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path):
     """A BenchMARL run (no uavmarl checkpoint; its own episodes.csv and steps.csv of the test worlds, as
     scripts/run_benchmarl.py writes them) is kept as it is; one of other worlds is named and left out."""
-    from uavmarl.evaluation.episodes import TEST_SEED
+    from uavmarl.envs.rollout import TEST_SEED
 
     def benchmarl_run(name: str, worlds_seed: int) -> None:
         d = tmp_path / "sweep" / name

@@ -288,3 +288,15 @@ def test_prioritized_replay_resumes_exactly(tmp_path, monkeypatch):
 
     assert torch.equal(priorities(run_dir), priorities(ref))
     assert priorities(ref)[:ITERATIONS * NUM_ENVS * 8].unique().numel() > 10  # TD errors, not the insert value
+
+
+@pytest.mark.parametrize("content", [b"PK\x03\x04 cut short", b"not a checkpoint"])
+def test_an_unreadable_checkpoint_is_refused_naming_it(tmp_path, content):
+    """A truncated or foreign ``last.pt`` given to ``resume=`` is a ValueError that names the
+    file, before anything is written."""
+    run_dir = tmp_path / "run"
+    (run_dir / "checkpoints").mkdir(parents=True)
+    (run_dir / "checkpoints" / "last.pt").write_bytes(content)
+    with pytest.raises(ValueError, match=r"^resume: .*last\.pt: unreadable checkpoint, truncated or corrupt"):
+        train(compose_cfg(f"resume={run_dir}"), tmp_path / "unused")
+    assert not (tmp_path / "unused").exists() and sorted(p.name for p in run_dir.rglob("*")) == ["checkpoints", "last.pt"]

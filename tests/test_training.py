@@ -25,9 +25,9 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 import uavmarl.training.loop as loop
 from uavmarl.envs import UAVBSEnv
-from uavmarl.evaluation.loading import load_trained
 from uavmarl.methods import build_method
 from uavmarl.training import train
+from uavmarl.training.factory import load_trained
 
 METHODS = ("proposed", "comp1", "comp2", "random")
 LEARNING = ("proposed", "comp1", "comp2")
@@ -130,7 +130,7 @@ def test_tiny_run_writes_tensorboard_csv_and_checkpoint(runs, method):
     for n, v in final.items():
         assert math.isclose(v, last[n], rel_tol=1e-5, abs_tol=1e-8) or (math.isnan(v) and math.isnan(last[n])), n
     if method in LEARNING:
-        cfg, trained = load_trained(run_dir)
+        cfg, trained, _ = load_trained(run_dir)
         held_out = UAVBSEnv(cfg.env, num_envs=cfg.trainer.final_eval_envs, seed=cfg.trainer.final_eval_seed)
         with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
             rollout = held_out.rollout(held_out.cfg.episode_steps, trained.eval_policy, break_when_any_done=False)

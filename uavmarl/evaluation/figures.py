@@ -16,11 +16,12 @@ import numpy as np
 import pandas as pd
 
 from uavmarl.envs.config import load_env_config
+from uavmarl.envs.metrics import episode_record
+from uavmarl.envs.rollout import TEST_SEED
 from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation import views
-from uavmarl.evaluation.episodes import TEST_SEED, episode_record
-from uavmarl.evaluation.loading import load_trained_checkpoint
 from uavmarl.evaluation.records import play
+from uavmarl.training.factory import load_trained
 
 # the figures of a group, in the report's order: kind -> what it shows
 FIGURE_KINDS = {
@@ -74,7 +75,7 @@ def group_figures(episodes: pd.DataFrame, steps: pd.DataFrame, out_dir: Path) ->
 def episode_figures(run_dir: Path, out_dir: Path, *, seed: int = TEST_SEED, device: str = "cpu") -> dict[str, Path]:
     """The :data:`EPISODE_KINDS` of the first of the worlds of ``seed`` (the test worlds by default),
     played greedily by the last checkpoint of ``run_dir``, into ``out_dir``."""
-    cfg, method, _ = load_trained_checkpoint(run_dir, device=device)
+    cfg, method, _ = load_trained(run_dir, device=device)
     env = load_env_config(cfg.env)
     rollout, _ = play(cfg, method, episodes=2, seed=seed, device=device)
     rec = episode_record(rollout, 0)

@@ -13,35 +13,14 @@ table, printout, report section and figure of the evaluation is a view
   mean over the run's episodes;
 - ``skipped``: the runs that could not be evaluated, and why.
 
-The **protocol** separates choosing from reporting: the trainer's ``final/*`` worlds
-(``trainer.final_eval_seed``) are the *validation* set, the objective of tuning and of every
-decision; the *test* worlds (:data:`uavmarl.evaluation.episodes.TEST_SEED`, ``TEST_EPISODES``) are evaluated only by
-``scripts/results.py collect`` for the tables that are reported, and by nothing else.
-
-The **leader-view probe** asks whether the leader (agent ``M - 1``, the CommNet of Proposed) uses
-what it hears. At every step the followers act on the real observations; the leader acts on a
-view in which the other agents' rows ``o_0..o_{M-2}`` are
-
-- ``real``: unchanged;
-- ``shuffled``: those of another world of the batch (world ``e`` sees world ``e - 1``'s, a
-  whole coherent world, never its own);
-- ``zeroed``: zero (what an agent out of range looks like in the observation).
-
-Its own row is always real. An actor that reads only its own observation (a DNN leader,
-Comp1) is unchanged by construction: a control. ``leader_changed`` is the fraction of an
-episode's steps where the leader's greedy action under the view differs from the one it would
-take on the real observations in the same state. In the broadcast method the followers hear the
-leader's message of what it reads, so under a view they act on that view's message
-(``followers_changed``: the fraction of the followers' actions that change).
-
-The **causal influence of communication** (Lowe et al. 2019, "On the pitfalls of measuring
-emergent communication") is measured on the real view, at every state of the episode: the
-leader hears the other agents' rows of :data:`INTERVENTIONS` other worlds of the batch; with
-``p_j`` an agent's action distribution under intervention ``j`` and ``p`` their mean (the
-marginal over what is heard), its influence is the mean over ``j`` of ``KL(p_j || p)`` in nats,
-averaged over the steps: ``leader_influence`` for the leader, ``follower_influence`` for the
-mean follower (zero unless the followers hear the leader). Methods without an actor net (Comp1,
-the references) have NaN.
+The test worlds (:data:`uavmarl.envs.rollout.TEST_SEED`) are played only by
+``scripts/results.py collect``, for the reported tables. The leader-view probe (``real``,
+``shuffled``: the other agents' rows of world ``e - 1``, ``zeroed``; ``leader_changed``,
+``followers_changed``) and the causal influence of communication (``leader_influence``,
+``follower_influence``: the mean ``KL(p_j || p)`` over :data:`INTERVENTIONS` heard worlds, nats)
+are defined in docs/model.md, "Protocol, provenance and the results table". An actor that reads
+only its own row (a DNN leader, Comp1) is unchanged by a view by construction: the control.
+Methods without an actor net (Comp1, the references) have NaN influence and entropy.
 
 Progress (one line per run) goes to the ``logging`` logger ``uavmarl.evaluation.records`` at
 level INFO.
@@ -62,13 +41,13 @@ from tensordict import TensorDictBase
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.envs.config import load_env_config
-from uavmarl.envs.rollout import greedy_episodes
-from uavmarl.evaluation.episodes import RANDOM_SEED_OFFSET, UniformRandomPolicy, episode_columns, step_columns
-from uavmarl.evaluation.loading import load_trained_checkpoint, untrained_like
+from uavmarl.envs.metrics import episode_columns, step_columns
+from uavmarl.envs.rollout import RANDOM_SEED_OFFSET, UniformRandomPolicy, greedy_episodes
 from uavmarl.methods import Method, method_class
 from uavmarl.models import LeaderFollowerNet
 from uavmarl.run_dir import RunDir
 from uavmarl.training.checkpoint import upgrade_config
+from uavmarl.training.factory import load_trained, untrained_like
 
 log = logging.getLogger(__name__)
 
@@ -168,7 +147,7 @@ def play(cfg: DictConfig, method: Method, *, episodes: int, seed: int, view: str
 
 def episode_rows(rollout: TensorDictBase, policy: LeaderViewPolicy, n_agents: int) -> pd.DataFrame:
     """One row per episode of ``rollout``: ``episode``, ``view``, the columns of
-    :func:`uavmarl.evaluation.episodes.episode_columns`, ``entropy_agent{m}`` (the policy's mean
+    :func:`uavmarl.envs.metrics.episode_columns`, ``entropy_agent{m}`` (the policy's mean
     entropy over the steps, nats; NaN without logits: Comp1, the references), ``leader_changed``,
     ``followers_changed``, ``leader_influence`` and ``follower_influence`` (module docstring)."""
     E = rollout.batch_size[0]
@@ -185,7 +164,7 @@ def episode_rows(rollout: TensorDictBase, policy: LeaderViewPolicy, n_agents: in
 
 
 def step_rows(rollout: TensorDictBase, n_agents: int) -> pd.DataFrame:
-    """One row per state ``t = 0..T`` of a real-view rollout: :func:`uavmarl.evaluation.episodes.step_columns`."""
+    """One row per state ``t = 0..T`` of a real-view rollout: :func:`uavmarl.envs.metrics.step_columns`."""
     return pd.DataFrame({"view": "real", **step_columns(rollout, n_agents)})
 
 
@@ -267,7 +246,7 @@ def _load(path: Path, device: str) -> tuple[DictConfig, Method, int]:
             learns = True
         if not learns:  # built only when it is the method to evaluate
             return cfg, untrained_like(cfg, device=device), 0
-    cfg, method, ckpt = load_trained_checkpoint(path, device=device)
+    cfg, method, ckpt = load_trained(path, device=device)
     return cfg, method, int(ckpt.get("episodes", 0))
 
 

@@ -16,10 +16,10 @@ from pathlib import Path
 import pandas as pd
 import scipy.stats
 
+from uavmarl.envs.rollout import TEST_SEED
 from uavmarl.evaluation import paper
 from uavmarl.evaluation.claims import EQUIVALENCE, judge
 from uavmarl.evaluation.curves import label_of, method_order
-from uavmarl.evaluation.episodes import TEST_SEED
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.views import agent_columns, markdown, mean_pm, per_run, select
 from uavmarl.run_dir import RunDir

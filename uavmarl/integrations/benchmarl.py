@@ -38,9 +38,9 @@ from torchrl.envs import EnvBase, ExcludeTransform, Transform
 
 from uavmarl.envs import UAVBSEnv, load_env_config
 from uavmarl.envs.config import scenario_name
+from uavmarl.envs.metrics import episode_columns, episode_values, step_columns
 from uavmarl.envs.metrics import episode_means as project_means
-from uavmarl.envs.metrics import episode_values
-from uavmarl.evaluation.episodes import TEST_EPISODES, TEST_SEED, episode_columns, step_columns
+from uavmarl.envs.rollout import TEST_EPISODES, TEST_SEED
 from uavmarl.provenance import write_provenance
 from uavmarl.run_dir import RunDir
 from uavmarl.schema import CONFIG_DIR
@@ -285,7 +285,7 @@ def test_tables(policy: Callable, env_cfg: Mapping[str, Any], *, episodes: int =
                 device: Any = "cpu") -> tuple[dict[str, list], dict[str, list]]:
     """``policy`` played greedily (deterministic actions) in the ``episodes`` worlds of ``seed`` (the test
     worlds of ``scripts/results.py collect``: the same ``UAVBSEnv(env_cfg, seed=seed)``): the columns of
-    its per-episode and per-step tables (:mod:`uavmarl.evaluation.episodes`)."""
+    its per-episode and per-step tables (:mod:`uavmarl.envs.metrics`)."""
     from torchrl.envs.utils import ExplorationType, set_exploration_type
 
     env = UAVBSEnv(dict(env_cfg), num_envs=episodes, device=device, seed=seed)

@@ -157,8 +157,26 @@ def upgrade_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-def load_checkpoint(path: Path) -> dict:
+REQUIRED = ("method", "config")  # the entries of last.pt that every reader needs
+
+
+def read_checkpoint(path: Path | str) -> tuple[Path, dict, DictConfig]:
+    """``(file, checkpoint dict, its config in today's schema)`` of :func:`checkpoint_file` of
+    ``path``; ``ValueError`` naming the file when it is truncated, corrupt, not a torch file, or
+    not a uavmarl training checkpoint."""
+    file = checkpoint_file(path)
     try:
-        return torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as err:  # a truncated or foreign file
-        raise RuntimeError(f"resume: cannot read checkpoint {path}: {err}") from err
+        state = torch.load(file, map_location="cpu", weights_only=True)
+    except Exception as err:  # truncated zip, foreign pickle, text file, ...
+        raise ValueError(f"{file}: unreadable checkpoint, truncated or corrupt ({file.stat().st_size} bytes): "
+                         f"{type(err).__name__}{': ' + str(err) if str(err) else ''}") from err
+    if not isinstance(state, dict) or any(k not in state for k in REQUIRED):
+        raise ValueError(f"{file}: not a uavmarl training checkpoint (expected a dict with keys {list(REQUIRED)})")
+    try:
+        cfg = upgrade_config(OmegaConf.create(state["config"]))
+        cfg.env.name, cfg.method.name, cfg.method.algorithm, int(cfg.seed)  # noqa: B018 - the fields we need
+    except Exception as err:
+        raise ValueError(f"{file}: the checkpoint's config is unreadable ({type(err).__name__}: {err})") from err
+    if not isinstance(cfg, DictConfig):
+        raise ValueError(f"{file}: the checkpoint's config is not a mapping")
+    return file, state, cfg

@@ -1,17 +1,19 @@
-"""One place that builds a run's worlds and method from its composed config, for training
-(:func:`uavmarl.training.train`) and for rebuilding the method as initialised before training
-(:func:`uavmarl.evaluation.loading.untrained_like`)."""
+"""One place that builds a run's worlds and method from its composed config: for training
+(:func:`uavmarl.training.train`), for the method as initialised before training
+(:func:`untrained_like`) and for the trained method of a checkpoint (:func:`load_trained`)."""
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
+from pathlib import Path
+from typing import Any, Callable
 
 import torch
 from omegaconf import DictConfig
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.methods import Method, build_method
+from uavmarl.training.checkpoint import read_checkpoint
 
 EVAL_SEED_OFFSET = 10_000  # the evaluation worlds' seed: cfg.seed + this
 
@@ -41,3 +43,32 @@ def build_training(cfg: DictConfig, *, device: str | None = None,
     method = build(cfg.method, env, total_frames=iterations * frames_per_batch, episodes_per_batch=int(cfg.num_envs),
                    updates_per_batch=int(t.updates_per_batch), compile=bool(t.compile))
     return TrainingSetup(env, eval_env, method, frames_per_batch, iterations)
+
+
+def untrained_like(cfg: DictConfig, *, device: str = "cpu") -> Method:
+    """The method of ``cfg`` freshly initialised exactly as ``train()`` initialised it (both build
+    through :func:`build_training`): the network before any update. The caller's global RNG
+    state is left as it was."""
+    dev = torch.device(device)
+    with torch.random.fork_rng(devices=[dev.index or 0] if dev.type == "cuda" else []):
+        return build_training(cfg, device=device).method
+
+
+def load_trained(path: Path | str, *, device: str = "cpu") -> tuple[DictConfig, Method, dict[str, Any]]:
+    """The trained method of a run: ``(cfg, method, checkpoint)``.
+
+    ``path`` is a run directory (its ``checkpoints/last.pt``) or a checkpoint file
+    (:mod:`uavmarl.training.checkpoint`); the networks are built on ``device``. ``cfg`` is the
+    checkpoint's composed config (``cfg.env`` rebuilds the world), ``method`` carries its weights
+    (``method.eval_policy`` is the greedy policy, ``None`` for the random method) and
+    ``checkpoint`` is the dict itself (``iteration``, ``episodes``, ...). Raises
+    ``FileNotFoundError`` (no such path, no checkpoint in the run directory) or ``ValueError``
+    (a truncated, corrupt or foreign file; weights that do not fit), each naming the file."""
+    file, state, cfg = read_checkpoint(path)
+    method = untrained_like(cfg, device=device)
+    try:
+        method.load_weights(state["method"])
+    except Exception as err:  # missing / mismatched tensors
+        raise ValueError(f"{file}: the weights do not fit the method its config describes "
+                         f"({cfg.method.name}): {type(err).__name__}: {err}") from err
+    return cfg, method, state

@@ -46,12 +46,11 @@ from uavmarl.run_dir import RunDir
 from uavmarl.training.checkpoint import (
     dump_buffer,
     load_buffer,
-    load_checkpoint,
     prune_buffers,
+    read_checkpoint,
     resolve_checkpoint,
     save_checkpoint,
     seed_from_state,
-    upgrade_config,
 )
 from uavmarl.training.config import validate_train_config
 from uavmarl.training.factory import build_training
@@ -170,8 +169,10 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
     ckpt = None
     if cfg.get("resume"):
         path = resolve_checkpoint(str(cfg.resume))
-        ckpt = load_checkpoint(path)
-        saved = upgrade_config(OmegaConf.create(ckpt["config"]))  # continue the original run to its own total
+        try:  # saved: the original run's config, continued to its own total
+            _, ckpt, saved = read_checkpoint(path)
+        except ValueError as err:
+            raise ValueError(f"resume: {err}") from err
         cfg = _resume_config(saved, cfg, _given_overrides(run_dir, overrides), path)
         run_dir = RunDir.of(path).path
     try:  # an unwritable or full output directory fails here, before any work
