@@ -1,4 +1,4 @@
-# The multi-UAV 60 GHz mobile-access world (SPEC.md sections 1-7).
+# The multi-UAV 60 GHz mobile-access world (docs/model.md, section 2).
 # Every constant of the model lives here; its schema (types, ranges) is uavmarl/schema/env.py.
 # Units: metres, seconds, watts, dB/dBm/dBi, Mbps.
 defaults:
@@ -8,7 +8,7 @@ defaults:
 name: pomdp
 observability: partial          # partial (POMDP) | full (FOMDP)
 
-# --- world (SPEC 1) ---
+# --- world (docs/model.md 2.1) ---
 n_ues: 25
 n_agents: 4                     # agent n_agents-1 is the leader in the Proposed method
 n_nonagents: 3
@@ -30,10 +30,10 @@ ue_altitude_mean_m: 20.0                      # exponential altitude, capped at 
 ue_max_speed_kmh: 3.0                         # uniform speed in [0, max]; uniform heading
 ue_service_probs: [0.25, 0.25, 0.25, 0.25]    # video, gaming, web, voip
 
-# --- motion (SPEC 2) ---
+# --- motion (2.2) ---
 uav_speed_mps: 20.0             # horizontal move = speed * dt = 900 m; vertical = one level
 
-# --- energy, rotary-wing model of Zeng et al. 2019 (SPEC 3, paper Table II) ---
+# --- energy, rotary-wing model of Zeng et al. 2019 (2.3, paper Table II) ---
 battery_mah: 5870.0
 battery_v: 15.2
 blade_profile: zeng2019         # [D-4] zeng2019 (3v^2/U_tip^2) | paper_printed (3v^2/U_tip)
@@ -50,10 +50,10 @@ tip_speed_mps: 120.0            # U_tip (= Omega R)
 hover_induced_velocity_mps: 4.03  # v0
 fuselage_drag_ratio: 0.6        # d0
 
-# --- coverage (SPEC 4) ---
+# --- coverage (2.4) ---
 beamwidth_deg: 80.0             # theta_W; [D-5] radius = max(0, H_uav - H_ue) tan(theta_W / 2)
 
-# --- 60 GHz channel (SPEC 5) ---
+# --- 60 GHz channel (2.5, 2.6) ---
 carrier_ghz: 60.0
 pathloss_const_db: 32.5         # IEEE 802.11ad LOS: 32.5 + 20 log10(f_GHz) + 20 log10(d)
 tx_gain_dbi: 19.0               # also the antenna pattern's G_max
@@ -68,13 +68,13 @@ rate_model: shannon             # [D-8] shannon | mcs
 mcs_sensitivity_dbm: [-78.0, -68.0, -66.0, -65.0, -64.0, -63.0, -62.0, -61.0, -59.0, -55.0, -54.0, -53.0]
 mcs_rate_mbps: [27.5, 385.0, 770.0, 962.5, 1155.0, 1540.0, 1925.0, 2310.0, 2502.5, 3080.0, 3850.0, 4620.0]
 
-# --- QoS and reward (SPEC 6) ---
+# --- QoS and reward (2.7, 2.8) ---
 video_qos_slope: 0.01           # video QoS = 1 / (1 + exp(-slope (A - midpoint)))
 video_qos_midpoint_mbps: 1024.0
 overlap: union_ratio            # [D-9] union_ratio | paper_printed
 overlap_raster_rows: 32         # raster rows (187.5 m strips), exact union per row; |d omega| <= 0.011 vs exact geometry (scripts/bench.py overlap)
 
-# --- observation (SPEC 7) ---
+# --- observation (2.9) ---
 obs_radius_m: 2100.0            # POMDP visibility radius (horizontal)
 obs_features: offset            # [D-10] offset (dx, dy, dz) | distance (paper)
 obs_time: true                  # [D-11] append t / T
