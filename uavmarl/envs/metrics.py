@@ -3,7 +3,7 @@ the one definition that training's log, the evaluation's tables, BenchMARL's tas
 scripts read. It depends on torch and tensordict only, so that BenchMARL's venv writes the same
 tables.
 
-Shapes: ``E`` episodes, ``T`` steps, ``M`` agents, ``N`` UEs. A rollout is a TensorDict
+Shapes: ``E`` episodes, ``T`` steps, ``M`` agents, ``K`` non-agents, ``N`` UEs. A rollout is a TensorDict
 ``[E, T]``: the root holds the state *before* step ``t+1`` (index 0: the state after reset) and
 ``("next", ...)`` the state after it; :func:`states` stacks both into the ``T + 1`` states
 ``t = 0..T`` of each episode."""
