@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from repo import run_script
 
 from uavmarl.evaluation import budget, tables
 
@@ -74,14 +75,8 @@ def test_the_table_sets_the_methods_side_by_side_at_the_shortest_median_time(fol
     assert budget.render(pd.DataFrame(columns=["method"])).startswith("(no run")
 
 
-def test_the_budget_command_prints_the_table_and_draws_the_figure(folder, tmp_path):
-    import subprocess
-    import sys
-
-    from repo import REPO
-
+def test_the_budget_command_prints_the_table_and_draws_the_figure(folder, tmp_path, capsys):
     png = tmp_path / "fig.png"
-    proc = subprocess.run([sys.executable, "scripts/results.py", "budget", str(folder), "--figure", str(png)], cwd=REPO,
-                          capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr
-    assert "| Comp1 | 2 | 400 |" in proc.stdout and f"figure: {png}" in proc.stdout and png.is_file()
+    assert run_script("results", "budget", str(folder), "--figure", str(png)) == 0
+    printed = capsys.readouterr().out
+    assert "| Comp1 | 2 | 400 |" in printed and f"figure: {png}" in printed and png.is_file()

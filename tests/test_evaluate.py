@@ -10,7 +10,6 @@ The runs are 8 episodes (2 iterations of 4 worlds; updates in the second) on a 3
 from __future__ import annotations
 
 import copy
-import importlib.util
 import math
 import shutil
 from types import SimpleNamespace
@@ -21,7 +20,7 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 from PIL import Image
-from repo import REPO
+from repo import REPO, run_script
 
 import uavmarl.training.loop as loop
 from uavmarl.envs.metrics import episode_metrics, served_counts, states
@@ -412,13 +411,10 @@ def test_a_bad_view_is_refused():
 
 @pytest.mark.slow
 def test_cli_draws_one_test_world_of_a_run_and_names_a_bad_run(runs, tmp_path, capsys):
-    spec = importlib.util.spec_from_file_location("results_cli", REPO / "scripts" / "results.py")
-    cli = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(cli)
-    assert cli.main(["episode", str(runs["random"][0]), "--out", str(tmp_path)]) == 0
+    assert run_script("results", "episode", str(runs["random"][0]), "--out", str(tmp_path)) == 0
     printed = capsys.readouterr().out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny_random_seed0_altitude.png", "tiny_random_seed0_episode.gif",
                                                           "tiny_random_seed0_map.png"]
     assert "map: " in printed and "episode_gif: " in printed
-    assert cli.main(["episode", str(tmp_path / "missing"), "--out", str(tmp_path)]) == 2
+    assert run_script("results", "episode", str(tmp_path / "missing"), "--out", str(tmp_path)) == 2
     assert "missing" in capsys.readouterr().err

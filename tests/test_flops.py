@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 import torch
-from repo import REPO
+from repo import run_script
 
 from uavmarl.benchmarks import flops as F
 from uavmarl.envs.config import load_env_config
@@ -160,12 +160,8 @@ def test_paper_values_compose():
 
 
 def test_script_writes_doc(tmp_path, capsys):
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("bench_script", REPO / "scripts" / "bench.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
     out = tmp_path / "flops.md"
-    assert mod.main(["flops", "--n-agents", "2", "--output", str(out)]) == 0
+    assert run_script("bench", "flops", "--n-agents", "2", "--output", str(out)) == 0
     printed = capsys.readouterr().out
     assert "| Comp2 |" in printed and "obs_dim=175" in printed
     text = out.read_text()

@@ -17,7 +17,7 @@ import pytest
 import torch
 import yaml
 from hydra import compose, initialize_config_dir
-from repo import REPO
+from repo import REPO, run_script
 from tensordict import TensorDict
 
 from uavmarl.envs import UAVBSEnv
@@ -135,10 +135,11 @@ def collected(tmp_path_factory):
 
 
 @pytest.mark.parametrize("threads", ["0", "-1", "two"])
-def test_collect_refuses_a_thread_count_that_is_not_auto_or_positive(threads, tmp_path):
-    out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "collect", str(tmp_path), str(tmp_path / "dest"),
-                          "--threads", threads], capture_output=True, text=True, cwd=REPO)
-    assert out.returncode == 2 and f"--threads: must be 'auto' or an integer >= 1, got '{threads}'" in out.stderr
+def test_collect_refuses_a_thread_count_that_is_not_auto_or_positive(threads, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        run_script("results", "collect", str(tmp_path), str(tmp_path / "dest"), "--threads", threads)
+    assert exit_.value.code == 2
+    assert f"--threads: must be 'auto' or an integer >= 1, got '{threads}'" in capsys.readouterr().err
 
 
 @pytest.mark.slow
@@ -321,7 +322,7 @@ def test_collect_leaves_out_a_run_that_did_not_finish(collected, tmp_path):
     assert not (tmp_path / "res" / "cut").exists()
 
 
-def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path):
+def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path, capsys):
     """A BenchMARL run (no uavmarl checkpoint; its own episodes.csv and steps.csv of the test worlds, as
     scripts/run_benchmarl.py writes them) is kept as it is; one of other worlds is named and left out."""
     from uavmarl.envs.rollout import TEST_SEED
@@ -340,11 +341,10 @@ def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path):
 
     benchmarl_run("mappo", TEST_SEED)
     benchmarl_run("elsewhere", 7)
-    out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "collect", str(tmp_path / "sweep"),
-                          str(tmp_path / "res"), "--episodes", "4"], capture_output=True, text=True, cwd=REPO)
-    assert out.returncode == 0, out.stderr
-    assert "mappo: return 101.5 on 4 worlds" in out.stderr
-    assert "elsewhere: left out (its own episodes.csv holds 4 worlds of seed [7]" in out.stderr
+    assert run_script("results", "collect", str(tmp_path / "sweep"), str(tmp_path / "res"), "--episodes", "4") == 0
+    printed = capsys.readouterr().err
+    assert "mappo: return 101.5 on 4 worlds" in printed
+    assert "elsewhere: left out (its own episodes.csv holds 4 worlds of seed [7]" in printed
     assert sorted(p.name for p in (tmp_path / "res").iterdir()) == ["mappo"]
     df = tables.load(tmp_path / "res")
     assert df["return"].tolist() == [100.0, 101.0, 102.0, 103.0] and set(df["method"]) == {"benchmarl_mappo"}
@@ -358,7 +358,7 @@ def test_the_variants_in_results_take_label_and_colour_from_their_configs():
 
     from uavmarl.evaluation.curves import colour_of
 
-    held = {OmegaConf.load(p).method.name for p in (REPO / "results").glob("*/*/config.yaml")}
+    held = {yaml.load(p.read_text(), Loader=yaml.CSafeLoader)["method"]["name"] for p in (REPO / "results").glob("*/*/config.yaml")}
     variants = {"proposed_own": "Proposed-own", "proposed_shared": "Proposed-shared", "comp2_own": "Comp2-own",
                 "comp1_individual": "Comp1-individual", "comp1_double": "Comp1-double", "comp1_dueling": "Comp1-dueling"}
     assert set(variants) <= held
