@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import scipy.stats
 from repo import run_script
 
 from uavmarl.evaluation import budget, tables
@@ -60,19 +61,46 @@ def test_the_clock_is_train_s_or_the_iterations_frames_over_fps(folder):
     assert math.isnan(budget.at_time([(200, 10.0, 601.0)], 5.0))
 
 
-def test_the_table_sets_the_methods_side_by_side_at_the_shortest_median_time(folder, tmp_path):
+def test_the_table_sets_the_methods_side_by_side_at_the_shortest_and_at_proposeds_median_time(folder):
     text = budget.render(budget.runs_table((folder,), tables.load(folder)))
-    rows = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in text.splitlines()[2:]}
+    side, against = text.split("\n\n")
+    rows = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in side.splitlines()[2:]}
     assert set(rows) == {"Comp1", "Proposed"}  # the reference does not train
-    assert "evaluation return at 0.1 min" in text  # Comp1's 4 s
+    assert "evaluation return at 0.1 min | evaluation return at 0.5 min |" in side  # Comp1's 4 s, Proposed's 30 s
     comp1, proposed = rows["Comp1"], rows["Proposed"]
     assert comp1[1:5] == ["2", "400", "0.1 (0.1–0.1)", "100"] and proposed[3] == "0.5 (0.5–0.5)"
     # at 4 s: Comp1 at its end (700 and 701), Proposed before its first iteration (the untrained 500)
-    assert comp1[6].startswith("700") and proposed[6] == "500 ± 0 |"
+    assert comp1[6].startswith("700") and proposed[6] == "500 ± 0"
+    assert proposed[7].startswith("700") and comp1[7].startswith("700")  # at 30 s both at their end: 700 and 701
     assert proposed[5].startswith("901 ± ")  # the test worlds: 900 and 902 over seeds
-    png = budget.figure(budget.runs_table((folder,), tables.load(folder)), tmp_path / "side.png")
-    assert png.stat().st_size > 10_000
     assert budget.render(pd.DataFrame(columns=["method"])).startswith("(no run")
+
+
+def test_each_method_is_set_against_proposed_by_the_welch_interval_of_the_difference(folder):
+    side = budget.runs_table((folder,), tables.load(folder))
+    head, _, comp1 = budget.differences(side)
+    assert "test return, Proposed − method (Welch 95 %)" in head and "evaluation return at 0.5 min" in head
+    cells = comp1.strip("| ").split(" | ")
+    # test return 901 - 800.5; Welch: variances 2 and 0.5 over 2 seeds each, 1.47 degrees of freedom
+    va, vb = 2 / 2, 0.5 / 2
+    dof = (va + vb) ** 2 / (va**2 + vb**2)
+    half = scipy.stats.t.ppf(0.975, dof) * math.sqrt(va + vb)
+    assert cells[:4] == ["Comp1", "2 / 2", f"+100 ± {half:.0f}", "Proposed ahead"]
+    assert cells[4:] == [f"+0 ± {scipy.stats.t.ppf(0.975, 2) * math.sqrt(0.5):.0f}", "not separated"]  # 700/701 each at 30 s
+    assert budget.differences(side[side["method"] != "proposed"]) == []
+
+
+def test_the_figure_draws_its_points_and_writes_them_beside_it(folder, tmp_path):
+    side = budget.runs_table((folder,), tables.load(folder))
+    points = budget.figure_points(side)
+    curve = points[(points["panel"] == "minutes") & (points["series"] == "proposed") & (points["kind"] == "curve")]
+    assert len(curve) == budget.GRID and curve["x"].iloc[-1] == pytest.approx(0.5)  # up to 30 s
+    assert curve["mean"].iloc[-1] == pytest.approx(700.5) and curve["seeds"].iloc[0] == 2
+    test = points[(points["panel"] == "frames") & (points["kind"] == "test")].set_index("series")
+    assert test.loc["comp1", "x"] == pytest.approx(400 / 1e6) and test.loc["comp1", "mean"] == pytest.approx(800.5)
+    png = budget.figure(side, tmp_path / "side.png")
+    assert png.stat().st_size > 10_000
+    pd.testing.assert_frame_equal(pd.read_csv(png.with_suffix(".csv")), points, check_exact=False, rtol=1e-5)
 
 
 def test_the_budget_command_prints_the_table_and_draws_the_figure(folder, tmp_path, capsys):

@@ -12,10 +12,10 @@ from uavmarl.evaluation.views import per_run
 
 @pytest.mark.parametrize("name", list(doc_figures.DOC_FIGURES))
 def test_each_committed_figure_is_drawn_from_the_results_of_today(name):
-    points, _, patterns = doc_figures.DOC_FIGURES[name]
+    read, points, _, patterns = doc_figures.DOC_FIGURES[name]
     drawn = REPO / "docs" / "figures" / f"{name}.csv"
     assert drawn.exists() and drawn.with_suffix(".png").exists(), f"python scripts/results.py figures {name}"
-    now = points(tables.load(*doc_figures.folders(REPO / "results", patterns)))
+    now = points(read(doc_figures.folders(REPO / "results", patterns)))
     pd.testing.assert_frame_equal(pd.read_csv(drawn), now, check_exact=False, rtol=1e-5, check_dtype=False)
 
 

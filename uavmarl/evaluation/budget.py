@@ -8,8 +8,10 @@ of frames / ``time/fps``), frames per second (their ratio), its test return (the
 test worlds) and its greedy-evaluation curve ``eval/return`` (on the worlds its trainer evaluates
 on, not the test worlds) against frames and against training seconds. The seed is the unit:
 means ± 95 % t-CI over seeds. "At equal wall time" is each run's last ``eval/return`` logged at or
-before the shortest method's median training time. Runs must share a machine and threads for
-the minutes to compare (docs/benchmarks.md says which).
+before the shortest method's median training time, and at :data:`REFERENCE`'s. Every other method
+is set against :data:`REFERENCE` by the difference of the seeds' means with its Welch 95 % interval
+(seeds of different methods are not paired). Runs must share a machine and threads for the
+minutes to compare (docs/benchmarks.md says which).
 """
 from __future__ import annotations
 
@@ -21,12 +23,15 @@ import pandas as pd
 from matplotlib.figure import Figure
 from omegaconf import OmegaConf
 
+from uavmarl.evaluation.claims import judge
 from uavmarl.evaluation.curves import colour_of, label_of, method_order
+from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.plots_episode import DPI, save_png
 from uavmarl.evaluation.runs import Run, load_run, mean_ci95
 from uavmarl.evaluation.views import markdown, mean_pm, per_run
 
 GRID = 60  # points of a mean curve
+REFERENCE = "proposed"  # the method the others are set against
 
 
 def clock(run: Run, steps_per_episode: int) -> dict[int, float]:
@@ -74,23 +79,54 @@ def at_time(curve: list[tuple], seconds: float) -> float:
     return before[-1] if before else math.nan
 
 
-def render(runs: pd.DataFrame) -> str:
-    """The side-by-side table as Markdown: per method, seeds, frames, training minutes, frames/s,
-    the test return, and the evaluation return at the shortest method's median training time."""
+def _equal_times(runs: pd.DataFrame, reference: str) -> list[float]:
+    """The training seconds the table compares at: the shortest method's median, and ``reference``'s."""
+    medians = runs.groupby("method")["seconds"].median()
+    return list(dict.fromkeys([float(medians.min())] + ([float(medians[reference])] if reference in medians else [])))
+
+
+def render(runs: pd.DataFrame, reference: str = REFERENCE) -> str:
+    """The side-by-side table as Markdown: per method, seeds, frames, training minutes, frames/s, the
+    test return, and the evaluation return at the shortest method's median training time and at
+    ``reference``'s; then each method against ``reference`` (:func:`differences`)."""
     if runs.empty:
         return "(no run with a results table: nothing to compare)\n"
-    methods = method_order(runs["method"])
-    equal = min(runs[runs["method"] == m]["seconds"].median() for m in methods)
+    times = _equal_times(runs, reference)
     rows = []
-    for m in methods:
+    for m in method_order(runs["method"]):
         r = runs[runs["method"] == m]
         minutes = r["seconds"] / 60
         rows.append([label_of(m), str(len(r)), f"{r['frames'].median():,.0f}",
                      f"{minutes.median():.1f} ({minutes.min():.1f}–{minutes.max():.1f})", f"{r['fps'].median():,.0f}",
-                     mean_pm(r["test"]), mean_pm([at_time(c, equal) for c in r["curve"]])])
-    head = ["method", "seeds", "frames", "training minutes, median (range)", "frames/s", "return on the test worlds",
-            f"evaluation return at {equal / 60:.1f} min"]
-    return "\n".join(markdown(head, rows)) + "\n"
+                     mean_pm(r["test"])] + [mean_pm([at_time(c, t) for c in r["curve"]]) for t in times])
+    head = ["method", "seeds", "frames", "training minutes, median (range)", "frames/s", "return on the test worlds"]
+    head += [f"evaluation return at {t / 60:.1f} min" for t in times]
+    return "\n".join(markdown(head, rows) + [""] + differences(runs, reference)) + "\n"
+
+
+def differences(runs: pd.DataFrame, reference: str = REFERENCE) -> list[str]:
+    """Each other method against ``reference`` as Markdown lines: the difference ``reference`` − method
+    of the test return (equal frames) and of the evaluation return at ``reference``'s median training
+    time (equal wall time), each with its Welch 95 % interval over seeds and the verdict of
+    :func:`uavmarl.evaluation.claims.judge` on it; nothing without ``reference``."""
+    if reference not in set(runs["method"]):
+        return []
+    seconds = runs[runs["method"] == reference]["seconds"].median()
+    ref = runs[runs["method"] == reference]
+    rows = []
+    for m in method_order(runs["method"]):
+        if m == reference:
+            continue
+        r = runs[runs["method"] == m]
+        cells = [label_of(m), f"{len(ref)} / {len(r)}"]
+        for a, b in ((ref["test"], r["test"]), ([at_time(c, seconds) for c in ref["curve"]], [at_time(c, seconds) for c in r["curve"]])):
+            v = judge(Claim("return", "", reference, m, ">", ""), list(a), list(b))
+            verdict = {"shown": f"{label_of(reference)} ahead", "reversed": f"{label_of(m)} ahead"}.get(v.outcome, v.outcome)
+            cells += [f"{v.diff.mean:+.0f}" + ("" if math.isnan(v.diff.ci) else f" ± {v.diff.ci:.0f}"), verdict]
+        rows.append(cells)
+    head = ["method", "seeds", f"test return, {label_of(reference)} − method (Welch 95 %)", "verdict",
+            f"evaluation return at {seconds / 60:.1f} min, {label_of(reference)} − method", "verdict"]
+    return markdown(head, rows)
 
 
 def _mean_curve(curves: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -102,31 +138,50 @@ def _mean_curve(curves: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.nd
     return x, stats[:, 0], stats[:, 1]
 
 
-def figure(runs: pd.DataFrame, path: Path) -> Path:
-    """Two panels, the evaluation return against frames (millions) and against training minutes:
-    per method the mean over seeds with its 95 % band, and its test return (mean ± CI) at the end."""
-    fig = Figure(figsize=(11.0, 4.5), dpi=DPI, layout="constrained")
-    axes = fig.subplots(1, 2, sharey=True)
+PANELS = {"frames": (0, 1e6, "frames (millions)"), "minutes": (1, 60.0, "training minutes (evaluations left out)")}
+
+
+def figure_points(runs: pd.DataFrame) -> pd.DataFrame:
+    """What :func:`figure` draws, one row per point: ``panel`` (``frames``: x in millions of frames;
+    ``minutes``: x in training minutes), ``series`` (the method), ``kind`` (``curve``: the mean over
+    seeds of the evaluation return on :data:`GRID` points up to the shortest seed; ``test``: the return
+    on the test worlds at the median end), ``x``, ``mean``, ``half`` (95 % t half-width over seeds)
+    and ``seeds``."""
+    rows = []
     for m in method_order(runs["method"]):
         r = runs[runs["method"] == m]
-        for ax, col, scale in ((axes[0], 0, 1e6), (axes[1], 1, 60.0)):
+        for panel, (col, scale, _) in PANELS.items():
             curves = [np.array([(p[col] / scale, p[2]) for p in c if p[col] == p[col]]) for c in r["curve"]]
             curves = [c for c in curves if len(c) > 1]
-            if not curves:
-                continue
-            x, mean, half = _mean_curve(curves)
-            ax.plot(x, mean, color=colour_of(m), label=f"{label_of(m)} ({len(curves)} seeds)")
-            ax.fill_between(x, mean - np.nan_to_num(half), mean + np.nan_to_num(half), color=colour_of(m), alpha=0.2, lw=0)
+            if curves:
+                x, mean, half = _mean_curve(curves)
+                rows += [(panel, m, "curve", *p, len(curves)) for p in zip(x, mean, half)]
             end = (r["frames"] if col == 0 else r["seconds"]).median() / scale
-            test = r["test"].tolist()
-            at_end, half_end = mean_ci95(test)
-            ax.errorbar([end], [at_end], yerr=[np.nan_to_num(half_end)], fmt="o", color=colour_of(m), capsize=3)
-    axes[0].set_xlabel("frames (millions)")
-    axes[1].set_xlabel("training minutes (evaluations left out)")
-    axes[0].set_ylabel("greedy team return")
-    axes[0].legend(fontsize=8)
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.suptitle("Evaluation return during training (lines, 95 % band over seeds); return on the test worlds at the end (dots)")
-    return save_png(fig, path)
+            rows.append((panel, m, "test", end, *mean_ci95(r["test"].tolist()), len(r)))
+    return pd.DataFrame(rows, columns=["panel", "series", "kind", "x", "mean", "half", "seeds"])
 
+
+def figure(runs: pd.DataFrame, path: Path) -> Path:
+    """Two panels, the evaluation return against frames (millions) and against training minutes:
+    per method the mean over seeds with its 95 % band, and its test return (mean ± CI) at the end;
+    written to ``path`` (PNG) with its points (:func:`figure_points`, ``.csv``)."""
+    points = figure_points(runs)
+    fig = Figure(figsize=(11.0, 4.5), dpi=DPI, layout="constrained")
+    axes = dict(zip(PANELS, fig.subplots(1, 2, sharey=True)))
+    colours = {m: colour_of(m) or f"C{i}" for i, m in enumerate(dict.fromkeys(points["series"]))}
+    for (panel, m), p in points.groupby(["panel", "series"], sort=False):
+        ax, curve, test = axes[panel], p[p["kind"] == "curve"], p[p["kind"] == "test"]
+        if len(curve):
+            half = np.nan_to_num(curve["half"].to_numpy())
+            ax.plot(curve["x"], curve["mean"], color=colours[m], label=f"{label_of(m)} ({curve['seeds'].iloc[0]} seeds)")
+            ax.fill_between(curve["x"], curve["mean"] - half, curve["mean"] + half, color=colours[m], alpha=0.2, lw=0)
+        ax.errorbar(test["x"], test["mean"], yerr=np.nan_to_num(test["half"].to_numpy()), fmt="o", color=colours[m], capsize=3)
+    for panel, ax in axes.items():
+        ax.set_xlabel(PANELS[panel][2])
+        ax.grid(alpha=0.3)
+    axes["frames"].set_ylabel("greedy team return")
+    axes["frames"].legend(fontsize=8)
+    fig.suptitle("Evaluation return during training (lines, 95 % band over seeds); return on the test worlds at the end (dots)")
+    save_png(fig, Path(path))
+    points.to_csv(Path(path).with_suffix(".csv"), index=False, float_format="%.6g")
+    return Path(path)

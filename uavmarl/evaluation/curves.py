@@ -55,7 +55,10 @@ METHODS = ("proposed", "proposed_tuned", "proposed_own", "proposed_shared", "com
 @functools.cache
 def _shown(method: str, key: str) -> str | None:
     """``key`` of ``configs/method/<method>.yaml``, else of the experiment that names its method
-    ``method`` (``configs/experiment/tuned_*.yaml``), else None."""
+    ``method`` (``configs/experiment/tuned_*.yaml``), else, for ``benchmarl_<algorithm>``, of
+    ``<algorithm>`` in ``configs/benchmarl/labels.yaml``; else None."""
+    if method.startswith("benchmarl_"):
+        return OmegaConf.load(CONFIG_DIR / "benchmarl" / "labels.yaml").get(method.removeprefix("benchmarl_"), {}).get(key)
     try:
         return compose_file(CONFIG_DIR / "method", method).get(key) or None
     except FileNotFoundError:
@@ -68,11 +71,11 @@ def _shown(method: str, key: str) -> str | None:
 
 
 def label_of(method: str) -> str:
-    """What tables and figures call ``method``: the ``label`` of its config (:func:`_shown`),
-    ``MAPPO (BenchMARL)`` for a BenchMARL run's ``benchmarl_mappo``, else the name itself."""
-    if method.startswith("benchmarl_"):
-        return f"{method.removeprefix('benchmarl_').upper()} (BenchMARL)"
-    return str(_shown(method, "label") or method)
+    """What tables and figures call ``method``: the ``label`` of its config (:func:`_shown`), else
+    ``<ALGORITHM> (BenchMARL)`` for a BenchMARL run's ``benchmarl_<algorithm>``, else the name itself."""
+    if label := _shown(method, "label"):
+        return str(label)
+    return f"{method.removeprefix('benchmarl_').upper()} (BenchMARL)" if method.startswith("benchmarl_") else method
 
 
 def colour_of(method: str) -> str | None:

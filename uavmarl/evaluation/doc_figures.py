@@ -103,10 +103,15 @@ def headline_figure(df: pd.DataFrame, path: Path) -> Path:
     return path
 
 
-# name -> (its points, its drawing, the results folders it reads: names or glob patterns)
+def episodes(folders: list[Path]) -> pd.DataFrame:
+    """The results table of ``folders`` (:func:`uavmarl.evaluation.tables.load`)."""
+    return tables.load(*folders)
+
+
+# name -> (what it reads from its folders, its points, its drawing, the results folders: names or glob patterns)
 DOC_FIGURES = {
-    "observability_map": (observability.figure_points, observability.figure, ("map_quick_*",)),
-    "headline_paper": (headline_points, headline_figure, HEADLINE),
+    "observability_map": (episodes, observability.figure_points, observability.figure, ("map_quick_*",)),
+    "headline_paper": (episodes, headline_points, headline_figure, HEADLINE),
 }
 
 
@@ -127,4 +132,8 @@ def draw(results: Path, out: Path, names=tuple(DOC_FIGURES)) -> list[Path]:
     unknown = sorted(set(names) - set(DOC_FIGURES))
     if unknown:
         raise ValueError(f"no doc figure {unknown[0]!r}; one of {', '.join(DOC_FIGURES)}")
-    return [DOC_FIGURES[n][1](tables.load(*folders(results, DOC_FIGURES[n][2])), Path(out) / f"{n}.png") for n in names]
+    drawn = []
+    for n in names:
+        read, _, drawing, patterns = DOC_FIGURES[n]
+        drawn.append(drawing(read(folders(results, patterns)), Path(out) / f"{n}.png"))
+    return drawn
