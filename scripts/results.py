@@ -195,8 +195,7 @@ def main(argv: list[str] | None = None) -> int:
             print(budget.render(side), end="")
             if args.figure:
                 print(f"\nfigure: {budget.figure(side, args.figure)}")
-            return 0
-        if args.command == "map":
+        elif args.command == "map":
             df = tables.load(*args.folders)
             print(observability.render(df), end="")
             if args.figure:

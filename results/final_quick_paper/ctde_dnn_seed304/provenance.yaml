@@ -1,0 +1,20 @@
+commit: f6b7aed9526585a057d872421ce7eff2c63e0f9c
+dirty: false
+versions:
+  torch: 2.13.0+cpu
+  torchrl: 0.14.1
+  tensordict: 0.14.3
+  numpy: 2.4.6
+  hydra-core: 1.3.8
+  uavmarl: 0.1.0
+python: 3.11.7
+platform: Linux-6.18.44-fc-v5701-x86_64-with-glibc2.36
+argv:
+- scripts/train.py
+- method=ctde_dnn
+- seed=304
+- trainer.num_threads=1
+- trainer.progress=false
+- trainer.checkpoint_buffer=false
+- hydra.run.dir=/work/bmrun/outputs/final/paper/ctde_dnn_seed304
+time: '2026-12-24T10:39:00+00:00'
