@@ -295,17 +295,18 @@ DOC_BLOCK = re.compile(r"<!-- results: ([^>]+?) -->\n(.*?)<!-- /results -->", re
 
 
 @pytest.mark.slow
-def test_docs_quote_what_the_results_folders_print():
+def test_docs_quote_what_the_results_folders_print(capsys, monkeypatch):
     """Every ``<!-- results: ARGS -->`` block in docs/ (``tables results/NAME [--only ...]``,
-    ``studies results/tuning/optuna.db``) is exactly what ``scripts/results.py ARGS`` prints."""
+    ``studies results/tuning/optuna.db``, ``map``, ``budget``) is exactly what ``scripts/results.py ARGS`` prints."""
     blocks = [(doc, *m.groups()) for doc in sorted((REPO / "docs").glob("*.md")) for m in DOC_BLOCK.finditer(doc.read_text())]
     if not blocks:
         pytest.skip("no doc quotes a results folder")
+    monkeypatch.chdir(REPO)
     for doc, args, text in blocks:
-        out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), *args.split()],
-                             capture_output=True, text=True, cwd=REPO)
-        assert out.returncode == 0, out.stderr
-        assert text.strip() == out.stdout.strip(), f"{doc.name}: the block of {args} is not what it prints now"
+        code = run_script("results", *args.split())
+        out = capsys.readouterr()
+        assert code == 0, out.err
+        assert text.strip() == out.out.strip(), f"{doc.name}: the block of {args} is not what it prints now"
 
 
 @pytest.mark.slow
