@@ -52,3 +52,23 @@ def test_return_at_equal_wall_time_is_the_last_evaluation_by_then():
     run = {"points": [(10.0, 900.0), (20.0, 1000.0), (30.0, 950.0)]}
     assert (train.return_at(run, 25.0), train.return_at(run, 30.0), train.return_at(run, 99.0)) == (1000.0, 950.0, 950.0)
     assert math.isnan(train.return_at(run, 5.0))
+
+
+def test_the_profile_labels_every_section_within_the_wall_time_and_puts_the_loop_back():
+    from torchrl.collectors import Collector
+
+    from uavmarl.benchmarks import profiler
+    from uavmarl.envs import UAVBSEnv
+
+    step, rollout = UAVBSEnv._step, Collector.rollout
+    r = profiler.profile_method("comp1", 2, ["num_envs=4", "trainer.batch_size=16", "trainer.updates_per_batch=2",
+                                             "trainer.warmup_episodes=4", "trainer.final_eval_envs=2", "trainer.eval_every=0",
+                                             "trainer.num_threads=1", "env.n_ues=5", "env.n_agents=2", "env.n_nonagents=1",
+                                             "env.episode_steps=4"])
+    seconds = r["seconds"]
+    assert set(seconds) == {*profiler.SECTIONS, "other"}
+    assert all(seconds[s] > 0 for s in ("env_step", "collect", "buffer_sample", "loss_forward", "backward", "optimizer"))
+    assert sum(seconds.values()) == pytest.approx(r["wall_s"])  # exclusive times: no section counted twice
+    assert UAVBSEnv._step is step and Collector.rollout is rollout  # the labelling wrappers are removed
+    table = profiler.markdown([r])
+    assert "| env step |" in table and "| wall time, profiled (s) |" in table
