@@ -32,7 +32,7 @@ def test_the_headline_bars_are_the_means_over_seeds_and_the_agents_sum_to_the_te
 
 
 def test_an_unknown_figure_or_a_missing_folder_is_named(tmp_path):
-    with pytest.raises(ValueError, match="no doc figure 'bars'; one of observability_map, headline_paper"):
+    with pytest.raises(ValueError, match="no doc figure 'bars'; one of observability_map, headline_paper, budget_quick"):
         doc_figures.draw(REPO / "results", tmp_path, ["bars"])
     with pytest.raises(FileNotFoundError, match="map_quick_"):
         doc_figures.draw(tmp_path, tmp_path, ["observability_map"])

@@ -6,7 +6,10 @@ as a CSV that ``tests/test_doc_figures.py`` checks against ``results/`` of today
 - ``headline_paper``: the paper-scale methods on the test worlds (``results/headline_paper_*``,
   ``comp1_dueling_paper_pomdp``, ``ctde_dnn_paper_pomdp``): the team return per method and world,
   and each agent's return in the POMDP beside the paper's Fig. 4. The seed is the unit: a bar is the
-  mean over seeds, its line the 95 % Student-t CI, the dots the seeds.
+  mean over seeds, its line the 95 % Student-t CI, the dots the seeds;
+- ``budget_quick``: :func:`uavmarl.evaluation.budget.figure`, the paper's methods beside BenchMARL's
+  algorithms at equal tuning (``results/final_quick_*`` of :data:`BUDGET`): the evaluation return
+  against frames and against training minutes, the test return at the end.
 """
 from __future__ import annotations
 
@@ -17,12 +20,13 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from uavmarl.evaluation import observability, tables
+from uavmarl.evaluation import budget, observability, tables
 from uavmarl.evaluation.curves import colour_of, label_of
 from uavmarl.evaluation.runs import mean_ci95
 from uavmarl.evaluation.views import agent_columns, per_run
 
 HEADLINE = ("headline_paper_pomdp", "headline_paper_fomdp", "comp1_dueling_paper_pomdp", "ctde_dnn_paper_pomdp")
+BUDGET = ("final_quick_paper", "final_quick_mappo", "final_quick_ippo", "final_quick_qmix")  # one commit's runs, equal tuning
 LEARNERS = ("proposed", "comp1", "comp1_dueling", "comp2", "ctde_dnn")  # the references are lines, not bars
 
 
@@ -108,10 +112,16 @@ def episodes(folders: list[Path]) -> pd.DataFrame:
     return tables.load(*folders)
 
 
+def side_by_side(folders: list[Path]) -> pd.DataFrame:
+    """The runs of ``folders`` side by side (:func:`uavmarl.evaluation.budget.runs_table`)."""
+    return budget.runs_table(tuple(folders), tables.load(*folders))
+
+
 # name -> (what it reads from its folders, its points, its drawing, the results folders: names or glob patterns)
 DOC_FIGURES = {
     "observability_map": (episodes, observability.figure_points, observability.figure, ("map_quick_*",)),
     "headline_paper": (episodes, headline_points, headline_figure, HEADLINE),
+    "budget_quick": (side_by_side, budget.figure_points, budget.figure, BUDGET),
 }
 
 
