@@ -73,6 +73,7 @@ def test_the_table_sets_the_methods_side_by_side_at_the_shortest_and_at_proposed
     assert comp1[6].startswith("700") and proposed[6] == "500 ± 0"
     assert proposed[7].startswith("700") and comp1[7].startswith("700")  # at 30 s both at their end: 700 and 701
     assert proposed[5].startswith("901 ± ")  # the test worlds: 900 and 902 over seeds
+    assert [line.split(" | ")[0] for line in against.splitlines()[2:]] == ["| Comp1"]  # then each against Proposed
     assert budget.render(pd.DataFrame(columns=["method"])).startswith("(no run")
 
 
