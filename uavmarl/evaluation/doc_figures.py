@@ -26,7 +26,8 @@ from uavmarl.evaluation.runs import mean_ci95
 from uavmarl.evaluation.views import agent_columns, per_run
 
 HEADLINE = ("headline_paper_pomdp", "headline_paper_fomdp", "comp1_dueling_paper_pomdp", "ctde_dnn_paper_pomdp")
-BUDGET = ("final_quick_paper", "final_quick_mappo", "final_quick_ippo", "final_quick_masac", "final_quick_qmix")  # one commit's runs, equal tuning
+# one commit's runs at equal tuning: the paper's methods, then BenchMARL's algorithms
+BUDGET = ("final_quick_paper", *(f"final_quick_{a}" for a in ("mappo", "ippo", "masac", "qmix", "vdn")))
 LEARNERS = ("proposed", "comp1", "comp1_dueling", "comp2", "ctde_dnn")  # the references are lines, not bars
 
 
