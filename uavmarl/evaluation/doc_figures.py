@@ -27,7 +27,7 @@ from uavmarl.evaluation.views import agent_columns, per_run
 
 HEADLINE = ("headline_paper_pomdp", "headline_paper_fomdp", "comp1_dueling_paper_pomdp", "ctde_dnn_paper_pomdp")
 # one commit's runs at equal tuning: the paper's methods, then BenchMARL's algorithms
-BUDGET = ("final_quick_paper", *(f"final_quick_{a}" for a in ("mappo", "ippo", "masac", "qmix", "vdn")))
+BUDGET = ("final_quick_paper", *(f"final_quick_{a}" for a in ("mappo", "ippo", "masac", "qmix", "vdn", "iql")))
 LEARNERS = ("proposed", "comp1", "comp1_dueling", "comp2", "ctde_dnn")  # the references are lines, not bars
 
 
