@@ -191,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
             print(write_report(args.folders, out, reps=args.reps))
             return 0
         if args.command == "budget":
-            side = budget.runs_table(tuple(args.folders), tables.load(*args.folders))
+            side = budget.runs_table(args.folders)
             print(budget.render(side), end="")
             if args.figure:
                 print(f"\nfigure: {budget.figure(side, args.figure)}")

@@ -11,7 +11,7 @@ import pytest
 import scipy.stats
 from repo import run_script
 
-from uavmarl.evaluation import budget, tables
+from uavmarl.evaluation import budget
 
 T, EPISODES = 10, 40  # steps per episode, episodes per run: 400 frames
 
@@ -49,7 +49,7 @@ def folder(tmp_path) -> Path:
 
 
 def test_the_clock_is_train_s_or_the_iterations_frames_over_fps(folder):
-    side = budget.runs_table((folder,), tables.load(folder)).set_index("run")
+    side = budget.runs_table((folder,)).set_index("run")
     assert sorted(side.index) == ["comp1_seed0", "comp1_seed1", "proposed_seed0", "proposed_seed1"]
     fast, slow = side.loc["comp1_seed0"], side.loc["proposed_seed1"]
     assert fast["frames"] == slow["frames"] == EPISODES * T
@@ -62,7 +62,7 @@ def test_the_clock_is_train_s_or_the_iterations_frames_over_fps(folder):
 
 
 def test_the_table_sets_the_methods_side_by_side_at_the_shortest_and_at_proposeds_median_time(folder):
-    text = budget.render(budget.runs_table((folder,), tables.load(folder)))
+    text = budget.render(budget.runs_table((folder,)))
     side, against = text.split("\n\n")
     rows = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in side.splitlines()[2:]}
     assert set(rows) == {"Comp1", "Proposed"}  # the reference does not train
@@ -78,7 +78,7 @@ def test_the_table_sets_the_methods_side_by_side_at_the_shortest_and_at_proposed
 
 
 def test_each_method_is_set_against_proposed_by_the_welch_interval_of_the_difference(folder):
-    side = budget.runs_table((folder,), tables.load(folder))
+    side = budget.runs_table((folder,))
     head, _, comp1 = budget.differences(side)
     assert "test return, Proposed − method (Welch 95 %)" in head and "evaluation return at 0.5 min" in head
     cells = comp1.strip("| ").split(" | ")
@@ -92,7 +92,7 @@ def test_each_method_is_set_against_proposed_by_the_welch_interval_of_the_differ
 
 
 def test_the_figure_draws_its_points_and_writes_them_beside_it(folder, tmp_path):
-    side = budget.runs_table((folder,), tables.load(folder))
+    side = budget.runs_table((folder,))
     points = budget.figure_points(side)
     curve = points[(points["panel"] == "minutes") & (points["series"] == "proposed") & (points["kind"] == "curve")]
     assert len(curve) == budget.GRID and curve["x"].iloc[-1] == pytest.approx(0.5)  # up to 30 s

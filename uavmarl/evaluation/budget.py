@@ -23,6 +23,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from omegaconf import OmegaConf
 
+from uavmarl.evaluation import tables
 from uavmarl.evaluation.claims import judge
 from uavmarl.evaluation.curves import colour_of, label_of, method_order
 from uavmarl.evaluation.paper import Claim
@@ -46,13 +47,15 @@ def clock(run: Run, steps_per_episode: int) -> dict[int, float]:
     return out
 
 
-def runs_table(folders: tuple[Path, ...], episodes: pd.DataFrame) -> pd.DataFrame:
-    """One row per run of a learning method in ``episodes`` (``tables.load`` of ``folders``; the
-    references, which do not train, left out): ``method``, ``seed``, ``run``, ``frames``, ``seconds``,
-    ``fps``, ``test`` (return) and ``curve`` (``[(frames, seconds, eval return)]``)."""
-    tests = per_run(episodes).set_index("run")
+def runs_table(folders) -> pd.DataFrame:
+    """One row per run of a learning method in the results ``folders`` (their results table,
+    :func:`uavmarl.evaluation.tables.load`; the references, which do not train, left out): ``method``,
+    ``seed``, ``run``, ``frames``, ``seconds``, ``fps``, ``test`` (return) and ``curve``
+    (``[(frames, seconds, eval return)]``)."""
+    folders = [Path(f) for f in folders]
+    tests = per_run(tables.load(*folders)).set_index("run")
     rows = []
-    for folder in map(Path, folders):
+    for folder in folders:
         for run_dir in sorted(p.parent for p in folder.glob("*/episodes.csv")):
             name = f"{folder.name}/{run_dir.name}" if len(folders) > 1 else run_dir.name  # tables.load's run names
             if name not in tests.index:

@@ -113,16 +113,11 @@ def episodes(folders: list[Path]) -> pd.DataFrame:
     return tables.load(*folders)
 
 
-def side_by_side(folders: list[Path]) -> pd.DataFrame:
-    """The runs of ``folders`` side by side (:func:`uavmarl.evaluation.budget.runs_table`)."""
-    return budget.runs_table(tuple(folders), tables.load(*folders))
-
-
 # name -> (what it reads from its folders, its points, its drawing, the results folders: names or glob patterns)
 DOC_FIGURES = {
     "observability_map": (episodes, observability.figure_points, observability.figure, ("map_quick_*",)),
     "headline_paper": (episodes, headline_points, headline_figure, HEADLINE),
-    "budget_quick": (side_by_side, budget.figure_points, budget.figure, BUDGET),
+    "budget_quick": (budget.runs_table, budget.figure_points, budget.figure, BUDGET),
 }
 
 
