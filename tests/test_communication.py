@@ -66,8 +66,9 @@ def test_a_leader_without_message_leaves_the_followers_deaf():
 @pytest.mark.parametrize("actor,central", [("leader_broadcast", [True] * 4), ("leader_commnet", [False] * 3 + [True])])
 def test_the_critic_advantage_of_actor_reads_what_the_broadcast_actors_read(actor, central):
     cfg = model_cfg(actor)
-    critic = build_critic_net(cfg, D, A, 4, device="cpu", actor=actor)
-    assert critic.n_own == central.count(False)
+    critic = build_critic_net(cfg, D, A, 4, device="cpu", actor=cfg)
+    assert [(kind, g.stop - g.start) for _, kind, g, _ in critic.groups] == [("own", central.count(False)), ("all", central.count(True))][
+        central[0]:]
 
 
 class LeaderHearsFirstFeature(nn.Module):

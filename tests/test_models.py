@@ -353,7 +353,7 @@ def test_dueling_critic_advantage_reads_what_it_is_told(advantage, actor, centra
     (``advantage: all``, or ``actor`` for an agent whose actor is a CommNet), the own one always."""
     M = 3
     torch.manual_seed(5)
-    net = build_critic_net(model_cfg(trunk="dueling", advantage=advantage), D, A, M, device="cpu", actor=actor).double()
+    net = build_critic_net(model_cfg(trunk="dueling", advantage=advantage), D, A, M, device="cpu", actor=model_cfg(actor)).double()
     obs = torch.randn(4, M, D, dtype=torch.float64)
     out = net(obs)
     assert out.shape == (4, M, A)

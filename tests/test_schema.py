@@ -98,7 +98,7 @@ def test_schema_and_implementations_agree():
     ("env.rate_model=foo", "env.rate_model", "['shannon', 'mcs']"),
     ("method.gamma=1.0", "method.gamma", "< 1"),
     ("method.actor.activation=gelu", "method.actor.activation", "['relu', 'tanh', 'elu']"),
-    ("method.critic.trunk=none", "method.critic.trunk", "['shared', 'per_agent', 'joint_action', 'dueling']"),
+    ("method.critic.trunk=none", "method.critic.trunk", "['shared', 'per_agent', 'joint_action', 'dueling', 'attention']"),
     ("method.actor_loss=mse", "method.actor_loss", "['sac', 'kl']"),
     ("method.eps_end=0.9", "method.eps_end", "method.eps_init"),
     ("trainer.batch_size=0", "trainer.batch_size", ">= 1"),

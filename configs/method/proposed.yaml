@@ -16,13 +16,16 @@ actor:
   num_cells: 64
   activation: relu
   init: xavier                 # xavier | default
-critic:
-  trunk: dueling               # dueling (centralised V(o_1..o_M) + advantage A_m(x_m, .)) | shared (one trunk over all observations, a head per agent) | per_agent | joint_action (also reads a_{-m}); models/nets.py
-  advantage: own               # dueling: A_m reads o_m only (own) | what agent m's actor reads (actor: o_1..o_M for a CommNet) | o_1..o_M (all); docs/decisions.md section 7
+critic:                        # uavmarl/models/critics.py; docs/model.md, "Critics"
+  trunk: dueling               # dueling (centralised V(o_1..o_M) + advantage A_m(x_m, .)) | shared (one trunk over all observations, a head per agent) | per_agent | joint_action (also reads a_{-m}) | attention (MAAC-style)
+  advantage: own               # dueling: A_m reads o_m (own) | o_1..o_M through one trunk (all) | o_1..o_M, one MLP per agent (all_per_agent) | what m's actor reads (actor) | o_m and what m's actor heard (heard)
   depth: 5
   num_cells: 64
   activation: relu
   init: xavier
+  layer_norm: false            # a LayerNorm after every hidden linear layer
+  residual: false              # hidden layers after the first as residual layers h + act(W LN(h))
+  heads: 4                     # attention only
 reward: team                   # team (every agent learns the sum over agents) | individual (its own r_m)
 reward_scale: 0.1              # rewards are multiplied by this before they reach the losses
 lr: 1.0e-3                     # Adam, critic

@@ -1,9 +1,9 @@
 """Proposed and Comp2: CTDE off-policy actor-critic (the paper's Algorithm 1) on TorchRL's
 ``DiscreteSACLoss`` (with a choice of actor objective and TD target, methods/losses.py):
 per-agent actors (CommNet leader + DNN followers, or all CommNet), a centralised critic
-``Q_m`` per agent (``critic.trunk``; by default dueling, ``V_m(o_1..o_M) + A_m(x_m, .)`` with the advantage
-reading the own observation, ``critic.advantage: own``, or what agent ``m``'s actor reads, ``actor``) with
-twin target copies, replay and epsilon-greedy exploration on top of the sampled action."""
+``Q_m`` per agent (``method.critic``, uavmarl/models/critics.py; by default dueling,
+``V_m(o_1..o_M) + A_m(x_m, .)`` with the advantage reading the own observation) with twin target
+copies, replay and epsilon-greedy exploration on top of the sampled action."""
 from __future__ import annotations
 
 import torch
@@ -13,8 +13,10 @@ from torchrl.modules import ProbabilisticActor, ValueOperator
 from uavmarl.methods.base import OffPolicyMethod
 from uavmarl.methods.losses import DiscreteSACActorLoss
 from uavmarl.models import build_actor_net, build_critic_net
+from uavmarl.models.critics import message_widths
 
 OBS, LOGITS, ACTION_VALUE = ("agents", "observation"), ("agents", "logits"), ("agents", "action_value")
+MESSAGES = ("agents", "messages")  # what each actor heard [*B, M, W], for critic.advantage: heard
 
 
 class CTDEActorCritic(OffPolicyMethod):
@@ -27,8 +29,10 @@ class CTDEActorCritic(OffPolicyMethod):
             spec=env.full_action_spec_unbatched["agents", "action"], in_keys={"logits": LOGITS},
             out_keys=[env.action_key], distribution_class=torch.distributions.Categorical, return_log_prob=False,
         )
-        critic_in = [OBS, env.action_key] if cfg.critic.trunk == "joint_action" else [OBS]  # joint: reads a_{-m} too
-        critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev, actor=cfg.actor.actor), in_keys=critic_in, out_keys=[ACTION_VALUE])
+        # the joint-action critic reads a_{-m} too; the heard advantage the actors' messages, where any actor hears
+        self.hears = cfg.critic.trunk == "dueling" and cfg.critic.advantage == "heard" and any(message_widths(cfg.actor, M))
+        critic_in = [OBS, env.action_key] if cfg.critic.trunk == "joint_action" else [OBS, MESSAGES] if self.hears else [OBS]
+        critic = ValueOperator(build_critic_net(cfg.critic, D, A, M, device=dev, actor=cfg.actor), in_keys=critic_in, out_keys=[ACTION_VALUE])
         self.loss = DiscreteSACActorLoss(
             self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
             target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.fixed_alpha,
@@ -46,3 +50,13 @@ class CTDEActorCritic(OffPolicyMethod):
             {"name": "alpha", "params": [self.loss.log_alpha], "lr": cfg.alpha_lr},
         ]
         self._finish(self.actor, groups)
+
+    def update(self, sample):
+        """One gradient step; under ``critic.advantage: heard`` the sample first gets what each actor
+        hears now, at ``s`` and ``s'`` (:meth:`LeaderFollowerNet.messages`), detached: the critic
+        credits hearing through it and no critic gradient reaches the actor."""
+        if self.hears:
+            with torch.no_grad():
+                sample.set(MESSAGES, self.actor_net.messages(sample.get(OBS)))
+                sample.set(("next", *MESSAGES), self.actor_net.messages(sample.get(("next", *OBS))))
+        return super().update(sample)

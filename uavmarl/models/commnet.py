@@ -39,6 +39,12 @@ class CommNet(nn.Module):
     def forward(self, obs: Tensor) -> Tensor:
         return self.head(self.hidden(obs).flatten(-2))
 
+    def messages(self, obs: Tensor) -> Tensor:
+        """What each row hears at the head: the mean of the other rows' final hidden states,
+        ``[*B, M, D] -> [*B, M, H]`` (zero if ``M = 1``)."""
+        h = self.hidden(obs)
+        return (h.sum(-2, keepdim=True) - h) / max(self.n_agents - 1, 1)
+
 
 class MultiAgentCommNet(MultiAgentNetBase):
     """``n_agents`` CommNets over the same ``n_input_agents`` observations, in TorchRL's
@@ -59,6 +65,22 @@ class MultiAgentCommNet(MultiAgentNetBase):
     def _build_single_net(self, *, device, **kwargs) -> nn.Module:
         return CommNet(self.n_input_agents, self.n_agent_inputs, self.n_agent_outputs, num_cells=self.num_cells,
                        comm_layers=self.comm_layers, activation_class=self.activation_class, device=device)
+
+    def messages(self, obs: Tensor) -> Tensor:
+        """What each agent's CommNet hears at its own row (:meth:`CommNet.messages`; agent ``a`` of
+        ``n`` is row ``M_in - n + a``: Comp2's agent ``m`` row ``m``, the lone leader the last row):
+        ``[*B, M_in, D] -> [*B, n_agents, H]``."""
+        self._pre_forward_check(obs)
+        own = slice(self.n_input_agents - self.n_agents, None)
+
+        def one(params, x):
+            with params.to_module(self._empty_net, preserve_module_state=False):
+                return self._empty_net.messages(x)
+
+        if self.share_params:
+            return one(self.params, obs)[..., own, :]
+        every = torch.vmap(one, in_dims=(0, None), out_dims=-3)(self.params, obs)  # [*B, n_agents, M_in, H]
+        return every[..., own, :].diagonal(dim1=-3, dim2=-2).movedim(-1, -2)
 
     def _pre_forward_check(self, inputs: Tensor) -> Tensor:
         if inputs.shape[-2:] != (self.n_input_agents, self.n_agent_inputs):

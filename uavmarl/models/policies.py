@@ -26,6 +26,19 @@ class LeaderFollowerNet(nn.Module):
         """The broadcast ``[*B, 1, K]`` in a leader output ``[*B, 1, A + K]``."""
         return torch.tanh(leader_out[..., self.n_actions:])
 
+    def messages(self, obs: Tensor) -> Tensor:
+        """What each agent's actor hears from the others, ``obs [*B, M, D] -> [*B, M, W]``
+        (``W = max(H, K)``, zero-padded): the leader its CommNet's communication vector at its own
+        row (:meth:`CommNet.messages`, ``H`` values), each follower the broadcast ``u`` (``K``
+        values; nothing, zeros, without a broadcast). The ``advantage: heard`` critic's input."""
+        received = self.leader.messages(obs)  # [*B, 1, H]
+        width = max(received.shape[-1], self.message_dim)
+        followers = obs.new_zeros(*obs.shape[:-2], obs.shape[-2] - 1, width)
+        if self.message_dim:
+            u = self.message(self.leader(obs)).expand(*followers.shape[:-1], self.message_dim)
+            followers = torch.nn.functional.pad(u, (0, width - self.message_dim))
+        return torch.cat([followers, torch.nn.functional.pad(received, (0, width - received.shape[-1]))], -2)
+
     def forward(self, obs: Tensor, heard: Tensor | None = None) -> Tensor:
         """``heard [*B, M, D]``: what the leader reads instead of ``obs`` (an intervention on what it
         hears, uavmarl.evaluation.records); the followers still read their own rows of ``obs``."""

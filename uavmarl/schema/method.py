@@ -46,10 +46,26 @@ class ActorConfig(NetConfig):
 
 @dataclasses.dataclass(kw_only=True)
 class CriticConfig(NetConfig):
+    """The centralised critic (uavmarl/models/critics.py; docs/model.md, "Critics")."""
+
     where = "method.critic"
 
-    trunk: str = choice("shared", "per_agent", "joint_action", "dueling")
-    advantage: str = choice("actor", "own", "all")  # dueling only: what A_m reads (models/nets.py: DuelingCritic)
+    trunk: str = choice("shared", "per_agent", "joint_action", "dueling", "attention")
+    # dueling only: what A_m reads (DuelingCritic): o_m | o_1..o_M through one trunk | o_1..o_M, one MLP per agent |
+    # what agent m's actor reads | o_m and what m's actor heard from the others
+    advantage: str = choice("own", "all", "all_per_agent", "actor", "heard")
+    layer_norm: bool = False  # a LayerNorm after every hidden linear layer of the critic's MLPs
+    residual: bool = False  # the hidden layers after the first as pre-norm residual layers, h + act(W LN(h))
+    heads: int = number(ge=1, default=4)  # attention only: attention heads; must divide num_cells
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.trunk != "dueling" and self.advantage in ("all_per_agent", "heard"):
+            self.fail("advantage", f"{self.advantage!r} needs method.critic.trunk=dueling, got trunk={self.trunk!r}")
+        if self.trunk == "attention" and self.num_cells % self.heads:
+            self.fail("heads", f"must divide method.critic.num_cells={self.num_cells}, got {self.heads}")
+        if self.trunk == "attention" and self.depth < 2:
+            self.fail("depth", f"must be >= 2 for trunk=attention (an encoder layer and a head), got {self.depth}")
 
 
 @dataclasses.dataclass(kw_only=True)
