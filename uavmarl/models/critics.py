@@ -21,6 +21,7 @@ from torchrl.modules import MLP, MultiAgentMLP, MultiAgentNetBase
 
 from uavmarl.models.nets import ACTIVATIONS, DuelingHead, dueling_q, xavier_init_
 
+
 class ResidualMLP(nn.Module):
     """``x [..., n_in] -> [..., n_out]``: ``h = act(W_0 x)``, then ``depth - 1`` residual layers
     ``h <- h + act(W_l LN_l(h))``, then ``W_out LN(h)`` (LayerNorms where ``layer_norm``)."""
