@@ -9,12 +9,13 @@ Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"):
     python scripts/run_benchmarl.py --algorithm qmix --study results/tuning/optuna.db   # its equal-budget study
     python scripts/run_benchmarl.py --algorithm qmix --study results/tuning/optuna.db --freeze   # its best -> configs/benchmarl/tuned/qmix.yaml
     python scripts/run_benchmarl.py --algorithm vdn --tuned configs/benchmarl/tuned/qmix.yaml --seed 300   # a sibling's best
+    python scripts/run_benchmarl.py --tuned configs/benchmarl/tuned/mappo.yaml --model commnet --critic-model mlp   # MAPPO + CommNet
 
 Defaults: BenchMARL's own configs, with the budget and sampling layout of this project's quick
 trainer (327,680 frames = 8192 episodes; 64 worlds; greedy evaluation on 64 worlds every
 40,960 frames); see ``uavmarl.integrations.benchmarl.RUN_DEFAULTS``. ``-e`` sets a field of
 BenchMARL's ExperimentConfig, ``-a`` of the algorithm's config, ``--env`` a key of
-configs/env/pomdp.yaml, ``-m`` of the model's config; values are read as YAML (``-e loggers=[csv]``,
+configs/env/pomdp.yaml, ``-m`` of the policy model's config, ``-c`` of the critic model's; values are read as YAML (``-e loggers=[csv]``,
 ``-e lr=3e-4``). The run directory (default ``outputs/benchmarl/<date>/<time>_<algorithm>_<task>_seed<seed>``)
 gets ``config.yaml``, ``metrics.csv``, ``provenance.yaml``, its greedy policy's ``episodes.csv`` and
 ``steps.csv`` on the test worlds, and BenchMARL's own output under ``benchmarl/``. With ``--study DB``
@@ -54,13 +55,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--algorithm", default="mappo", help="mappo, ippo, masac, isac, qmix, vdn, iql (default mappo)")
     p.add_argument("--task", default="pomdp", choices=["pomdp", "fomdp"])
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--model", default="mlp", help="BenchMARL model for policy and critic (default mlp)")
+    p.add_argument("--model", default="mlp", help="the policy's model: a BenchMARL model or commnet (default mlp)")
+    p.add_argument("--critic-model", default=None, help="the critic's model (default: --model)")
     p.add_argument("--device", default="cpu")
     p.add_argument("--threads", type=int, default=2, help="torch intra-op threads (default 2)")
     p.add_argument("--out", type=Path, default=None, help="run directory")
     p.add_argument("-e", dest="experiment", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("-a", dest="algo", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("-m", dest="model_kv", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("-c", dest="critic_kv", action="append", default=[], metavar="KEY=VALUE", help="a field of the critic model's config")
     p.add_argument("--env", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--study", type=Path, default=None, metavar="DB", help="run the algorithm's study in this Optuna storage file")
     p.add_argument("--trials", type=int, default=None, help="finished trials to reach (default: the space's n_trials)")
@@ -105,11 +108,21 @@ def main(argv: list[str] | None = None) -> int:
             from uavmarl.integrations.benchmarl_tuning import tuned
 
             base = tuned(args.algorithm, args.tuned, log=lambda line: print(f"notice: {line}", flush=True))
+        # a frozen study tuned the MLP: its model values go to whichever of the two models is an MLP
+        critic = args.critic_model or args.model
+        tuned_for = lambda model: base["model"] if model == "mlp" else {}  # noqa: E731
+        if base["model"] and args.model != "mlp":
+            print(f"notice: {args.tuned}: the model values {base['model']} are the MLP's; the {args.model} policy keeps its own"
+                  + (", the mlp critic takes them" if critic == "mlp" else ""), flush=True)
         final = run_experiment(out, algorithm=args.algorithm, task=args.task, seed=args.seed, model=args.model,
-                               device=args.device, experiment_overrides={**base["experiment"], **_pairs(args.experiment, "-e")},
+                               critic_model=critic, device=args.device,
+                               experiment_overrides={**base["experiment"], **_pairs(args.experiment, "-e")},
                                algorithm_overrides={**base["algorithm"], **_pairs(args.algo, "-a")},
                                env_overrides=_pairs(args.env, "--env"),
-                               model_overrides={**base["model"], **_pairs(args.model_kv, "-m")})
+                               model_overrides={**tuned_for(args.model), **_pairs(args.model_kv, "-m")},
+                               # the same model for both, and no -c: the critic takes the policy's values (BenchMARL's way)
+                               critic_model_overrides={**tuned_for(critic), **_pairs(args.critic_kv, "-c")}
+                               if critic != args.model or args.critic_kv else None)
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

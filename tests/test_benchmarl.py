@@ -201,6 +201,9 @@ def test_the_test_tables_are_those_of_the_same_policy_in_the_same_worlds():
     (dict(experiment_overrides={"no_such_field": 1}), "no_such_field"),
     (dict(algorithm_overrides={"no_such_field": 1}), "no_such_field"),
     (dict(env_overrides={"n_agents": -1}), "n_agents"),
+    (dict(model="transformer"), "model must be one of"),
+    (dict(critic_model="transformer"), "critic model must be one of"),
+    (dict(model="commnet", model_overrides={"num_cells": 0}), "num_cells"),
 ])
 def test_bad_runs_fail_before_any_work(tmp_path, kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -295,3 +298,69 @@ def test_the_shipped_spaces_hold_every_default(algorithm):
     space = bt.load_space(algorithm)
     # Proposed's study: 10 trials (results/tuning/optuna.db)
     assert space["n_trials"] == 10 and set(bt.defaults(algorithm, space)) == set(space["params"])
+
+
+# ----------------------------------------------------------------------------- CommNet as a BenchMARL model
+
+def commnet_model(share: bool, *, agent_dim: bool = True, centralised: bool = False, M: int = 3, D: int = 5, A: int = 7):
+    from torchrl.data import Composite, Unbounded
+
+    from uavmarl.integrations.benchmarl_commnet import CommNetConfig
+
+    cfg = CommNetConfig(num_cells=8, comm_layers=2)
+    cfg.is_critic = False
+    inputs = Composite({"agents": Composite({"observation": Unbounded(shape=(M, D))}, shape=(M,))}) if agent_dim else \
+        Composite({"state": Unbounded(shape=(M * D,))})  # a global state, as a critic reads it
+    return cfg.get_model(input_spec=inputs,
+                         output_spec=Composite({"agents": Composite({"logits": Unbounded(shape=(M, A))}, shape=(M,))}),
+                         agent_group="agents", input_has_agent_dim=agent_dim, n_agents=M, centralised=centralised,
+                         share_params=share, device="cpu", action_spec=None)
+
+
+def logits_of(model, obs):
+    return model(TensorDict({"agents": TensorDict({"observation": obs}, obs.shape[:-1])}, obs.shape[:-2]))["agents", "logits"]
+
+
+def test_shared_commnet_model_is_the_commnet_of_every_row_and_permutation_equivariant():
+    from uavmarl.models.commnet import CommNet
+
+    torch.manual_seed(0)
+    model, obs = commnet_model(True), torch.randn(4, 3, 5)
+    net = model.net
+    assert isinstance(net, CommNet) and net.per_row
+    out = logits_of(model, obs)
+    torch.testing.assert_close(out, net.head(net.hidden(obs)))
+    perm = torch.tensor([2, 0, 1])
+    torch.testing.assert_close(logits_of(model, obs[:, perm]), out[:, perm])
+    for k in range(3):  # every agent's output hears every agent
+        other = obs.clone()
+        other[:, k] += 1.0
+        assert all(not torch.allclose(logits_of(model, other)[:, m], out[:, m]) for m in range(3))
+
+
+def test_unshared_commnet_model_gives_agent_m_its_own_commnets_row_m():
+    torch.manual_seed(1)
+    model, obs = commnet_model(False), torch.randn(4, 3, 5)
+    out = logits_of(model, obs)
+    assert sum(p.numel() for p in model.parameters()) == 3 * sum(p.numel() for p in commnet_model(True).parameters())
+    for m in range(3):
+        with model.params[m].to_module(model.net):
+            torch.testing.assert_close(out[:, m], model.net(obs)[:, m])
+
+
+@pytest.mark.parametrize("kwargs", [dict(agent_dim=False, centralised=True), dict(centralised=True)])
+def test_commnet_model_refuses_a_global_state_or_a_centralised_critic(kwargs):
+    with pytest.raises(ValueError, match="commnet model"):
+        commnet_model(True, **kwargs)
+
+
+def test_tiny_mappo_commnet_run_records_both_models(tmp_path):
+    """MAPPO with a CommNet policy and an MLP critic: the run names the policy's model in its method
+    and records both models' configs under method.benchmarl."""
+    bm.run_experiment(tmp_path / "c", model="commnet", critic_model="mlp", seed=2, experiment_overrides=TINY_ON,
+                      critic_model_overrides={"num_cells": [32, 32]})
+    method = OmegaConf.load(tmp_path / "c" / "config.yaml").method
+    assert method.name == "benchmarl_mappo_commnet" and method.label == "MAPPO + CommNet (BenchMARL)"
+    assert (method.benchmarl.model, method.benchmarl.critic_model) == ("commnet", "mlp")
+    assert method.benchmarl.model_config.comm_layers == 4 and method.benchmarl.critic_model_config.num_cells == [32, 32]
+    assert load_run(tmp_path / "c").method == "benchmarl_mappo_commnet"

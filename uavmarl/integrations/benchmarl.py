@@ -337,6 +337,14 @@ def _plain(x: Any) -> Any:
     return str(x)
 
 
+def _label(method: str) -> dict[str, str]:
+    """The ``label`` and ``color`` that configs/benchmarl/labels.yaml gives ``method`` (``benchmarl_<key>``),
+    written into the run's own config.yaml; an unlisted one gets ``<KEY> (BenchMARL)`` and no colour."""
+    key = method.removeprefix("benchmarl_")
+    entry = OmegaConf.load(CONFIG_DIR / "benchmarl" / "labels.yaml").get(key) or {}
+    return {"label": str(entry.get("label", f"{key.upper()} (BenchMARL)")), "color": str(entry.get("color", ""))}
+
+
 def _override(obj: Any, overrides: Mapping[str, Any], what: str) -> Any:
     """``obj`` (a dataclass) with ``overrides`` applied; unknown fields raise a ValueError."""
     fields = {f.name for f in dataclasses.fields(obj)}
@@ -353,19 +361,23 @@ def run_experiment(
     task: str = "pomdp",
     seed: int = 0,
     model: str = "mlp",
+    critic_model: str | None = None,
     device: str = "cpu",
     experiment_overrides: Mapping[str, Any] | None = None,
     algorithm_overrides: Mapping[str, Any] | None = None,
     env_overrides: Mapping[str, Any] | None = None,
     model_overrides: Mapping[str, Any] | None = None,
+    critic_model_overrides: Mapping[str, Any] | None = None,
     test_episodes: int = TEST_EPISODES,
 ) -> dict[str, float]:
     """Run one BenchMARL experiment on the uavbs task and write ``run_dir`` (see the module
     docstring). ``algorithm``: a key of ``benchmarl.algorithms.algorithm_config_registry``
-    (discrete-action ones); ``model``: of ``benchmarl.models.model_config_registry`` (policy and
-    critic); ``experiment_overrides``: fields of BenchMARL's ``ExperimentConfig`` over
+    (discrete-action ones); ``model``: the policy's, a key of ``benchmarl.models.model_config_registry``
+    or ``commnet`` (:mod:`uavmarl.integrations.benchmarl_commnet`); ``critic_model``: the critic's
+    (None: ``model``); ``experiment_overrides``: fields of BenchMARL's ``ExperimentConfig`` over
     :data:`RUN_DEFAULTS`; ``algorithm_overrides``: fields of the algorithm's config;
-    ``model_overrides``: fields of the model's config (policy and critic); ``env_overrides``: keys
+    ``model_overrides``: fields of the policy model's config (and of the critic's when it is the same
+    model and ``critic_model_overrides`` is None); ``env_overrides``: keys
     of ``configs/env/pomdp.yaml``. ``max_n_frames`` must be a multiple
     of ``evaluation_interval``, so that the last iteration is evaluated. At the end the greedy
     policy plays the validation worlds of this project's trainer (``final_eval_envs`` worlds of
@@ -378,10 +390,17 @@ def run_experiment(
     from benchmarl.experiment import Experiment, ExperimentConfig
     from benchmarl.models import model_config_registry
 
+    from uavmarl.integrations.benchmarl_commnet import CommNetConfig
+
+    models = {**model_config_registry, "commnet": CommNetConfig}
+    critic_model = model if critic_model is None else critic_model
+    if critic_model_overrides is None:
+        critic_model_overrides = model_overrides if critic_model == model else {}
     if algorithm not in algorithm_config_registry:
         raise ValueError(f"algorithm must be one of {sorted(algorithm_config_registry)}, got {algorithm!r}")
-    if model not in model_config_registry:
-        raise ValueError(f"model must be one of {sorted(model_config_registry)}, got {model!r}")
+    for what, name in (("model", model), ("critic model", critic_model)):
+        if name not in models:
+            raise ValueError(f"{what} must be one of {sorted(models)}, got {name!r}")
     if task.upper() not in UAVBSTask.__members__:
         raise ValueError(f"task must be one of {[t.lower() for t in UAVBSTask.__members__]}, got {task!r}")
     run_dir = Path(run_dir)
@@ -392,7 +411,8 @@ def run_experiment(
     algo_cfg = _override(algorithm_config_registry[algorithm].get_from_yaml(), algorithm_overrides or {}, "algorithm")
     if not algo_cfg.supports_discrete_actions():
         raise ValueError(f"algorithm {algorithm!r} needs continuous actions; the uavbs task has 7 discrete actions")
-    model_cfg = _override(model_config_registry[model].get_from_yaml(), model_overrides or {}, "model")
+    model_cfg = _override(models[model].get_from_yaml(), model_overrides or {}, "model")
+    critic_cfg = _override(models[critic_model].get_from_yaml(), critic_model_overrides or {}, "critic model")
     exp_cfg = ExperimentConfig.get_from_yaml()
     exp_cfg = _override(exp_cfg, {**RUN_DEFAULTS, "sampling_device": device, "train_device": device,
                                   "buffer_device": device, "save_folder": str(run_dir / "benchmarl")}, "experiment")
@@ -405,6 +425,7 @@ def run_experiment(
                          "so that the last iteration is evaluated")
 
     T, M = int(env_cfg["episode_steps"]), int(env_cfg["n_agents"])
+    name = f"benchmarl_{algorithm}" + ("" if model == "mlp" else f"_{model}")  # MAPPO + CommNet is benchmarl_mappo_commnet
     import benchmarl
     import tensordict
     import torchrl
@@ -414,9 +435,10 @@ def run_experiment(
         "env": env_cfg,
         # BenchMARL's settings sit under method.benchmarl: method.algorithm names this project's own
         # algorithms (uavmarl.schema.METHODS), and a BenchMARL run is none of them
-        "method": {"name": f"benchmarl_{algorithm}", "framework": "benchmarl",
+        "method": {"name": name, **_label(name), "framework": "benchmarl",
                    "benchmarl": {"algorithm": algorithm, "algorithm_config": _plain(algo_cfg), "model": model,
-                                 "model_config": _plain(model_cfg)}},
+                                 "model_config": _plain(model_cfg), "critic_model": critic_model,
+                                 "critic_model_config": _plain(critic_cfg)}},
         "trainer": {"name": "benchmarl", "episodes": frames // T, "frames": frames, "experiment": _plain(exp_cfg)},
         "task": {"name": f"uavbs/{task.lower()}", **_plain(task_obj.config)},
         "versions": {"benchmarl": str(benchmarl.__version__), "torchrl": str(torchrl.__version__),
@@ -430,9 +452,7 @@ def run_experiment(
         metrics_path.unlink()  # a fresh run in this directory
     callback = MetricsCallback(metrics_path, M, T)
     experiment = Experiment(task=task_obj, algorithm_config=algo_cfg, model_config=model_cfg, seed=int(seed),
-                            config=exp_cfg, critic_model_config=_override(model_config_registry[model].get_from_yaml(),
-                                                                          model_overrides or {}, "model"),
-                            callbacks=[callback])
+                            config=exp_cfg, critic_model_config=critic_cfg, callbacks=[callback])
     experiment.run()
     trainer = OmegaConf.load(CONFIG_DIR / "trainer" / "quick.yaml")
     validation, _ = test_tables(experiment.policy, env_cfg, episodes=int(trainer.final_eval_envs),

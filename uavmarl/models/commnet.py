@@ -13,19 +13,21 @@ from torchrl.modules import MultiAgentNetBase
 
 
 class CommNet(nn.Module):
-    """One CommNet: all agents' observations ``[*B, M, D]`` -> one output ``[*B, n_outputs]``.
+    """One CommNet: all agents' observations ``[*B, M, D]`` -> one output ``[*B, n_outputs]`` (the
+    paper's eq. 24, a head over every row's final state), or with ``per_row`` one per row,
+    ``[*B, M, n_outputs]``, a decoder shared by the rows (Sukhbaatar et al.'s own output).
 
     :meth:`hidden` gives the final hidden states ``[*B, M, H]``, which are permutation
     equivariant in the agent rows; with ``M = 1`` the communication vector is zero.
     """
 
     def __init__(self, n_agents: int, n_inputs: int, n_outputs: int, *, num_cells: int = 64, comm_layers: int = 4,
-                 activation_class: type[nn.Module] = nn.ReLU, device=None):
+                 activation_class: type[nn.Module] = nn.ReLU, device=None, per_row: bool = False):
         super().__init__()
-        self.n_agents = n_agents
+        self.n_agents, self.per_row = n_agents, per_row
         self.encoder = nn.Linear(n_inputs, num_cells, device=device)
         self.comm = nn.ModuleList(nn.Linear(2 * num_cells, num_cells, device=device) for _ in range(comm_layers))
-        self.head = nn.Linear(n_agents * num_cells, n_outputs, device=device)
+        self.head = nn.Linear((1 if per_row else n_agents) * num_cells, n_outputs, device=device)
         self.act = activation_class()
 
     def hidden(self, obs: Tensor) -> Tensor:
@@ -37,7 +39,8 @@ class CommNet(nn.Module):
         return h
 
     def forward(self, obs: Tensor) -> Tensor:
-        return self.head(self.hidden(obs).flatten(-2))
+        h = self.hidden(obs)
+        return self.head(h if self.per_row else h.flatten(-2))
 
     def messages(self, obs: Tensor) -> Tensor:
         """What each row hears at the head: the mean of the other rows' final hidden states,
