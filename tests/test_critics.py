@@ -178,3 +178,18 @@ def test_bad_critic_settings_name_the_field(fields, named):
     with pytest.raises(ValueError) as info:
         CriticConfig(**{**critic_cfg(), **fields})
     assert str(info.value).startswith(f"{named}: "), str(info.value)
+
+
+def test_a_method_that_hears_nothing_learns_the_same_under_heard_as_under_own():
+    """CTDE-DNN under ``advantage: heard`` is CTDE-DNN under ``own``: the same critic and the same
+    updates, value for value (so the heard critic costs it nothing by construction)."""
+    from test_learning import ACTION, REWARD, TERMINATED, hand_batch
+
+    losses = {}
+    for advantage in ("own", "heard"):
+        torch.manual_seed(7)
+        _cfg, env, method = make_method("method=ctde_dnn", f"method.critic.advantage={advantage}")
+        assert not method.hears
+        batch = hand_batch(env, 3, REWARD, TERMINATED, ACTION)
+        losses[advantage] = [method.update(batch.clone()) for _ in range(3)]
+    assert losses["heard"] == losses["own"]
