@@ -82,3 +82,17 @@ def test_the_figure_draws_its_points_and_writes_them_beside_it(tmp_path):
     assert gain["series"].tolist() == ["proposed_all - ctde_dnn_all"] * 2 and gain["mean"].tolist() == pytest.approx([30.0, 30.0])
     obs.figure(_table(), tmp_path / "map.png")
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "map.csv"), points, check_exact=False, rtol=1e-5, check_dtype=False)
+
+
+def test_a_communicating_method_is_also_set_against_the_best_control_of_each_radius():
+    """With two controls at a radius (CTDE-DNN at its own-row critic, 20 below Proposed; CTDE-DNN under
+    the crediting critic, 30 below), the best-control row uses the higher one."""
+    df = _table()
+    own = df[df["method"] == "ctde_dnn_all"].assign(method="ctde_dnn", run=lambda d: d["run"] + "_own")
+    own["return"] += 10.0
+    both = pd.concat([df, own], ignore_index=True)
+    assert obs.best_control(both[both["env"] == "fomdp"]) == "ctde_dnn"
+    assert obs.best_control(df[df["env"] == "fomdp"]) == "ctde_dnn_all" and obs.best_control(df.iloc[:0]) is None
+    text = obs.render(both)
+    assert "| full | Proposed (A: all) − CTDE-DNN (best control) | +20.0 |" in text
+    assert "| full | Proposed (A: all) − CTDE-DNN (A: all) | +30.0 |" in text

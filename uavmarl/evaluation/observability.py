@@ -38,11 +38,19 @@ CONTROL = "ctde_dnn_all"  # no communication, the crediting critic
 # advantage on the own row: for DNN actors, what each actor reads) and what that critic gives the
 # control; the broadcast over the leader alone; and what the centralised critic earns over
 # independent learners (the last three in the table only)
+# independent learners (the last three in the table only). Under the heard critic (critic.advantage: heard)
+# CTDE-DNN's critic is the own-row one, so ctde_dnn is the same critic without communication
+HEARD = (("proposed_heard", "ctde_dnn"), ("broadcast_heard", "ctde_dnn"), ("comp2_heard", "ctde_dnn"))
 GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", CONTROL),
-         ("proposed_actor", "ctde_dnn"), ("ctde_dnn", CONTROL), ("broadcast", "proposed_all"), (CONTROL, "comp1"))
+         ("proposed_actor", "ctde_dnn"), *HEARD, ("ctde_dnn", CONTROL), ("broadcast", "proposed_all"), (CONTROL, "comp1"))
 # the gains the figure draws: each method's communication against CTDE-DNN at the same critic
-FIGURE_GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", "ctde_dnn"))
-ORDER = ("proposed_all", "broadcast", "ctde_dnn_all", "comp2_all", "proposed_actor", "ctde_dnn", "comp1")
+FIGURE_GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", "ctde_dnn"), *HEARD)
+ORDER = ("proposed_heard", "broadcast_heard", "comp2_heard", "proposed_all", "broadcast", "ctde_dnn_all", "comp2_all",
+         "proposed_actor", "ctde_dnn", "comp1")
+# the controls that do not communicate (CTDE-DNN under each critic): a communicating method's claim is
+# against the best of those a radius holds, the one with the higher mean there (chosen on the same seeds,
+# so the comparison leans against the method)
+CONTROLS = ("ctde_dnn", CONTROL)
 
 
 def radius_of(env: str) -> float:
@@ -108,15 +116,24 @@ def levels(df: pd.DataFrame) -> list[str]:
     return markdown(["radius", "scenario", "method", "seeds", "return", "world sampling (95 %)", "τ"], rows) + [""]
 
 
+def best_control(by_env: pd.DataFrame) -> str | None:
+    """Of :data:`CONTROLS`, the one with the highest mean return in ``by_env`` (one radius); None if none."""
+    held = [c for c in CONTROLS if (by_env["method"] == c).any()]
+    return max(held, key=lambda c: by_env.loc[by_env["method"] == c, "return"].mean()) if held else None
+
+
 def gains(df: pd.DataFrame) -> list[str]:
-    """Each gain of :data:`GAINS` per radius: paired and Welch CIs and the verdict."""
+    """Each gain of :data:`GAINS` per radius, then each communicating method of :data:`GAINS` against
+    the :func:`best_control` there: paired and Welch CIs and the verdict."""
     seeds, rows = _seeds(df), []
     for radius, by_env in seeds.groupby("radius", sort=True):
-        for method, control in GAINS:
+        best = best_control(by_env)
+        against_best = [(m, best, " (best control)") for m in dict.fromkeys(m for m, c in GAINS if c in CONTROLS and m not in CONTROLS)]
+        for method, control, note in [(m, c, "") for m, c in GAINS] + (against_best if best else []):
             a, b = (by_env[by_env["method"] == m].set_index("seed")["return"] for m in (method, control))
             if len(a) and len(b):
                 d = difference(a, b)
-                rows.append([radius_text(radius), f"{label_of(method)} − {label_of(control)}", f"{d.mean:+.1f}",
+                rows.append([radius_text(radius), f"{label_of(method)} − {label_of(control)}{note}", f"{d.mean:+.1f}",
                              f"± {d.paired:.1f}", f"± {d.welch:.1f}", d.verdict])
     return markdown(["radius", "gain", "mean", "paired 95 %", "Welch 95 %", "verdict"], rows) + [""]
 
