@@ -41,8 +41,11 @@ CONTROL = "ctde_dnn_all"  # no communication, the crediting critic
 # independent learners (the last three in the table only). Under the heard critic (critic.advantage: heard)
 # CTDE-DNN's critic is the own-row one, so ctde_dnn is the same critic without communication
 HEARD = (("proposed_heard", "ctde_dnn"), ("broadcast_heard", "ctde_dnn"), ("comp2_heard", "ctde_dnn"))
+# what each candidate critic costs CTDE-DNN against its own-row critic (docs/decisions.md, "A critic that credits hearing")
+CRITIC_COSTS = tuple(("ctde_dnn", f"ctde_dnn_{c}") for c in ("all_per_agent", "attention", "all_norm", "norm"))
 GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", CONTROL),
-         ("proposed_actor", "ctde_dnn"), *HEARD, ("ctde_dnn", CONTROL), ("broadcast", "proposed_all"), (CONTROL, "comp1"))
+         ("proposed_actor", "ctde_dnn"), *HEARD, ("ctde_dnn", CONTROL), *CRITIC_COSTS, ("broadcast", "proposed_all"),
+         (CONTROL, "comp1"))
 # the gains the figure draws: each method's communication against CTDE-DNN at the same critic
 FIGURE_GAINS = (("proposed_all", CONTROL), ("broadcast", CONTROL), ("comp2_all", CONTROL), ("proposed_actor", "ctde_dnn"), *HEARD)
 ORDER = ("proposed_heard", "broadcast_heard", "comp2_heard", "proposed_all", "broadcast", "ctde_dnn_all", "comp2_all",
@@ -50,7 +53,7 @@ ORDER = ("proposed_heard", "broadcast_heard", "comp2_heard", "proposed_all", "br
 # the controls that do not communicate (CTDE-DNN under each critic): a communicating method's claim is
 # against the best of those a radius holds, the one with the higher mean there (chosen on the same seeds,
 # so the comparison leans against the method)
-CONTROLS = ("ctde_dnn", CONTROL)
+CONTROLS = ("ctde_dnn", CONTROL, *(c for _, c in CRITIC_COSTS))
 
 
 def radius_of(env: str) -> float:
