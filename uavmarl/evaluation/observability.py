@@ -131,7 +131,8 @@ def gains(df: pd.DataFrame) -> list[str]:
     seeds, rows = _seeds(df), []
     for radius, by_env in seeds.groupby("radius", sort=True):
         best = best_control(by_env)
-        against_best = [(m, best, " (best control)") for m in dict.fromkeys(m for m, c in GAINS if c in CONTROLS and m not in CONTROLS)]
+        against_best = [(m, best, " (best control)") for m in dict.fromkeys(m for m, c in GAINS if c in CONTROLS and m not in CONTROLS)
+                        if (m, best) not in GAINS]  # a pair the table already holds is not repeated
         for method, control, note in [(m, c, "") for m, c in GAINS] + (against_best if best else []):
             a, b = (by_env[by_env["method"] == m].set_index("seed")["return"] for m in (method, control))
             if len(a) and len(b):
