@@ -26,11 +26,13 @@ from uavmarl.training.factory import load_trained
 
 def action_values(method, td):
     """``[E, T, M, 7]`` Q of the method's value network (the first critic of SAC's twins)."""
-    loss = method.loss
+    loss, td = method.loss, td.clone()
+    if getattr(method, "hears", False):  # the heard critic reads what each actor hears
+        method.add_messages(td)
     if hasattr(loss, "qvalue_network"):
         with loss.qvalue_network_params[0].to_module(loss.qvalue_network):
-            return loss.qvalue_network(td.clone())["agents", "action_value"]
-    return method.eval_policy(td.clone())["agents", "action_value"]
+            return loss.qvalue_network(td)["agents", "action_value"]
+    return method.eval_policy(td)["agents", "action_value"]
 
 
 def discounted(reward: torch.Tensor, gamma: float) -> torch.Tensor:

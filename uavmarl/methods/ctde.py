@@ -56,7 +56,14 @@ class CTDEActorCritic(OffPolicyMethod):
         hears now, at ``s`` and ``s'`` (:meth:`LeaderFollowerNet.messages`), detached: the critic
         credits hearing through it and no critic gradient reaches the actor."""
         if self.hears:
-            with torch.no_grad():
-                sample.set(MESSAGES, self.actor_net.messages(sample.get(OBS)))
-                sample.set(("next", *MESSAGES), self.actor_net.messages(sample.get(("next", *OBS))))
+            self.add_messages(sample)
         return super().update(sample)
+
+    def add_messages(self, td):
+        """``td`` with what each actor hears now (``MESSAGES [*B, M, W]``) beside its observations, and
+        beside ``next``'s where ``td`` has them, detached: the input of the heard critic (in place)."""
+        with torch.no_grad():
+            td.set(MESSAGES, self.actor_net.messages(td.get(OBS)))
+            if ("next", *OBS) in td.keys(True):
+                td.set(("next", *MESSAGES), self.actor_net.messages(td.get(("next", *OBS))))
+        return td
