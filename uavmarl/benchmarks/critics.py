@@ -74,9 +74,8 @@ def critic_cost(method, sample) -> tuple[int, int]:
     params = method.loss.qvalue_network_params.data[0]  # the first of the twin critics
     n_params = sum(p.numel() for p in params.values(True, True))
     one = sample[:1].clone()
-    if method.cfg.critic.advantage == "heard" and getattr(method, "hears", False):
-        with torch.no_grad():
-            one.set(("agents", "messages"), method.actor_net.messages(one.get(("agents", "observation"))))
+    if getattr(method, "hears", False):  # the heard critic reads what each actor hears
+        method.add_messages(one)
     with torch.no_grad(), params.to_module(critic), MatmulFlops() as counter:
         critic(one.select(*critic.in_keys))
     return n_params, counter.total

@@ -32,11 +32,13 @@ class CommNet(nn.Module):
 
     def hidden(self, obs: Tensor) -> Tensor:
         h = self.act(self.encoder(obs))
-        others = max(self.n_agents - 1, 1)
         for f in self.comm:
-            c = (h.sum(-2, keepdim=True) - h) / others  # mean of the other agents' states; 0 if M = 1
-            h = self.act(f(torch.cat([h, c], dim=-1)))
+            h = self.act(f(torch.cat([h, self._others(h)], dim=-1)))
         return h
+
+    def _others(self, h: Tensor) -> Tensor:
+        """Each row's mean of the other rows' states ``[*B, M, H]``; 0 if ``M = 1``."""
+        return (h.sum(-2, keepdim=True) - h) / max(self.n_agents - 1, 1)
 
     def forward(self, obs: Tensor) -> Tensor:
         h = self.hidden(obs)
@@ -45,8 +47,7 @@ class CommNet(nn.Module):
     def messages(self, obs: Tensor) -> Tensor:
         """What each row hears at the head: the mean of the other rows' final hidden states,
         ``[*B, M, D] -> [*B, M, H]`` (zero if ``M = 1``)."""
-        h = self.hidden(obs)
-        return (h.sum(-2, keepdim=True) - h) / max(self.n_agents - 1, 1)
+        return self._others(self.hidden(obs))
 
 
 class MultiAgentCommNet(MultiAgentNetBase):
