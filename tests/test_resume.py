@@ -24,6 +24,7 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 from tensordict import TensorDict
 
 import uavmarl.training.loop as loop
+from uavmarl.models.precision import fast_bf16
 from uavmarl.training import train
 from uavmarl.training.buffer_codec import unpack
 
@@ -216,7 +217,6 @@ def finished(reference, tmp_path) -> Path:
     (["method.lr=0.01"], ["method.lr"]),
     (["env.n_ues=6", "trainer.batch_size=8"], ["env.n_ues", "trainer.batch_size"]),
     (["seed=3"], ["seed"]),
-    (["method=comp1"], ["method.algorithm", "method.name"]),
 ])
 def test_a_refused_override_raises_naming_it(finished, tmp_path, overrides, named):
     before = (finished / "metrics.csv").read_text()
@@ -231,6 +231,15 @@ def test_a_refused_override_raises_naming_it(finished, tmp_path, overrides, name
         assert msg.startswith("resume: cannot change") and "trainer.episodes" not in msg.split("(")[0]  # allowed
     assert (finished / "metrics.csv").read_text() == before  # nothing was touched
     assert checkpoint(finished)["iteration"] == ITERATIONS
+
+
+def test_a_resume_with_another_method_says_so_in_one_line(finished, tmp_path):
+    for given in (None, [f"resume={finished}", "method=comp1"]):
+        with pytest.raises(ValueError) as info:
+            train(compose_cfg(f"resume={finished}", "method=comp1"), tmp_path / "unused", overrides=given)
+        msg = str(info.value)
+        assert "\n" not in msg and "cannot change its method" in msg
+        assert "trains proposed" in msg and "(got comp1)" in msg and "method.color" not in msg
 
 
 @pytest.mark.slow
@@ -288,6 +297,23 @@ def test_prioritized_replay_resumes_exactly(tmp_path, monkeypatch):
 
     assert torch.equal(priorities(run_dir), priorities(ref))
     assert priorities(ref)[:ITERATIONS * NUM_ENVS * 8].unique().numel() > 10  # TD errors, not the insert value
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not fast_bf16("cpu"), reason="this CPU has no fast bfloat16")
+def test_a_bf16_run_resumes_exactly(tmp_path, monkeypatch):
+    """bfloat16 autocast on a CPU is deterministic: a bf16 run cut after iteration 4 and resumed is
+    the uninterrupted bf16 run, value for value (docs/model.md, "Precision")."""
+    bf16 = "trainer.precision=bf16"
+    ref = tmp_path / "ref"
+    train(compose_cfg(bf16), ref)
+    run_dir = tmp_path / "cut"
+    crash_in(monkeypatch, "save_checkpoint", 4, lambda real, state, path: real(state, path))
+    with pytest.raises(KeyboardInterrupt):
+        train(compose_cfg(bf16), run_dir)
+    monkeypatch.undo()
+    train(compose_cfg(bf16, f"resume={run_dir}"), tmp_path / "unused")
+    assert_same_run(run_dir, ref)
 
 
 @pytest.mark.parametrize("content", [b"PK\x03\x04 cut short", b"not a checkpoint"])

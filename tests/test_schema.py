@@ -151,7 +151,7 @@ def test_a_typed_node_refuses_a_wrong_type_on_assignment():
     ({"batch_size": float("nan")}, "trainer.batch_size", "an integer"),
 ])
 def test_a_plain_dict_is_checked_strictly(data, named, allowed):
-    quick = OmegaConf.to_container(compose_cfg().trainer)
+    quick = OmegaConf.to_container(compose_cfg().trainer, resolve=True)
     with pytest.raises(ValueError) as info:
         build(TrainerConfig, {**quick, **data})
     msg = str(info.value)

@@ -4,6 +4,6 @@ defaults:
   - _self_
 
 name: paper
-episodes: 50000
+episodes: ${untimed:${.max_minutes},50000}
 eval_every: 25
 checkpoint_every: 50

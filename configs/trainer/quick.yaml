@@ -4,7 +4,8 @@ defaults:
   - _self_
 
 name: quick
-episodes: 8192                 # training episodes in all (num_envs per iteration)
+max_minutes: null              # a wall-clock budget (minutes of the training loop, evaluations included); null: none
+episodes: ${untimed:${.max_minutes},8192}  # training episodes in all (num_envs per iteration); none when max_minutes is given
 updates_per_batch: 32          # gradient steps per collected batch of num_envs episodes
 batch_size: 256                # transitions per gradient step
 buffer_size: 100000            # transitions kept in the replay buffer
@@ -19,4 +20,5 @@ checkpoint_every: 16           # iterations between checkpoints
 checkpoint_buffer: true        # false: no replay buffer in the checkpoint (about 55-70 MB less per run; a resume refills it and is not exact)
 num_threads: auto              # torch intra-op threads: auto = usable cores / parallel runs of the launcher (1 when the load says the cores are taken), or an int
 compile: false                 # torch.compile the loss (forward + backward); no faster on a 2-core CPU (docs/benchmarks.md)
+precision: fp32                # fp32 | bf16: the networks' forward passes (collection, loss, evaluation) under bfloat16 autocast; weights and Adam stay float32
 progress: true

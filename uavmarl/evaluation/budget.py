@@ -2,12 +2,12 @@
 trainer and BenchMARL's algorithms, from results folders (each run's ``episodes.csv``,
 ``metrics.csv`` and ``config.yaml``).
 
-Per run: the frames it trained (``trainer.episodes`` × ``env.episode_steps``), its training
-seconds (the last ``time/train_s``; for a run logged before that metric, the sum over iterations
-of frames / ``time/fps``), frames per second (their ratio), its test return (the mean over the
-test worlds) and its greedy-evaluation curve ``eval/return`` (on the worlds its trainer evaluates
-on, not the test worlds) against frames and against training seconds. The seed is the unit:
-means ± 95 % t-CI over seeds. "At equal wall time" is each run's last ``eval/return`` logged at or
+Per run: the frames it trained (``trainer.episodes`` × ``env.episode_steps``; for a run with a time
+budget alone, the episodes it logged), its training seconds (the last ``time/train_s``; for a run
+logged before that metric, the sum over iterations of frames / ``time/fps``), frames per second
+(their ratio), its test return (the mean over the test worlds) and its greedy-evaluation curve
+``eval/return`` (on the worlds its trainer evaluates on, not the test worlds) against frames and
+against training seconds. The seed is the unit: means ± 95 % t-CI over seeds. "At equal wall time" is each run's last ``eval/return`` logged at or
 before the shortest method's median training time, and at :data:`REFERENCE`'s. Every other method
 is set against :data:`REFERENCE` by the difference of the seeds' means with its Welch 95 % interval
 (seeds of different methods are not paired). Runs must share a machine and threads for the
@@ -69,7 +69,8 @@ def runs_table(folders) -> pd.DataFrame:
             # step 0: the untrained policy, before any training second
             curve = [(s * T, time_at.get(s, 0.0 if s == 0 else math.nan), r)
                      for s, r in sorted(run.metrics.get("eval/return", {}).items())]
-            frames = int(cfg.trainer.episodes) * T
+            episodes = cfg.trainer.get("episodes")  # None: a run with a time budget alone, as long as it trained
+            frames = (run.trained if episodes is None else int(episodes)) * T
             rows.append(dict(method=tests.loc[name, "method"], seed=int(tests.loc[name, "seed"]), run=name, frames=frames,
                              seconds=seconds, fps=frames / seconds if seconds > 0 else math.nan,
                              test=float(tests.loc[name, "return"]), curve=curve))

@@ -16,6 +16,8 @@ from torchrl.envs import EnvBase
 from torchrl.modules import EGreedyModule
 from torchrl.objectives import HardUpdate, SoftUpdate, ValueEstimators
 
+from uavmarl.models.precision import Autocast, autocast
+
 
 def expand_done_to_agents(td: TensorDictBase) -> TensorDictBase:
     """Copy the root ``("next", done|terminated|truncated) [..., 1]`` to ``("next", "agents", k) [..., M, 1]``,
@@ -58,11 +60,11 @@ class Method:
 
     learns = False
 
-    def __init__(self, cfg, env: EnvBase, *, total_frames: int, episodes_per_batch: int, updates_per_batch: int,
-                 compile: bool = False):
-        self.cfg, self.env, self.compile = cfg, env, compile
-        # the run's schedule: epsilon anneals over total_frames; a hard target copy every
-        # target_update_episodes is a number of gradient steps through the other two
+    def __init__(self, cfg, env: EnvBase, *, total_frames: int | None, episodes_per_batch: int, updates_per_batch: int,
+                 compile: bool = False, precision: str = "fp32"):
+        self.cfg, self.env, self.compile, self.precision = cfg, env, compile, precision
+        # the run's schedule: epsilon anneals over total_frames (None: a run with a time budget alone);
+        # a hard target copy every target_update_episodes is a number of gradient steps through the other two
         self.total_frames, self.episodes_per_batch, self.updates_per_batch = total_frames, episodes_per_batch, updates_per_batch
         self.n_agents = env.n_agents
         self.n_actions = env.full_action_spec_unbatched["agents", "action"].space.n
@@ -76,8 +78,13 @@ class Method:
     def epsilon(self) -> float:
         return float(self.exploration.eps) if self.exploration is not None else float("nan")
 
-    def after_batch(self, frames: int) -> None:
-        """Anneal exploration by ``frames`` env steps."""
+    def after_batch(self, frames: int, time_done: float = 0.0) -> None:
+        """Anneal exploration by ``frames`` env steps; ``time_done``: the share of the run's time
+        budget spent (0 without one), for the schedules that follow whichever budget ends the run."""
+
+    def in_precision(self, policy: TensorDictModule) -> TensorDictModule:
+        """``policy`` run in the method's precision (:mod:`uavmarl.models.precision`)."""
+        return policy if self.precision == "fp32" else Autocast(policy, self.precision, self.env.device)
 
     def learn(self, batch: TensorDictBase, buffer: ReplayBuffer, *, warm: bool) -> dict[str, float]:
         """What the loop calls with each collected ``batch`` ``[E, T]`` (the collect hook): learn
@@ -149,20 +156,23 @@ class OffPolicyMethod(Method):
         of its agents' ``|TD error|`` (the loss's ``td_error [B, M(, 1)]``, docs/model.md)."""
         return sample.get("td_error").reshape(sample.shape[0], -1).amax(-1)
 
-    def after_batch(self, frames: int) -> None:
-        """Anneal epsilon linearly by ``frames`` env steps (one tensor write, not one per frame)."""
+    def after_batch(self, frames: int, time_done: float = 0.0) -> None:
+        """Anneal epsilon linearly by ``frames`` env steps (one tensor write, not one per frame), over
+        ``eps_anneal_fraction`` of the run's frames or of its time budget, whichever is further on."""
         self.frames += frames
         cfg = self.cfg
-        done = min(1.0, self.frames / self.anneal_frames)
+        done = min(1.0, max(self.frames / self.anneal_frames, time_done / cfg.eps_anneal_fraction))
         self.exploration.eps.fill_(cfg.eps_init + (cfg.eps_end - cfg.eps_init) * done)
 
     def _finish(self, greedy: TensorDictModule, param_groups: list[dict]) -> None:
         cfg, env = self.cfg, self.env
-        self.frames, self.anneal_frames = 0, max(1, int(cfg.eps_anneal_fraction * self.total_frames))
+        self.frames = 0
+        self.anneal_frames = math.inf if self.total_frames is None else max(1, int(cfg.eps_anneal_fraction * self.total_frames))
+        # EGreedyModule's own annealing is never stepped: after_batch sets eps
         self.exploration = EGreedyModule(env.full_action_spec_unbatched, eps_init=cfg.eps_init, eps_end=cfg.eps_end,
-                                         annealing_num_steps=self.anneal_frames, action_key=env.action_key)
-        self.eval_policy = greedy
-        self.collect_policy = TensorDictSequential(greedy, self.exploration)
+                                         annealing_num_steps=1, action_key=env.action_key)
+        self.eval_policy = self.in_precision(greedy)
+        self.collect_policy = self.in_precision(TensorDictSequential(greedy, self.exploration))
         self.group_names = [g.pop("name") for g in param_groups]
         self.param_groups = [g["params"] for g in param_groups]
         self.optimizer = torch.optim.Adam(param_groups)
@@ -182,7 +192,7 @@ class OffPolicyMethod(Method):
     def update(self, sample: TensorDictBase) -> dict[str, float]:
         """One gradient step on ``sample``; the loss terms and per-network gradient norms.
         The labelled sections show up in ``torch.profiler`` traces (scripts/bench.py profile)."""
-        with record_function("loss_forward"):
+        with record_function("loss_forward"), autocast(self.precision, self.env.device):
             out = self.loss_fn(sample)
             total = sum(v for k, v in out.items() if k.startswith("loss"))
         with record_function("backward"):

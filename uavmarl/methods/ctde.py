@@ -14,6 +14,7 @@ from uavmarl.methods.base import OffPolicyMethod
 from uavmarl.methods.losses import DiscreteSACActorLoss
 from uavmarl.models import build_actor_net, build_critic_net
 from uavmarl.models.critics import message_widths
+from uavmarl.models.precision import autocast
 
 OBS, LOGITS, ACTION_VALUE = ("agents", "observation"), ("agents", "logits"), ("agents", "action_value")
 MESSAGES = ("agents", "messages")  # what each actor heard [*B, M, W], for critic.advantage: heard
@@ -61,9 +62,9 @@ class CTDEActorCritic(OffPolicyMethod):
 
     def add_messages(self, td):
         """``td`` with what each actor hears now (``MESSAGES [*B, M, W]``) beside its observations, and
-        beside ``next``'s where ``td`` has them, detached: the input of the heard critic (in place)."""
-        with torch.no_grad():
-            td.set(MESSAGES, self.actor_net.messages(td.get(OBS)))
+        beside ``next``'s where ``td`` has them, detached: the input of the heard critic (in place), in float32."""
+        with torch.no_grad(), autocast(self.precision, self.env.device):
+            td.set(MESSAGES, self.actor_net.messages(td.get(OBS)).float())
             if ("next", *OBS) in td.keys(True):
-                td.set(("next", *MESSAGES), self.actor_net.messages(td.get(("next", *OBS))))
+                td.set(("next", *MESSAGES), self.actor_net.messages(td.get(("next", *OBS))).float())
         return td

@@ -47,7 +47,10 @@ def _is_number(x) -> bool:
 
 
 def _type_error(value, typ) -> str | None:
-    """What is wrong with ``value`` for the annotation ``typ`` (None: nothing)."""
+    """What is wrong with ``value`` for the annotation ``typ`` (None: nothing); ``Optional[T]``
+    takes None or what ``T`` takes."""
+    if _optional(typ):
+        return None if value is None else _type_error(value, _optional(typ))
     if typ is bool and not isinstance(value, bool):
         return "must be true or false"
     if typ is int and (isinstance(value, bool) or not isinstance(value, int)):
@@ -60,6 +63,14 @@ def _type_error(value, typ) -> str | None:
         return "must be a string"
     if typing.get_origin(typ) is list and not (isinstance(value, (list, tuple)) and all(map(_is_number, value))):
         return "must be a list of finite numbers"
+    return None
+
+
+def _optional(typ):
+    """``T`` of an ``Optional[T]`` annotation, else None."""
+    args = typing.get_args(typ)
+    if typing.get_origin(typ) is typing.Union and len(args) == 2 and type(None) in args:
+        return next(a for a in args if a is not type(None))
     return None
 
 
@@ -91,7 +102,7 @@ class Schema:
             allowed = f.metadata.get("choices")
             if allowed is not None and value not in allowed:
                 self.fail(f.name, f"must be one of {list(allowed)}, got {value!r}")
-            for bound, limit in f.metadata.get("bounds", {}).items():
+            for bound, limit in f.metadata.get("bounds", {}).items() if value is not None else ():
                 sign, ok = BOUNDS[bound]
                 if not ok(value, limit):
                     self.fail(f.name, f"must be {sign} {limit}, got {value!r}")

@@ -3,13 +3,24 @@
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import Any, Optional
 
 import torch
+from omegaconf import OmegaConf
 
-from uavmarl.schema.base import Schema, number
+from uavmarl.schema.base import Schema, choice, number
 
 AUTO = "auto"
+
+
+def untimed(max_minutes, episodes):
+    """The trainer presets' ``episodes: ${untimed:${.max_minutes},N}``: ``N`` episodes, or no
+    episode budget (None) when a time budget is given, so that ``trainer.max_minutes=10`` alone
+    makes a 10-minute run; ``trainer.episodes=N`` given too ends the run at whichever comes first."""
+    return episodes if max_minutes is None else None
+
+
+OmegaConf.register_new_resolver("untimed", untimed, replace=True)
 
 
 def check_num_threads(value) -> None:
@@ -27,7 +38,8 @@ class TrainerConfig(Schema):
     where = "trainer"
 
     name: str
-    episodes: int = number(ge=1)
+    episodes: Optional[int] = number(ge=1)  # None: no episode budget (then max_minutes is the run's length)
+    max_minutes: Optional[float] = number(gt=0, default=None)  # a wall-clock budget; None: none (docs/usage.md, "Time budgets")
     updates_per_batch: int = number(ge=0)
     batch_size: int = number(ge=1)
     buffer_size: int = number(ge=1)
@@ -42,6 +54,7 @@ class TrainerConfig(Schema):
     checkpoint_buffer: bool  # false: checkpoints without the replay buffer (a resume is then not exact)
     num_threads: Any  # "auto" or an int >= 1
     compile: bool
+    precision: str = choice("fp32", "bf16", default="fp32")  # bf16: the networks' forward passes under bfloat16 autocast
     progress: bool
 
     def __post_init__(self) -> None:
@@ -49,6 +62,8 @@ class TrainerConfig(Schema):
         if self.buffer_size < self.batch_size:
             self.fail("buffer_size", f"must be >= trainer.batch_size={self.batch_size}, got {self.buffer_size}")
         check_num_threads(self.num_threads)
+        if self.episodes is None and self.max_minutes is None:
+            self.fail("episodes", "must be given unless trainer.max_minutes is (a run needs a budget), got None")
 
 
 @dataclasses.dataclass(kw_only=True)

@@ -13,6 +13,7 @@ from omegaconf import DictConfig
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.methods import Method, build_method
+from uavmarl.models.precision import resolve_precision
 from uavmarl.training.checkpoint import read_checkpoint
 
 EVAL_SEED_OFFSET = 10_000  # the evaluation worlds' seed: cfg.seed + this
@@ -24,7 +25,7 @@ class TrainingSetup:
     eval_env: UAVBSEnv  # cfg.trainer.eval_envs worlds of the greedy evaluations
     method: Method
     frames_per_batch: int  # env steps per iteration: one whole episode in each training world
-    iterations: int  # ceil(trainer.episodes / num_envs)
+    iterations: int | None  # ceil(trainer.episodes / num_envs); None: no episode budget (trainer.max_minutes alone)
 
 
 def build_training(cfg: DictConfig, *, device: str | None = None,
@@ -39,9 +40,11 @@ def build_training(cfg: DictConfig, *, device: str | None = None,
     env = UAVBSEnv(cfg.env, num_envs=int(cfg.num_envs), device=device, seed=int(cfg.seed))
     eval_env = UAVBSEnv(cfg.env, num_envs=int(t.eval_envs), device=device, seed=int(cfg.seed) + EVAL_SEED_OFFSET)
     frames_per_batch = int(cfg.num_envs) * env.cfg.episode_steps
-    iterations = math.ceil(int(t.episodes) / int(cfg.num_envs))
-    method = build(cfg.method, env, total_frames=iterations * frames_per_batch, episodes_per_batch=int(cfg.num_envs),
-                   updates_per_batch=int(t.updates_per_batch), compile=bool(t.compile))
+    episodes = t.get("episodes")  # None: a run with a time budget alone (trainer.max_minutes)
+    iterations = None if episodes is None else math.ceil(int(episodes) / int(cfg.num_envs))
+    method = build(cfg.method, env, total_frames=None if iterations is None else iterations * frames_per_batch,
+                   episodes_per_batch=int(cfg.num_envs), updates_per_batch=int(t.updates_per_batch), compile=bool(t.compile),
+                   precision=resolve_precision(t.get("precision", "fp32"), device))
     return TrainingSetup(env, eval_env, method, frames_per_batch, iterations)
 
 
