@@ -8,6 +8,7 @@
     python scripts/bench.py overlap [--rows 16 32 256]  # the overlap raster against exact circle geometry
     python scripts/bench.py flops [--output docs/flops.md]       # forward FLOPs per network and method
     python scripts/bench.py critics [--methods ...]     # each critic's parameters, FLOPs and ms per update
+    python scripts/bench.py precision [--methods ...]   # bf16 autocast beside fp32: update, acting, the physics
 
 ``python scripts/bench.py NAME --help`` lists a benchmark's options; the code is ``uavmarl/benchmarks/NAME.py``
 (``profile``: ``profiler.py``).
@@ -17,7 +18,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-MODULES = {"env": "env", "train": "train", "profile": "profiler", "overlap": "overlap", "flops": "flops", "critics": "critics"}
+MODULES = {"env": "env", "train": "train", "profile": "profiler", "overlap": "overlap", "flops": "flops", "critics": "critics", "precision": "precision"}
 
 
 def main(argv: list[str]) -> int:

@@ -86,3 +86,21 @@ def test_the_critics_benchmark_counts_the_own_row_critic_by_hand():
     params = sum(i * o + o for i, o in value) + 4 * sum(i * o + o for i, o in advantage)
     flops = 2 * sum(i * o for i, o in value) + 4 * 2 * sum(i * o for i, o in advantage)
     assert critic_cost(method, sample) == (params, flops) and sample.shape[0] == 256
+
+
+def test_the_precision_benchmark_builds_both_precisions_alike_and_finds_the_physics_unchanged_by_autocast(tmp_path):
+    """``scripts/bench.py precision``: the two builds of a method start from the same weights and the
+    same replay sample, and the world's reward computation under bf16 autocast is float32's, value
+    for value (it has no matrix product)."""
+    import torch
+
+    from uavmarl.benchmarks import precision
+    from uavmarl.benchmarks.critics import build
+
+    (m32, s32), (m16, s16) = build("comp1", 1, "fp32"), build("comp1", 1, "bf16")
+    assert m16.precision == "bf16" and (s32 == s16).all()
+    assert all(torch.equal(a, b) for a, b in zip(m32.loss.parameters(), m16.loss.parameters()))
+    out = tmp_path / "b.md"
+    precision.main(["--methods", "comp1", "--rounds", "1", "--updates", "1", "--warmup", "0", "--out", str(out)])
+    text = out.read_text()
+    assert "| comp1 |" in text and "outputs identical" in text

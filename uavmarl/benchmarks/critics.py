@@ -36,15 +36,15 @@ METHODS = ["ctde_dnn", "ctde_dnn_all", "ctde_dnn_all_per_agent", "ctde_dnn_atten
            "proposed", "proposed_heard", "broadcast_heard", "comp2_heard"]
 
 
-def build(name: str, threads: int):
-    """The method ``name`` on the default world, and a replay sample of ``batch_size`` real transitions
-    (uniform random actions, two episodes of 64 worlds)."""
+def build(name: str, threads: int, precision: str = "fp32"):
+    """The method ``name`` on the default world in ``precision``, and a replay sample of ``batch_size``
+    real transitions (uniform random actions, two episodes of 64 worlds); the same for every precision."""
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
         cfg = compose("config", overrides=[f"method={name}", f"trainer.num_threads={threads}"])
     torch.manual_seed(0)
     env = UAVBSEnv(cfg.env, num_envs=cfg.num_envs, seed=0)
     method = build_method(cfg.method, env, total_frames=10**6, episodes_per_batch=cfg.num_envs,
-                          updates_per_batch=cfg.trainer.updates_per_batch)
+                          updates_per_batch=cfg.trainer.updates_per_batch, precision=precision)
     batch = expand_done_to_agents(env.rollout(2 * env.cfg.episode_steps, break_when_any_done=False))
     pool = method.transitions(batch)
     sample = pool[torch.randperm(pool.shape[0])[: cfg.trainer.batch_size]]
@@ -85,7 +85,7 @@ def ms_per_update(method, sample, n: int) -> float:
     tic = time.perf_counter()
     for _ in range(n):
         method.update(sample.clone())
-    return 1000 * (time.perf_counter() - tic) / n
+    return 1000 * (time.perf_counter() - tic) / max(n, 1)
 
 
 def main(argv: list[str]) -> None:
