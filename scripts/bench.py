@@ -18,7 +18,8 @@ from __future__ import annotations
 import importlib
 import sys
 
-MODULES = {"env": "env", "train": "train", "profile": "profiler", "overlap": "overlap", "flops": "flops", "critics": "critics", "precision": "precision"}
+MODULES = {"env": "env", "train": "train", "profile": "profiler", "overlap": "overlap", "flops": "flops", "critics": "critics",
+           "precision": "precision"}
 
 
 def main(argv: list[str]) -> int:

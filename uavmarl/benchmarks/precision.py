@@ -53,8 +53,8 @@ def method_rows(args) -> list[str]:
              "act": lambda method, sample, n: ms_per_act(method.collect_policy, step, n),
              "evaluate": lambda method, sample, n: ms_per_act(method.eval_policy, step, n)}
     times = {(key, part): [] for key in built for part in parts}
-    for (method, sample) in built.values():
-        for part, timed in parts.items():
+    for method, sample in built.values():
+        for timed in parts.values():
             timed(method, sample, args.warmup)
     for r in range(args.rounds):
         for key, (method, sample) in built.items():
