@@ -5,6 +5,7 @@ defaults:
   - method: proposed
   - trainer: quick
   - logger: tensorboard   # tensorboard | csv | wandb | mlflow (configs/logger/)
+  - override hydra/job_logging: stdout   # no train.log: a run's record is its config.yaml, metrics.csv and events
   - _self_
 
 seed: 0

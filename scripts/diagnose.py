@@ -21,7 +21,10 @@ import torch
 from uavmarl.envs import UAVBSEnv
 from uavmarl.envs.metrics import episode_values
 from uavmarl.envs.rollout import greedy_episodes
+from uavmarl.notices import one_line_errors, one_line_warnings
 from uavmarl.training.factory import load_trained
+
+one_line_warnings()
 
 
 def action_values(method, td):
@@ -50,7 +53,8 @@ def main() -> None:
     ap.add_argument("--worlds", type=int, default=100)
     ap.add_argument("--seed", type=int, default=777)
     args = ap.parse_args()
-    cfg, method, _ = load_trained(args.run)
+    with one_line_errors("diagnose"):
+        cfg, method, _ = load_trained(args.run)
     env = UAVBSEnv(cfg.env, num_envs=args.worlds, seed=args.seed)
     ro = greedy_episodes(env, method.eval_policy)
     v, M = episode_values(ro, env.n_agents), env.n_agents

@@ -282,7 +282,7 @@ def test_a_folder_collected_before_steps_were_kept_is_reported_without_table_iv(
 @pytest.mark.slow
 def test_a_report_of_a_missing_or_empty_folder_fails_clearly(tmp_path):
     (tmp_path / "empty").mkdir()
-    for folder, why in (("nope", "no run folder holds"), ("empty", "no run folder holds")):
+    for folder, why in (("nope", "no such folder"), ("empty", "no run in this folder holds")):
         proc = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "report", str(tmp_path / folder),
                                "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
         assert proc.returncode == 2 and why in proc.stderr, proc.stderr

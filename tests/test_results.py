@@ -263,7 +263,7 @@ def test_the_papers_orderings_are_tested_against_the_dueling_comp1_in_both_envs(
 def test_tables_of_an_empty_folder_fail_clearly(tmp_path):
     out = subprocess.run([sys.executable, str(REPO / "scripts" / "results.py"), "tables", str(tmp_path)],
                          capture_output=True, text=True, cwd=REPO)
-    assert out.returncode == 2 and "no run folder holds episodes.csv" in out.stderr
+    assert out.returncode == 2 and "no run in this folder holds episodes.csv" in out.stderr
 
 
 def test_seeds_for_a_gap_against_the_t_quantiles():

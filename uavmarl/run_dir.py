@@ -9,6 +9,8 @@ torch.
 """
 from __future__ import annotations
 
+import contextlib
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -60,3 +62,41 @@ def find(root: Path, *, started: bool = False) -> list[Path]:
     for pattern in (RunDir.CONFIG, RunDir.METRICS, RunDir.CHECKPOINTS, ".hydra"):
         found.update(p.parent for p in root.rglob(pattern) if ".hydra" not in p.parent.parts)
     return sorted(found)
+
+
+def results_files(folder: Path, name: str = RunDir.EPISODES) -> list[Path]:
+    """The ``name`` files (``episodes.csv``, ``steps.csv``) of a results folder's runs, or of one
+    run folder given alone; ``FileNotFoundError`` telling a missing folder from one with no run."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{folder}: no such folder")
+    if (folder / name).is_file():
+        return [folder / name]
+    files = sorted(folder.glob(f"*/{name}"))
+    if not files:
+        raise FileNotFoundError(f"{folder}: no run in this folder holds {name} (made by scripts/results.py collect)")
+    return files
+
+
+HYDRA_ONLY = {".hydra", "train.log"}  # what Hydra writes into a job's folder before the job runs
+
+
+def remove_if_bare(path: Path) -> bool:
+    """Remove ``path`` if it holds nothing but what Hydra made for a job (``.hydra/``, an empty
+    ``train.log``): the folder of a run that failed before any work, or of a ``resume=`` job that
+    continued another run's folder; then the parents it leaves empty, up to two (``outputs/DATE/``)
+    and never the working directory. Whether it was removed."""
+    path = Path(path)
+    if not path.is_dir():
+        return False
+    entries = {p.name for p in path.iterdir()}
+    log = path / "train.log"
+    if not entries <= HYDRA_ONLY or (log.is_file() and log.stat().st_size > 0):
+        return False
+    shutil.rmtree(path)
+    for parent in path.resolve().parents[:2]:
+        if parent == Path.cwd().resolve() or any(parent.iterdir()):
+            break
+        with contextlib.suppress(OSError):
+            parent.rmdir()
+    return True

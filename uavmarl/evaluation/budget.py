@@ -30,6 +30,7 @@ from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.plots_episode import DPI, save_png
 from uavmarl.evaluation.runs import Run, load_run, mean_ci95
 from uavmarl.evaluation.views import markdown, mean_pm, per_run
+from uavmarl.run_dir import results_files
 
 GRID = 60  # points of a mean curve
 REFERENCE = "proposed"  # the method the others are set against
@@ -56,7 +57,7 @@ def runs_table(folders) -> pd.DataFrame:
     tests = per_run(tables.load(*folders)).set_index("run")
     rows = []
     for folder in folders:
-        for run_dir in sorted(p.parent for p in folder.glob("*/episodes.csv")):
+        for run_dir in (p.parent for p in results_files(folder)):
             name = f"{folder.name}/{run_dir.name}" if len(folders) > 1 else run_dir.name  # tables.load's run names
             if name not in tests.index:
                 continue

@@ -25,7 +25,7 @@ from uavmarl.evaluation.figures import FIGURE_KINDS, Figures, group_figures
 from uavmarl.evaluation.plots_episode import map_grid_times
 from uavmarl.evaluation.runs import Run, scan_runs
 from uavmarl.evaluation.views import markdown
-from uavmarl.run_dir import RunDir
+from uavmarl.run_dir import RunDir, results_files
 
 CURVES = {
     "return": "Total return (paper Fig. 3)",
@@ -45,7 +45,7 @@ def commits(folder: Path, named: bool = False) -> list[str]:
     """One line per distinct (commit, dirty) the runs under ``folder`` were made from, and the runs
     that recorded none; each after the folder's path when ``named``."""
     seen: dict[str, int] = {}
-    for run in sorted(p.parent for p in Path(folder).glob(f"*/{RunDir.EPISODES}")):
+    for run in (p.parent for p in results_files(folder)):
         f = RunDir(run).provenance
         if f.exists():
             p = yaml.safe_load(f.read_text())

@@ -22,7 +22,7 @@ from uavmarl.evaluation.claims import EQUIVALENCE, judge
 from uavmarl.evaluation.curves import label_of, method_order
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.views import agent_columns, markdown, mean_pm, per_run, select
-from uavmarl.run_dir import RunDir
+from uavmarl.run_dir import RunDir, results_files
 
 GAP = EQUIVALENCE["return"]  # the gap the "seeds for 20" column is for: the bound of a level claim
 # the orderings of communication asked of this sweep, and the paper's orderings of the return again with
@@ -55,13 +55,12 @@ TUNED_CLAIMS = tuple(Claim(c.metric, c.env, c.higher + "_tuned", c.lower + "_tun
 def load(*folders: Path, name: str = RunDir.EPISODES) -> pd.DataFrame:
     """Every run's ``name`` table (``episodes.csv``, or ``steps.csv``) under ``folders`` in one frame,
     with a ``run`` column: the run's folder name, after its results folder's name (``NAME/run``) when
-    there are several; ``FileNotFoundError`` when a folder holds none, ``ValueError`` when two
+    there are several (a folder may be one run's own); ``FileNotFoundError`` when a folder is missing
+    or holds none, ``ValueError`` when two
     folders hold one method in one env (its seeds would be pooled across sweeps)."""
     frames, home = [], {}
     for folder in map(Path, folders):
-        files = sorted(folder.glob(f"*/{name}"))
-        if not files:
-            raise FileNotFoundError(f"{folder}: no run folder holds {name} (made by scripts/results.py collect)")
+        files = results_files(folder, name)
         prefix = f"{folder.name}/" if len(folders) > 1 else ""
         frames.append(pd.concat([pd.read_csv(f).assign(run=prefix + f.parent.name) for f in files], ignore_index=True))
         for env, method in frames[-1][["env", "method"]].drop_duplicates().itertuples(index=False):
