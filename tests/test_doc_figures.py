@@ -32,7 +32,36 @@ def test_the_headline_bars_are_the_means_over_seeds_and_the_agents_sum_to_the_te
 
 
 def test_an_unknown_figure_or_a_missing_folder_is_named(tmp_path):
-    with pytest.raises(ValueError, match="no doc figure 'bars'; one of observability_map, headline_paper, budget_quick"):
+    with pytest.raises(ValueError, match="no doc figure 'bars'; one of observability_map, heard_map, headline_paper, budget_quick"):
         doc_figures.draw(REPO / "results", tmp_path, ["bars"])
     with pytest.raises(FileNotFoundError, match="map_quick_"):
         doc_figures.draw(tmp_path, tmp_path, ["observability_map"])
+
+
+@pytest.mark.parametrize("name", ["observability_map", "heard_map"])
+def test_the_maps_legends_list_every_series_drawn_and_cover_no_data(name):
+    from uavmarl.evaluation.observability import draw_figure
+    from uavmarl.evaluation.style import legend_problems
+
+    read, points, _, patterns = doc_figures.DOC_FIGURES[name]
+    fig = draw_figure(points(read(doc_figures.folders(REPO / "results", patterns))))
+    assert legend_problems(fig) == []
+    series = {label for ax in fig.axes for label in ax.get_legend_handles_labels()[1]}
+    assert "CTDE-DNN" in series and len(series) >= 4
+
+
+def test_a_legend_over_the_data_or_missing_a_series_is_a_problem():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from uavmarl.evaluation.style import legend_beside, legend_problems
+
+    fig = Figure(layout="constrained")
+    FigureCanvasAgg(fig)
+    inside, beside = fig.subplots(1, 2)
+    for ax in (inside, beside):
+        ax.plot([0, 1], [0, 1], label="a")
+        ax.plot([0, 1], [1, 0], label="b")
+    inside.legend([inside.lines[0]], ["a"], loc="center")  # over the data, and without "b"
+    legend_beside(beside)
+    assert legend_problems(fig) == ["axes 0: ['b'] drawn but not in its legend", "axes 0: the legend covers the data area"]

@@ -3,6 +3,7 @@
 as a CSV that ``tests/test_doc_figures.py`` checks against ``results/`` of today.
 
 - ``observability_map``: :func:`uavmarl.evaluation.observability.figure` over ``results/map_quick_*``;
+- ``heard_map``: the same over ``results/map_heard_quick_*``, the map under the heard critic;
 - ``headline_paper``: the paper-scale methods on the test worlds (``results/headline_paper_*``,
   ``comp1_dueling_paper_pomdp``, ``ctde_dnn_paper_pomdp``): the team return per method and world,
   and each agent's return in the POMDP beside the paper's Fig. 4. The seed is the unit: a bar is the
@@ -116,6 +117,7 @@ def episodes(folders: list[Path]) -> pd.DataFrame:
 # name -> (what it reads from its folders, its points, its drawing, the results folders: names or glob patterns)
 DOC_FIGURES = {
     "observability_map": (episodes, observability.figure_points, observability.figure, ("map_quick_*",)),
+    "heard_map": (episodes, observability.figure_points, observability.figure, ("map_heard_quick_*",)),
     "headline_paper": (episodes, headline_points, headline_figure, HEADLINE),
     "budget_quick": (budget.runs_table, budget.figure_points, budget.figure, BUDGET),
 }

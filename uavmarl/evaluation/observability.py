@@ -29,6 +29,7 @@ from matplotlib.figure import Figure
 
 from uavmarl.evaluation.curves import colour_of, label_of
 from uavmarl.evaluation.runs import mean_ci95, welch_ci95
+from uavmarl.evaluation.style import legend_beside
 from uavmarl.evaluation.views import markdown, mean_pm, per_run, select
 from uavmarl.schema import CONFIG_DIR, compose_file
 
@@ -199,11 +200,20 @@ def figure(df: pd.DataFrame, path: Path) -> Path:
     with its 95 % band over seeds, and below it each gain of :data:`FIGURE_GAINS` with its paired
     95 % band; written to ``path`` (PNG), with its :func:`figure_points` beside it (``.csv``)."""
     points = figure_points(df)
+    fig = draw_figure(points)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    points.to_csv(path.with_suffix(".csv"), index=False, float_format="%.6g")
+    return path
+
+
+def draw_figure(points: pd.DataFrame) -> Figure:
+    """The figure of :func:`figure` from its points."""
     radii = sorted(set(points["radius"]))
     x = {r: i for i, r in enumerate(radii)}
     returns, gained = points[points["panel"] == "return"], points[points["panel"] == "gain"]
     colour = {m: colour_of(m) or f"C{i}" for i, m in enumerate(dict.fromkeys(returns["series"]))}
-    fig = Figure(figsize=(7.0, 6.5), dpi=110)
+    fig = Figure(figsize=(9.5, 6.5), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
     top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     for method, p in returns.groupby("series", sort=False):
@@ -214,7 +224,7 @@ def figure(df: pd.DataFrame, path: Path) -> Path:
         else:  # one radius so far: its interval as a bar
             top.errorbar(xs, p["mean"], yerr=p["half"], color=colour[method], capsize=3)
     top.set_ylabel("team return, test worlds")
-    top.legend(fontsize=8)
+    legend_beside(top)
     top.grid(alpha=0.3)
     series = list(dict.fromkeys(gained["series"]))
     for i, (name, p) in enumerate(gained.groupby("series", sort=False)):
@@ -226,11 +236,6 @@ def figure(df: pd.DataFrame, path: Path) -> Path:
     bottom.set_ylabel("gain (paired 95 % CI)")
     bottom.set_xticks(range(len(radii)), [radius_text(r) for r in radii])
     bottom.set_xlabel("visibility radius obs_radius_m")
-    if len(gained):
-        bottom.legend(fontsize=8)
+    legend_beside(bottom)
     bottom.grid(alpha=0.3)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    points.to_csv(path.with_suffix(".csv"), index=False, float_format="%.6g")
-    return path
+    return fig
