@@ -1,43 +1,47 @@
-"""README, "Extending": a new off-policy algorithm in three files, as a user would add one.
-
-Here the three are this test module (the ``Method`` subclass and its config class), a YAML in a
-config folder of its own, and the ``register`` call; ``train`` then runs it through the shared loop,
-checkpoint and evaluation like a shipped method. The toy is a Q-learner whose agents share one
-network (its YAML's ``actor.share_params: true``), small enough to read at a glance."""
+"""README, "Extending": a new algorithm from the command line, as the guide says and as a user would
+follow it. Two files are written to a folder of the user's own: the module (its ``Method`` subclass,
+its config class and the ``register`` call) and its YAML, which names the module. Then
+``scripts/train.py method=shared_q`` trains it through the shared loop, checkpoint and evaluation
+like a shipped method, and ``scripts/results.py collect`` scores it from another folder. The toy is
+a Q-learner whose agents share one network, small enough to read at a glance."""
 from __future__ import annotations
 
-import dataclasses
+import csv
 import math
-from typing import ClassVar
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
-import torch
-from hydra import compose, initialize_config_dir
+from repo import REPO
+
+from uavmarl.methods import method_class
+from uavmarl.schema import METHODS
+from uavmarl.schema.method import ensure_registered
+
+MODULE = '''"""A toy: one Q-network for every agent, TorchRL's DQNLoss with a TD(0) target."""
+import dataclasses
+from typing import ClassVar
+
 from tensordict.nn import TensorDictModule
 from torchrl.modules import QValueModule, SafeSequential
 from torchrl.objectives import DQNLoss
 
-from uavmarl.evaluation.records import evaluate
-from uavmarl.methods import method_class
 from uavmarl.methods.base import OffPolicyMethod
 from uavmarl.models.nets import build_q_net
-from uavmarl.schema import CONFIG_DIR, METHODS, register
+from uavmarl.schema import register
 from uavmarl.schema.method import OffPolicyConfig
-from uavmarl.training import train
 
 OBS, VALUE, CHOSEN = ("agents", "observation"), ("agents", "action_value"), ("agents", "chosen_action_value")
 
 
 @dataclasses.dataclass(kw_only=True)
 class SharedQConfig(OffPolicyConfig):
-    """The toy's config: the off-policy fields, and the Method it configures."""
-
-    method_class: ClassVar[str] = "test_extending:SharedQ"
+    method_class: ClassVar[str] = "shared_q:SharedQ"
 
 
 class SharedQ(OffPolicyMethod):
-    """One Q-network for every agent, TorchRL's ``DQNLoss`` with a TD(0) target."""
-
     def __init__(self, cfg, env, **kwargs):
         super().__init__(cfg, env, **kwargs)
         net = build_q_net(cfg.actor, self.obs_dim, self.n_actions, self.n_agents, dueling=False, device=env.device)
@@ -50,13 +54,12 @@ class SharedQ(OffPolicyMethod):
         self._finish(qnet, [{"name": "qvalue", "params": list(self.loss.value_network_params.values(True, True)), "lr": cfg.lr}])
 
 
-YAML = """defaults:
-  - /schema/method/shared_q@_here_
-  - _self_
-
-name: shared_q
+register("shared_q", SharedQConfig)
+'''
+YAML = """name: shared_q
 label: "Shared Q (toy)"
 algorithm: shared_q
+module: my_methods/shared_q.py
 actor: {actor: dnn, share_params: true, depth: 2, num_cells: 16, activation: relu, init: xavier}
 reward: team
 reward_scale: 0.1
@@ -77,33 +80,57 @@ TINY = ["num_envs=4", "trainer.episodes=12", "trainer.updates_per_batch=2", "tra
         "env.n_nonagents=1", "env.episode_steps=8"]
 
 
+def script(name: str, *args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(REPO / "scripts" / name), *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=300, env=dict(os.environ, OMP_NUM_THREADS="1"))
+
+
 @pytest.fixture
-def registered(tmp_path, monkeypatch):
-    monkeypatch.setitem(METHODS, "shared_q", SharedQConfig)
-    register("shared_q", SharedQConfig)
+def user_folder(tmp_path) -> Path:
+    """The guide's two files, in a folder of the user's own."""
+    (tmp_path / "my_methods").mkdir()
+    (tmp_path / "my_methods" / "shared_q.py").write_text(MODULE)
     (tmp_path / "configs" / "method").mkdir(parents=True)
     (tmp_path / "configs" / "method" / "shared_q.yaml").write_text(YAML)
     return tmp_path
 
 
-def test_a_registered_method_is_built_from_its_config_class(registered):
-    assert method_class("shared_q") is SharedQ
+@pytest.mark.slow
+def test_the_guide_trains_and_scores_a_new_method_from_the_command_line(user_folder):
+    run_dir = user_folder / "run"
+    proc = script("train.py", "method=shared_q", f"hydra.searchpath=[file://{user_folder / 'configs'}]", *TINY,
+                  f"hydra.run.dir={run_dir}", cwd=user_folder)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    final = [float(v) for s, n, v in csv.reader(open(run_dir / "metrics.csv")) if n == "final/return"]
+    assert len(final) == 1 and math.isfinite(final[0])
+    assert (run_dir / "checkpoints" / "last.pt").is_file()
+    # the run records where its method's code is: it is scored from another folder
+    collected = script("results.py", "collect", str(run_dir), str(user_folder / "res"), "--episodes", "2", "--threads", "1",
+                       cwd=REPO)
+    assert collected.returncode == 0, collected.stderr[-3000:]
+    rows = list(csv.DictReader(open(user_folder / "res" / "run" / "episodes.csv")))
+    assert len([r for r in rows if r["view"] == "real" and r["policy"] == "trained"]) == 2 and {r["method"] for r in rows} == {"shared_q"}
+
+
+@pytest.mark.slow
+def test_a_module_that_does_not_register_its_algorithm_is_one_line(user_folder):
+    (user_folder / "my_methods" / "shared_q.py").write_text(MODULE.replace('register("shared_q", SharedQConfig)', ""))
+    proc = script("train.py", "method=shared_q", f"hydra.searchpath=[file://{user_folder / 'configs'}]", *TINY,
+                  f"hydra.run.dir={user_folder / 'run'}", cwd=user_folder)
+    assert proc.returncode == 2 and proc.stderr.strip() == (
+        "train: error: method.module: 'my_methods/shared_q.py' registers no algorithm 'shared_q' "
+        "(it should end with uavmarl.schema.register('shared_q', <its config class>))"), proc.stderr
+    assert not (user_folder / "run").exists()
+
+
+def test_a_missing_module_names_the_field(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match=r"^method.module: cannot import 'nowhere/x.py': FileNotFoundError"):
+        ensure_registered({"algorithm": "toy_q", "module": "nowhere/x.py"})
+    assert "toy_q" not in METHODS
+
+
+def test_the_shipped_methods_are_built_from_their_config_classes():
     assert {method_class(a).__name__ for a in ("ctde_sac", "iql", "random")} == {"CTDEActorCritic", "IndependentQLearning", "Method"}
     with pytest.raises(ValueError, match="method.algorithm must be one of"):
         method_class("qmix")
-
-
-def test_a_new_method_trains_checkpoints_and_evaluates_through_the_shared_loop(registered):
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
-        cfg = compose("config", overrides=["method=shared_q", f"hydra.searchpath=[file://{registered / 'configs'}]",
-                                           f"hydra.run.dir={registered / 'run'}", *TINY])
-    assert cfg.method.algorithm == "shared_q" and cfg.method.actor.num_cells == 16
-    run_dir = registered / "run"
-    result = train(cfg, run_dir=run_dir)
-    assert math.isfinite(result["final/return"])
-    assert (run_dir / "checkpoints" / "last.pt").is_file()
-    state = torch.load(run_dir / "checkpoints" / "last.pt", weights_only=True)
-    assert state["episodes"] == 12
-    records = evaluate([run_dir], episodes=2, seed=1, untrained=False)
-    assert not len(records.skipped) and set(records.episodes["method"]) == {"shared_q"}
-    assert records.episodes["return"].notna().all()

@@ -5,6 +5,7 @@ import importlib
 
 from uavmarl.methods.base import Method, expand_done_to_agents
 from uavmarl.schema import METHODS
+from uavmarl.schema.method import ensure_registered
 
 
 def method_class(algorithm: str) -> type[Method]:
@@ -16,7 +17,9 @@ def method_class(algorithm: str) -> type[Method]:
 
 
 def build_method(cfg, env, **kwargs) -> Method:
-    """The method named by ``cfg.algorithm`` (the ``method`` config node), built for ``env``."""
+    """The method named by ``cfg.algorithm`` (the ``method`` config node), built for ``env``; a method
+    defined outside uavmarl is imported from ``cfg.module`` first."""
+    ensure_registered(cfg)
     return method_class(cfg.algorithm)(cfg, env, **kwargs)
 
 

@@ -1,12 +1,18 @@
 """Schema of the ``method`` node (``configs/method/*.yaml``): one dataclass per algorithm, the
 fields of ``method.algorithm``'s class and no other. :data:`METHODS` maps each algorithm to it and is
 the one registry of methods: each class names the :class:`uavmarl.methods.Method` it configures
-(``method_class``, ``module:Class``, imported only when a method is built); :func:`register` adds one.
+(``method_class``, ``module:Class``, imported only when a method is built); :func:`register` adds one,
+from a module of the user's that a method YAML names as ``module`` (:func:`ensure_registered`).
 :func:`method_config` picks the class by ``algorithm`` and builds it.
 """
 from __future__ import annotations
 
 import dataclasses
+import importlib
+import importlib.util
+import os
+import sys
+from pathlib import Path
 from typing import ClassVar
 
 from uavmarl.schema.base import Schema, build, choice, number
@@ -77,6 +83,9 @@ class MethodConfig(Schema):
 
     name: str
     algorithm: str
+    # a method defined outside uavmarl: the module (dotted, importable from the working directory) or
+    # .py file that defines its classes and calls register(), imported before the node is checked
+    module: str = ""
     label: str = ""  # what tables and figures call the method (empty: its name)
     color: str = ""  # its colour in figures, a matplotlib colour (empty: the next of the cycle)
 
@@ -162,8 +171,43 @@ def register(algorithm: str, schema: type[MethodConfig]) -> None:
     ConfigStore.instance().store(group="schema/method", name=algorithm, node=schema)
 
 
+def load_module(spec: str):
+    """Import ``spec``: a ``.py`` file (relative to the working directory, imported under its stem, so
+    that ``method_class = "<stem>:Class"`` finds it) or a dotted module importable from there."""
+    if spec.endswith(".py"):
+        path = Path(spec).resolve()
+        if not path.is_file():
+            raise FileNotFoundError(f"{spec}: no such file")
+        module_spec = importlib.util.spec_from_file_location(path.stem, path)
+        module = importlib.util.module_from_spec(module_spec)
+        sys.modules[path.stem] = module
+        module_spec.loader.exec_module(module)
+        return module
+    if os.getcwd() not in sys.path:
+        sys.path.append(os.getcwd())
+    return importlib.import_module(spec)
+
+
+def ensure_registered(node) -> None:
+    """Import ``node.module`` where ``node.algorithm`` is not registered yet; ``ValueError`` naming
+    ``method.module`` if it cannot be imported or registers no such algorithm."""
+    algorithm = node.get("algorithm") if hasattr(node, "get") else None
+    module = node.get("module") if hasattr(node, "get") else None
+    if algorithm in METHODS or not module:
+        return
+    try:
+        load_module(str(module))
+    except Exception as err:  # the user's module: any error of its import is theirs to see
+        MethodConfig.fail("module", f"cannot import {module!r}: {type(err).__name__}: {err}")
+    if algorithm not in METHODS:
+        MethodConfig.fail("module", f"{module!r} registers no algorithm {algorithm!r} (it should end with "
+                                    f"uavmarl.schema.register({algorithm!r}, <its config class>))")
+
+
 def method_config(node) -> MethodConfig:
-    """The ``method`` node built as the class of its ``algorithm``; ``ValueError`` naming the field."""
+    """The ``method`` node built as the class of its ``algorithm`` (after importing its ``module``,
+    :func:`ensure_registered`); ``ValueError`` naming the field."""
+    ensure_registered(node)
     algorithm = node.get("algorithm") if hasattr(node, "get") else None
     if not isinstance(algorithm, str) or algorithm not in METHODS:
         MethodConfig.fail("algorithm", f"must be one of {list(METHODS)}, got {algorithm!r}")

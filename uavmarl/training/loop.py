@@ -158,6 +158,8 @@ def train(cfg: DictConfig, run_dir: Path, *, overrides: list[str] | None = None)
     validate_train_config(cfg)
     OmegaConf.resolve(cfg)  # the presets' ${untimed:...}: the run records its budget as values
     cfg.env.name = scenario_name(cfg.env)  # an overridden world is reported apart from the named one
+    if str(cfg.method.get("module") or "").endswith(".py"):  # the run records where its method's code is
+        cfg.method.module = str(Path(cfg.method.module).resolve())
     ckpt = path = None
     if cfg.get("resume"):
         cfg, run_dir, ckpt, path = resumed(cfg, run_dir, overrides)
