@@ -70,9 +70,11 @@ def collect(sweep: Path, dest: Path, *, episodes: int, seed: int, device: str, n
         own = RunDir(run.path)
         if not own.last_checkpoint.exists() and own.episodes.exists() and own.steps.exists():
             table, steps = pd.read_csv(own.episodes), pd.read_csv(own.steps)  # played by another framework (BenchMARL)
-            if set(table["worlds_seed"]) != {seed} or len(table) != episodes:
-                print(f"results: [{i}/{len(runs)}] {run.path}: left out (its own episodes.csv holds {len(table)} worlds of "
-                      f"seed {sorted(set(table['worlds_seed']))}, not {episodes} of seed {seed})", file=sys.stderr, flush=True)
+            played = table[(table["view"] == "real") & (table["policy"] == "trained")]
+            worlds, seeds = played["episode"].nunique(), sorted(set(played["worlds_seed"]))
+            if seeds != [seed] or worlds != episodes:
+                print(f"results: [{i}/{len(runs)}] {run.path}: left out (its own episodes.csv holds {worlds} worlds of "
+                      f"seed {', '.join(map(str, seeds))}, not {episodes} of seed {seed})", file=sys.stderr, flush=True)
                 continue
         else:
             records = evaluate([run.path], episodes=episodes, seed=seed, views=VIEWS, device=device)

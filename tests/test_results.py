@@ -328,7 +328,7 @@ def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path, capsys
     scripts/run_benchmarl.py writes them) is kept as it is; one of other worlds is named and left out."""
     from uavmarl.envs.rollout import TEST_SEED
 
-    def benchmarl_run(name: str, worlds_seed: int) -> None:
+    def benchmarl_run(name: str, worlds_seed: int, views=("real",)) -> None:
         d = tmp_path / "sweep" / name
         d.mkdir(parents=True)
         (d / "config.yaml").write_text("seed: 3\nenv:\n  name: pomdp\nmethod:\n  name: benchmarl_mappo\n  framework: benchmarl\n"
@@ -336,16 +336,17 @@ def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path, capsys
         (d / "metrics.csv").write_text("step,name,value\n8,train/return,1\n16,train/return,2\n")
         labels = dict(policy="trained", env="pomdp", method="benchmarl_mappo", seed=3, actor="mappo", learns=True,
                       worlds_seed=worlds_seed, checkpoint_episodes=16)
-        pd.DataFrame([{"episode": e, "view": "real", "return": 100.0 + e, **labels} for e in range(4)]).to_csv(d / RunDir.EPISODES, index=False)
+        pd.DataFrame([{"episode": e, "view": v, "return": 100.0 + e, **labels} for v in views for e in range(4)]).to_csv(
+            d / RunDir.EPISODES, index=False)
         pd.DataFrame([{"view": "real", "t": t, "served_by_agents": 1.0, "served_by_nonagents": 0.0, "energy": 1.0, **labels}
                       for t in range(3)]).to_csv(d / RunDir.STEPS, index=False)
 
     benchmarl_run("mappo", TEST_SEED)
-    benchmarl_run("elsewhere", 7)
+    benchmarl_run("elsewhere", 7, views=("real", "zeroed"))  # 4 worlds, each in two views
     assert run_script("results", "collect", str(tmp_path / "sweep"), str(tmp_path / "res"), "--episodes", "4") == 0
     printed = capsys.readouterr().err
     assert "mappo: return 101.5 on 4 worlds" in printed
-    assert "elsewhere: left out (its own episodes.csv holds 4 worlds of seed [7]" in printed
+    assert f"elsewhere: left out (its own episodes.csv holds 4 worlds of seed 7, not 4 of seed {TEST_SEED})" in printed
     assert sorted(p.name for p in (tmp_path / "res").iterdir()) == ["mappo"]
     df = tables.load(tmp_path / "res")
     assert df["return"].tolist() == [100.0, 101.0, 102.0, 103.0] and set(df["method"]) == {"benchmarl_mappo"}
