@@ -1,5 +1,5 @@
-# The best fixed formation found (docs/decisions.md section 1): a ±900 m square at 1500 m, the
-# formation baseline of the headline tables (method=spread is the paper-style ring).
+# The best fixed formation found (docs/decisions.md, "The reference levels"): a ±900 m square at
+# 1500 m, the formation baseline of the headline tables (method=spread is the paper-style ring).
 defaults:
   - spread
   - _self_

@@ -38,7 +38,6 @@ CONTROL = "ctde_dnn_all"  # no communication, the crediting critic
 # without communication; the per-actor critic's Proposed against CTDE-DNN at its own critic (every
 # advantage on the own row: for DNN actors, what each actor reads) and what that critic gives the
 # control; the broadcast over the leader alone; and what the centralised critic earns over
-# independent learners (the last three in the table only)
 # independent learners (the last three in the table only). Under the heard critic (critic.advantage: heard)
 # CTDE-DNN's critic is the own-row one, so ctde_dnn is the same critic without communication
 HEARD = (("proposed_heard", "ctde_dnn"), ("broadcast_heard", "ctde_dnn"), ("comp2_heard", "ctde_dnn"))
@@ -124,6 +123,22 @@ def best_control(by_env: pd.DataFrame) -> str | None:
     """Of :data:`CONTROLS`, the one with the highest mean return in ``by_env`` (one radius); None if none."""
     held = [c for c in CONTROLS if (by_env["method"] == c).any()]
     return max(held, key=lambda c: by_env.loc[by_env["method"] == c, "return"].mean()) if held else None
+
+
+COMMUNICATING = tuple(dict.fromkeys(m for m, c in GAINS if c in CONTROLS and m not in CONTROLS))
+
+
+def against_best(df: pd.DataFrame) -> list[tuple[float, str, str, Difference]]:
+    """Per radius, each communicating method the folders hold against the :func:`best_control` there:
+    ``(radius, method, control, difference)``, the science's question (docs/results.md)."""
+    out = []
+    for radius, by_env in _seeds(df).groupby("radius", sort=True):
+        best = best_control(by_env)
+        for method in COMMUNICATING if best else ():
+            a, b = (by_env[by_env["method"] == m].set_index("seed")["return"] for m in (method, best))
+            if len(a) and len(b):
+                out.append((radius, method, best, difference(a, b)))
+    return out
 
 
 def gains(df: pd.DataFrame) -> list[str]:
