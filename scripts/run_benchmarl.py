@@ -13,7 +13,7 @@ Runs in the BenchMARL venv (README, "BenchMARL and PettingZoo"):
 
 Defaults: BenchMARL's own configs, with the budget and sampling layout of this project's quick
 trainer (327,680 frames = 8192 episodes; 64 worlds; greedy evaluation on 64 worlds every
-40,960 frames); see ``uavmarl.integrations.benchmarl.RUN_DEFAULTS``. ``-e`` sets a field of
+40,960 frames); see ``uavmarl.integrations.benchmarl_config.RUN_DEFAULTS``. ``-e`` sets a field of
 BenchMARL's ExperimentConfig, ``-a`` of the algorithm's config, ``--env`` a key of
 configs/env/pomdp.yaml, ``-m`` of the policy model's config, ``-c`` of the critic model's; values are read as YAML (``-e loggers=[csv]``,
 ``-e lr=3e-4``). The run directory (default ``outputs/benchmarl/<date>/<time>_<algorithm>_<task>_seed<seed>``)
@@ -50,7 +50,7 @@ def _pairs(items: list[str], flag: str) -> dict:
     return out
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--algorithm", default="mappo", help="mappo, ippo, masac, isac, qmix, vdn, iql (default mappo)")
     p.add_argument("--task", default="pomdp", choices=["pomdp", "fomdp"])
@@ -70,66 +70,69 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--space", type=Path, default=None, help="search space (default configs/benchmarl/hparams/<algorithm>.yaml)")
     p.add_argument("--freeze", action="store_true", help="with --study: write its best trial to configs/benchmarl/tuned/")
     p.add_argument("--tuned", type=Path, default=None, metavar="FILE", help="a frozen study's values (configs/benchmarl/tuned/*.yaml)")
-    args = p.parse_args(argv)
+    return p
 
-    import torch
 
-    torch.set_num_threads(args.threads)
+def _freeze(args) -> int:
+    from uavmarl.integrations.benchmarl_tuning import freeze
+
+    if args.study is None:
+        raise SystemExit("--freeze needs --study DB")
+    print(f"wrote {freeze(args.algorithm, args.study, args.out, space_path=args.space)}")
+    return 0
+
+
+def _study(args) -> int:
+    from uavmarl.integrations.benchmarl_tuning import tune
+
+    study = tune(args.algorithm, args.study, args.out or Path("outputs/tuning") / f"benchmarl_{args.algorithm}",
+                 task=args.task, seed=args.seed, space_path=args.space, trials=args.trials,
+                 experiment_overrides=_pairs(args.experiment, "-e"), log=lambda line: print(line, flush=True))
+    print(f"{args.study}: study {study.study_name}, best final/return {study.best_value:.1f}: {study.best_params}")
+    return 0
+
+
+def _run(args) -> int:
     from uavmarl.integrations.benchmarl import run_experiment
 
-    if args.freeze:
-        from uavmarl.integrations.benchmarl_tuning import freeze
-
-        if args.study is None:
-            raise SystemExit("--freeze needs --study DB")
-        try:
-            print(f"wrote {freeze(args.algorithm, args.study, args.out, space_path=args.space)}")
-        except ValueError as err:
-            print(f"error: {err}", file=sys.stderr)
-            return 2
-        return 0
-    if args.study is not None:
-        from uavmarl.integrations.benchmarl_tuning import tune
-
-        try:
-            study = tune(args.algorithm, args.study, args.out or Path("outputs/tuning") / f"benchmarl_{args.algorithm}",
-                         task=args.task, seed=args.seed, space_path=args.space, trials=args.trials,
-                         experiment_overrides=_pairs(args.experiment, "-e"), log=lambda line: print(line, flush=True))
-        except ValueError as err:
-            print(f"error: {err}", file=sys.stderr)
-            return 2
-        print(f"{args.study}: study {study.study_name}, best final/return {study.best_value:.1f}: {study.best_params}")
-        return 0
     out = args.out or Path("outputs/benchmarl") / time.strftime("%Y-%m-%d") / (
         f"{time.strftime('%H-%M-%S')}_{args.algorithm}_{args.task}_seed{args.seed}")
-    try:
-        base = {"experiment": {}, "algorithm": {}, "model": {}}
-        if args.tuned is not None:
-            from uavmarl.integrations.benchmarl_tuning import tuned
+    base = {"experiment": {}, "algorithm": {}, "model": {}}
+    if args.tuned is not None:
+        from uavmarl.integrations.benchmarl_tuning import tuned
 
-            base = tuned(args.algorithm, args.tuned, log=lambda line: print(f"notice: {line}", flush=True))
-        # a frozen study tuned the MLP: its model values go to whichever of the two models is an MLP
-        critic = args.critic_model or args.model
-        tuned_for = lambda model: base["model"] if model == "mlp" else {}  # noqa: E731
-        if base["model"] and args.model != "mlp":
-            print(f"notice: {args.tuned}: the model values {base['model']} are the MLP's; the {args.model} policy keeps its own"
-                  + (", the mlp critic takes them" if critic == "mlp" else ""), flush=True)
-        final = run_experiment(out, algorithm=args.algorithm, task=args.task, seed=args.seed, model=args.model,
-                               critic_model=critic, device=args.device,
-                               experiment_overrides={**base["experiment"], **_pairs(args.experiment, "-e")},
-                               algorithm_overrides={**base["algorithm"], **_pairs(args.algo, "-a")},
-                               env_overrides=_pairs(args.env, "--env"),
-                               model_overrides={**tuned_for(args.model), **_pairs(args.model_kv, "-m")},
-                               # the same model for both, and no -c: the critic takes the policy's values (BenchMARL's way)
-                               critic_model_overrides={**tuned_for(critic), **_pairs(args.critic_kv, "-c")}
-                               if critic != args.model or args.critic_kv else None)
-    except ValueError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
+        base = tuned(args.algorithm, args.tuned, log=lambda line: print(f"notice: {line}", flush=True))
+    # a frozen study tuned the MLP: its model values go to whichever of the two models is an MLP
+    critic = args.critic_model or args.model
+    tuned_for = lambda model: base["model"] if model == "mlp" else {}  # noqa: E731
+    if base["model"] and args.model != "mlp":
+        print(f"notice: {args.tuned}: the model values {base['model']} are the MLP's; the {args.model} policy keeps its own"
+              + (", the mlp critic takes them" if critic == "mlp" else ""), flush=True)
+    final = run_experiment(out, algorithm=args.algorithm, task=args.task, seed=args.seed, model=args.model,
+                           critic_model=critic, device=args.device,
+                           experiment_overrides={**base["experiment"], **_pairs(args.experiment, "-e")},
+                           algorithm_overrides={**base["algorithm"], **_pairs(args.algo, "-a")},
+                           env_overrides=_pairs(args.env, "--env"),
+                           model_overrides={**tuned_for(args.model), **_pairs(args.model_kv, "-m")},
+                           # the same model for both, and no -c: the critic takes the policy's values (BenchMARL's way)
+                           critic_model_overrides={**tuned_for(critic), **_pairs(args.critic_kv, "-c")}
+                           if critic != args.model or args.critic_kv else None)
     shown = {k: v for k, v in final.items() if "agent" not in k}
     print(f"run directory: {out}")
     print("final:", ", ".join(f"{k}={v:.4g}" for k, v in sorted(shown.items())))
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    import torch
+
+    torch.set_num_threads(args.threads)
+    try:
+        return _freeze(args) if args.freeze else _study(args) if args.study is not None else _run(args)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

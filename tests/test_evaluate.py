@@ -28,7 +28,7 @@ from uavmarl.evaluation import plots_episode as plots
 from uavmarl.evaluation import views
 from uavmarl.evaluation.figures import episode_figures, group_figures
 from uavmarl.evaluation.records import evaluate, play
-from uavmarl.evaluation.views import METRICS, energy_gain_pct
+from uavmarl.evaluation.views import GROUP, energy_gain_pct
 from uavmarl.training import train
 from uavmarl.training.factory import load_trained, untrained_like
 
@@ -79,9 +79,19 @@ def evaluated(runs, tmp_path_factory):
     return records, group_figures(records.episodes, records.steps, out_dir), out_dir
 
 
+METRICS = ("return", "support_rate", "qos_total", "overlap", "energy_mean", "energy_final", "discharged")
+
+
+def over_seeds(episodes: pd.DataFrame) -> pd.DataFrame:
+    """Per group (``env``, ``method``): the mean over its runs of each run's mean of each metric, and
+    its 95 % t half-width over the runs (NaN with one run), columns ``(metric, mean|ci95)``."""
+    ci = lambda v: views.ci95(v) if v.notna().sum() > 1 else math.nan  # noqa: E731
+    return views.per_run(episodes).groupby(GROUP)[list(METRICS)].agg(["mean", ("ci95", ci)])
+
+
 def pooled_of(records, method: str):
-    """The means and CIs over seeds of one group (``views.over_seeds``), a row indexed ``(metric, mean|ci95)``."""
-    return views.over_seeds(records.episodes).loc[(ENV, method)]
+    """The means and CIs over seeds of one group, a row indexed ``(metric, mean|ci95)``."""
+    return over_seeds(records.episodes).loc[(ENV, method)]
 
 
 def greedy_rollout(cfg, method, *, episodes: int, seed: int):
@@ -182,7 +192,7 @@ def test_results_table_layout(runs, evaluated):
         ("proposed", "trained"): T + 1, ("proposed", "untrained"): T + 1, ("random", "trained"): T + 1}
     assert sorted(st["t"].unique()) == list(range(T + 1))
     assert (st[st["t"] == 0]["energy"] == 1.0).all()
-    stats = views.over_seeds(ep)
+    stats = over_seeds(ep)
     # one run each: no interval over seeds, and the group's mean is the run's
     assert all(math.isfinite(stats.loc[g][(n, "mean")]) and math.isnan(stats.loc[g][(n, "ci95")]) for g in records.groups for n in METRICS)
     runs_ = views.per_run(ep)
@@ -309,11 +319,16 @@ def test_a_reference_method_acts_with_its_own_policy_and_has_no_untrained_baseli
 # ---------------------------------------------------------------- figures
 
 
+def pixel_size(size: tuple[float, float], dpi: int = plots.DPI) -> tuple[int, int]:
+    """``(width, height)`` in pixels of a figure of ``size`` inches at ``dpi``."""
+    return int(round(size[0] * dpi)), int(round(size[1] * dpi))
+
+
 def _check_image(path, size, name):
     with Image.open(path) as im:
         assert im.format == "PNG"
     img = mpimg.imread(path)
-    w, h = plots.pixel_size(size)
+    w, h = pixel_size(size)
     assert img.shape[:2] == (h, w), name
     assert img[..., :3].std() > 0.01, f"{name} is blank"
 
@@ -330,7 +345,7 @@ def test_every_figure_is_a_valid_image_of_the_expected_size(runs, evaluated, tmp
     episode = episode_figures(runs["proposed"][0], tmp_path)
     assert set(episode) == {"map", "altitude", "episode_gif"}
     with Image.open(episode["episode_gif"]) as im:
-        assert im.format == "GIF" and im.size == plots.pixel_size(plots.FRAME_SIZE, plots.GIF_DPI) and im.n_frames == T + 1
+        assert im.format == "GIF" and im.size == pixel_size(plots.FRAME_SIZE, plots.GIF_DPI) and im.n_frames == T + 1
     for kind in ("map", "altitude"):
         _check_image(episode[kind], sizes[kind], kind)
 

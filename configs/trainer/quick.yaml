@@ -1,4 +1,4 @@
-# The default: a short run that finishes within 5 minutes on a 2-core CPU (about 3.5 min for Proposed).
+# The default: a short run that finishes within 5 minutes on a 2-core CPU (about 4.5 min for Proposed, README).
 defaults:
   - /schema/trainer@_here_   # types and allowed values: uavmarl/schema/
   - _self_

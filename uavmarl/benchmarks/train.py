@@ -196,7 +196,7 @@ def scaling(args) -> tuple[list[str], list[str]]:
     return head, rows
 
 
-def main(argv: list[str]) -> None:
+def _parse(argv: list[str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--methods", nargs="+", default=["proposed", "comp1", "comp2", "random"])
     p.add_argument("--iterations", type=int, default=4, help="timed iterations per measurement")
@@ -226,43 +226,14 @@ def main(argv: list[str]) -> None:
         p.error("--variant and --seeds are for --to-quality runs")
     if any(len(v) < 2 for v in args.variant):
         p.error("each --variant needs a label and at least one override: --variant LABEL KEY=VALUE ...")
-    common = [f"trainer.num_threads={args.threads}", *args.overrides]
-    load_before = os.getloadavg()[0]
-    variants = []  # (label, tree, overrides)
-    if args.baseline_src is not None:
-        variants.append((args.baseline_label, args.baseline_src.resolve(), common))
-    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    machine = (f"Machine: {bench.machine()}; {args.threads} torch thread(s) per run; "
-               f"{when}; 1-minute load average {load_before:.2f} before, {{after:.2f}} after.  ")
-    if args.agents:
-        args.overrides = [f"num_envs={args.num_envs}", *args.overrides]
-        head, rows = scaling(args)
-        print("\n".join(head + rows))
-        cmd = bench.command("train", argv)
-        bench.write_section(args.out, S_START, S_END, "\n".join([
-            S_START, "## Cost as the world grows", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
-            "Env steps/s: the world alone, uniform random actions, three episodes through `step_and_maybe_reset` after one of "
-            "warm-up; training "
-            "frames/s: the median `time/fps` of the timed iterations (collection and the gradient steps together); peak "
-            "memory: the process's peak RSS, both together. The doubling rows are geometric means of the frame-rate "
-            "ratios (and memory ratios) over the other axis.", "", *head, *rows, S_END]))
-        return
-    if args.to_quality:
-        variants.append(("this tree", ROOT, common))
-        variants += [(label, ROOT, [*common, *overrides]) for label, *overrides in args.variant]
-        if len({label for label, _, _ in variants}) < len(variants):
-            p.error("the variants need labels of their own: \"this tree\", --baseline-label and each --variant")
-        head, rows = quality(args, variants)
-        print("\n".join(head + rows))
-        cmd = bench.command("train", argv)
-        bench.write_section(args.out, Q_START, Q_END, "\n".join([
-            Q_START, "## Time to quality", "", f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
-            "Wall time of training with the benchmark's evaluations (the validation worlds at every `eval_every`) taken out; "
-            "a target counts at the first evaluation at or above it.", "", *head, *rows, Q_END]))
-        return
-    variants.append(("eager", ROOT, [*common, "trainer.final_eval_envs=0", "trainer.compile=false"]))
-    if not args.no_compile:
-        variants.append(("compiled", ROOT, [*common, "trainer.final_eval_envs=0", "trainer.compile=true"]))
+    labels = ["this tree", *([args.baseline_label] if args.baseline_src else []), *(v[0] for v in args.variant)]
+    if args.to_quality and len(set(labels)) < len(labels):
+        p.error("the variants need labels of their own: \"this tree\", --baseline-label and each --variant")
+    return args
+
+
+def throughput(args, variants: list) -> tuple[list[str], list[str]]:
+    """The frames/s table of ``variants`` per method, alternating within each repeat: (header, rows)."""
     rows = []
     for method in args.methods:
         fps = {label: [] for label, _, _ in variants}
@@ -280,14 +251,45 @@ def main(argv: list[str]) -> None:
             rows.append(f"| {method} | {label} | {med[label]:,.0f} | {med[label] / med[first]:.2f}x | {minutes:.0f} min |")
     head = ["| method | variant | training frames/s (median) | vs first variant | projected `trainer=paper` (50 000 episodes) |",
             "|---|---|---|---|---|"]
-    print("\n".join(head + rows))
-    cmd = bench.command("train", argv)
-    section = "\n".join([
-        START, "## Training throughput", "",
-        f"Command: `{cmd}`  ", machine.format(after=os.getloadavg()[0]),
-        "Frames are env steps, collection and gradient steps together, at each variant's updates per frame; "
-        "the projection is 50 000 x 40 frames at that rate (evaluation not included).", "",
-        *head, *rows, END,
-    ])
-    bench.write_section(args.out, START, END, section)
+    return head, rows
 
+
+# each mode: its markers, its title and the note under its command line
+MODES = {
+    "scaling": (S_START, S_END, "Cost as the world grows",
+                "Env steps/s: the world alone, uniform random actions, three episodes through `step_and_maybe_reset` after one "
+                "of warm-up; training frames/s: the median `time/fps` of the timed iterations (collection and the gradient "
+                "steps together); peak memory: the process's peak RSS, both together. The doubling rows are geometric means "
+                "of the frame-rate ratios (and memory ratios) over the other axis."),
+    "quality": (Q_START, Q_END, "Time to quality",
+                "Wall time of training with the benchmark's evaluations (the validation worlds at every `eval_every`) taken "
+                "out; a target counts at the first evaluation at or above it."),
+    "throughput": (START, END, "Training throughput",
+                   "Frames are env steps, collection and gradient steps together, at each variant's updates per frame; "
+                   "the projection is 50 000 x 40 frames at that rate (evaluation not included)."),
+}
+
+
+def main(argv: list[str]) -> None:
+    args = _parse(argv)
+    common = [f"trainer.num_threads={args.threads}", *args.overrides]
+    load_before = os.getloadavg()[0]
+    variants = [(args.baseline_label, args.baseline_src.resolve(), common)] if args.baseline_src is not None else []
+    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    if args.agents:
+        args.overrides = [f"num_envs={args.num_envs}", *args.overrides]
+        mode, (head, rows) = "scaling", scaling(args)
+    elif args.to_quality:
+        variants += [("this tree", ROOT, common), *((label, ROOT, [*common, *ov]) for label, *ov in args.variant)]
+        mode, (head, rows) = "quality", quality(args, variants)
+    else:
+        variants.append(("eager", ROOT, [*common, "trainer.final_eval_envs=0", "trainer.compile=false"]))
+        if not args.no_compile:
+            variants.append(("compiled", ROOT, [*common, "trainer.final_eval_envs=0", "trainer.compile=true"]))
+        mode, (head, rows) = "throughput", throughput(args, variants)
+    print("\n".join(head + rows))
+    start, end, title, note = MODES[mode]
+    machine = (f"Machine: {bench.machine()}; {args.threads} torch thread(s) per run; {when}; "
+               f"1-minute load average {load_before:.2f} before, {os.getloadavg()[0]:.2f} after.  ")
+    bench.write_section(args.out, start, end, "\n".join([
+        start, f"## {title}", "", f"Command: `{bench.command('train', argv)}`  ", machine, note, "", *head, *rows, end]))

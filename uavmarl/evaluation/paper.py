@@ -14,33 +14,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-# Fig. 3(a) and its text, POMDP: "The proposed method has the highest reward at about 1,000 ...
-# Comp1 follows the next at around 900, and Comp2 converges to the smallest reward value at about
-# 800." Fig. 3(b), FOMDP: "the total rewards of all methods converges from 900 to 950".
-# Random is not in Fig. 3. Per episode, summed over agents.
-RETURN = {
-    "pomdp": {"proposed": "≈ 1000", "comp1": "≈ 900", "comp2": "≈ 800", "random": None},
-    "fomdp": {"proposed": "≈ 900–950", "comp1": "≈ 900–950", "comp2": "≈ 900–950", "random": None},
-}
-
-# Fig. 5(a) and "User Connectivity / Training Phase" (POMDP): Proposed "about 0.9"; Comp1 and
-# Comp2 "finally converges to about 0.8"; Random "about 0.6".
-SUPPORT_RATE = {
-    "pomdp": {"proposed": "≈ 0.9", "comp1": "≈ 0.8", "comp2": "≈ 0.8", "random": "≈ 0.6"},
-}
-
-# Fig. 5(b) and "Service Reliability / QoS" (POMDP): Proposed converges "at around 50", the
-# largest of all methods; the others are lower, with no number given.
-QOS_TOTAL = {
-    "pomdp": {"proposed": "≈ 50", "comp1": "< Proposed", "comp2": "< Proposed", "random": "< Proposed"},
-}
-
-# Fig. 8 (overlapping rate, POMDP, training): no numbers; Proposed's converged overlap is the
-# smallest of all methods except Random, and Comp2's is below Comp1's except at 20-30k epochs.
-OVERLAP = {
-    "pomdp": {"proposed": "lowest but Random", "comp1": "> Comp2", "comp2": "< Comp1", "random": "lowest"},
-}
-
 # Fig. 4 (each agent's reward, POMDP): "the reward value of b4 is commonly the highest, from about
 # 400 to 450" (all but Random); Proposed's three DNN agents "get even reward at around 200"; in
 # Comp1 and Comp2 "the reward of b1 and b2 follows the next at around 200. However, b3 has a lower

@@ -61,11 +61,6 @@ def map_grid_size(n_panels: int) -> tuple[float, float]:
     return max(MAP_PANEL_IN * cols, MAP_MIN_WIDTH_IN), MAP_PANEL_IN * rows + MAP_LEGEND_IN
 
 
-def pixel_size(size: tuple[float, float], dpi: int = DPI) -> tuple[int, int]:
-    """``(width, height)`` in pixels of a figure of ``size`` inches."""
-    return int(round(size[0] * dpi)), int(round(size[1] * dpi))
-
-
 # ----------------------------------------------------------------------------- curves
 
 

@@ -2,7 +2,7 @@
 numbers every printout, report section and figure of the evaluation shows.
 
 The seed is the unit of every interval: each run is one value, its mean over its episodes
-(:func:`per_run`), and a group's interval is over its runs (:func:`over_seeds`, :func:`per_agent`;
+(:func:`per_run`), and a group's interval is over its runs (:func:`per_agent`;
 none with one run); a curve over time (:func:`served`) is the mean over runs too. A CI
 is the half-width of the 95 % Student-t interval (:func:`ci95`). Energies are battery
 fractions in ``[0, 1]``, gains in %.
@@ -17,8 +17,6 @@ import pandas as pd
 from uavmarl.evaluation.runs import mean_ci95
 
 GROUP = ["env", "method"]
-# the metrics of a group's table, in its order
-METRICS = ("return", "support_rate", "qos_total", "overlap", "energy_mean", "energy_final", "discharged")
 
 
 def ci95(values: pd.Series) -> float:
@@ -58,14 +56,6 @@ def per_run(episodes: pd.DataFrame, *, view: str = "real", policy: str = "traine
 def _over_runs(values: pd.Series) -> float:
     """:func:`ci95` over runs; NaN for one run (no interval over seeds)."""
     return ci95(values) if values.notna().sum() > 1 else math.nan
-
-
-def over_seeds(episodes: pd.DataFrame, columns=METRICS, *, policy: str = "trained") -> pd.DataFrame:
-    """Per group (index ``env``, ``method``): the mean over its runs of each run's mean of each of
-    ``columns`` on the real view, and its 95 % t half-width over the runs (columns ``(name, "mean")``
-    and ``(name, "ci95")``; NaN with one run)."""
-    runs = per_run(episodes, policy=policy)
-    return runs.groupby(GROUP)[list(columns)].agg(["mean", _over_runs]).rename(columns={"_over_runs": "ci95"}, level=1)
 
 
 def per_agent(episodes: pd.DataFrame) -> pd.DataFrame:

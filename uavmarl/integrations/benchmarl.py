@@ -41,6 +41,7 @@ from uavmarl.envs.config import scenario_name
 from uavmarl.envs.metrics import episode_columns, episode_values, step_columns
 from uavmarl.envs.metrics import episode_means as project_means
 from uavmarl.envs.rollout import TEST_EPISODES, TEST_SEED
+from uavmarl.integrations.benchmarl_config import configs, record
 from uavmarl.provenance import write_provenance
 from uavmarl.run_dir import RunDir
 from uavmarl.schema import CONFIG_DIR
@@ -309,50 +310,6 @@ def write_table(path: Path, columns: Mapping[str, list], labels: Mapping[str, An
 
 # ----------------------------------------------------------------------------- runner
 
-# BenchMARL's defaults (benchmarl/conf/experiment/base_experiment.yaml) except for these: the
-# budget and sampling layout of this project's quick trainer (64 worlds, 8192 episodes of 40
-# steps = 327,680 frames, a greedy evaluation on 64 worlds every 8 iterations), batches of whole
-# episodes (2 per world) and local logging only
-RUN_DEFAULTS = dict(
-    max_n_frames=327_680,
-    on_policy_collected_frames_per_batch=5_120, on_policy_n_envs_per_worker=64,
-    off_policy_collected_frames_per_batch=5_120, off_policy_n_envs_per_worker=64,
-    evaluation_interval=40_960, evaluation_episodes=64,
-    loggers=["csv"], create_json=True, render=False, checkpoint_interval=0, checkpoint_at_end=False,
-)
-
-
-def _plain(x: Any) -> Any:
-    """``x`` with dataclasses, classes and other objects turned into YAML-able values."""
-    if dataclasses.is_dataclass(x) and not isinstance(x, type):
-        return {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
-    if isinstance(x, Mapping):
-        return {str(k): _plain(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_plain(v) for v in x]
-    if x is None or isinstance(x, (bool, int, float, str)):
-        return x
-    if isinstance(x, type):
-        return f"{x.__module__}.{x.__qualname__}"
-    return str(x)
-
-
-def _label(method: str) -> dict[str, str]:
-    """The ``label`` and ``color`` that configs/benchmarl/labels.yaml gives ``method`` (``benchmarl_<key>``),
-    written into the run's own config.yaml; an unlisted one gets ``<KEY> (BenchMARL)`` and no colour."""
-    key = method.removeprefix("benchmarl_")
-    entry = OmegaConf.load(CONFIG_DIR / "benchmarl" / "labels.yaml").get(key) or {}
-    return {"label": str(entry.get("label", f"{key.upper()} (BenchMARL)")), "color": str(entry.get("color", ""))}
-
-
-def _override(obj: Any, overrides: Mapping[str, Any], what: str) -> Any:
-    """``obj`` (a dataclass) with ``overrides`` applied; unknown fields raise a ValueError."""
-    fields = {f.name for f in dataclasses.fields(obj)}
-    unknown = sorted(set(overrides) - fields)
-    if unknown:
-        raise ValueError(f"{what}: unknown field(s) {unknown}; known fields are {sorted(fields)}")
-    return dataclasses.replace(obj, **dict(overrides))
-
 
 def run_experiment(
     run_dir: str | Path,
@@ -375,7 +332,7 @@ def run_experiment(
     (discrete-action ones); ``model``: the policy's, a key of ``benchmarl.models.model_config_registry``
     or ``commnet`` (:mod:`uavmarl.integrations.benchmarl_commnet`); ``critic_model``: the critic's
     (None: ``model``); ``experiment_overrides``: fields of BenchMARL's ``ExperimentConfig`` over
-    :data:`RUN_DEFAULTS`; ``algorithm_overrides``: fields of the algorithm's config;
+    :data:`uavmarl.integrations.benchmarl_config.RUN_DEFAULTS`; ``algorithm_overrides``: fields of the algorithm's config;
     ``model_overrides``: fields of the policy model's config (and of the critic's when it is the same
     model and ``critic_model_overrides`` is None); ``env_overrides``: keys
     of ``configs/env/pomdp.yaml``. ``max_n_frames`` must be a multiple
@@ -386,21 +343,11 @@ def run_experiment(
     into ``episodes.csv`` and ``steps.csv``, so that ``scripts/results.py collect`` keeps the run
     beside the paper's methods; ``provenance.yaml`` records the commit and every package of the
     venv. Returns the last ``eval/*`` and the ``final/*`` metrics."""
-    from benchmarl.algorithms import algorithm_config_registry
-    from benchmarl.experiment import Experiment, ExperimentConfig
-    from benchmarl.models import model_config_registry
+    from benchmarl.experiment import Experiment
 
-    from uavmarl.integrations.benchmarl_commnet import CommNetConfig
-
-    models = {**model_config_registry, "commnet": CommNetConfig}
     critic_model = model if critic_model is None else critic_model
     if critic_model_overrides is None:
         critic_model_overrides = model_overrides if critic_model == model else {}
-    if algorithm not in algorithm_config_registry:
-        raise ValueError(f"algorithm must be one of {sorted(algorithm_config_registry)}, got {algorithm!r}")
-    for what, name in (("model", model), ("critic model", critic_model)):
-        if name not in models:
-            raise ValueError(f"{what} must be one of {sorted(models)}, got {name!r}")
     if task.upper() not in UAVBSTask.__members__:
         raise ValueError(f"task must be one of {[t.lower() for t in UAVBSTask.__members__]}, got {task!r}")
     run_dir = Path(run_dir)
@@ -408,42 +355,12 @@ def run_experiment(
     if env_overrides:
         task_obj.config["env_overrides"].update(env_overrides)
     env_cfg = task_obj.env_config()  # checks the env overrides before any work
-    algo_cfg = _override(algorithm_config_registry[algorithm].get_from_yaml(), algorithm_overrides or {}, "algorithm")
-    if not algo_cfg.supports_discrete_actions():
-        raise ValueError(f"algorithm {algorithm!r} needs continuous actions; the uavbs task has 7 discrete actions")
-    model_cfg = _override(models[model].get_from_yaml(), model_overrides or {}, "model")
-    critic_cfg = _override(models[critic_model].get_from_yaml(), critic_model_overrides or {}, "critic model")
-    exp_cfg = ExperimentConfig.get_from_yaml()
-    exp_cfg = _override(exp_cfg, {**RUN_DEFAULTS, "sampling_device": device, "train_device": device,
-                                  "buffer_device": device, "save_folder": str(run_dir / "benchmarl")}, "experiment")
-    exp_cfg = _override(exp_cfg, experiment_overrides or {}, "experiment")
-    on_policy = algo_cfg.on_policy()
-    exp_cfg.validate(on_policy)
-    frames, interval = exp_cfg.get_max_n_frames(on_policy), exp_cfg.evaluation_interval
-    if exp_cfg.evaluation and frames % interval:
-        raise ValueError(f"experiment: max_n_frames ({frames}) must be a multiple of evaluation_interval ({interval}) "
-                         "so that the last iteration is evaluated")
-
-    T, M = int(env_cfg["episode_steps"]), int(env_cfg["n_agents"])
-    name = f"benchmarl_{algorithm}" + ("" if model == "mlp" else f"_{model}")  # MAPPO + CommNet is benchmarl_mappo_commnet
-    import benchmarl
-    import tensordict
-    import torchrl
-
-    config = {
-        "seed": int(seed), "device": device, "num_envs": exp_cfg.n_envs_per_worker(on_policy),
-        "env": env_cfg,
-        # BenchMARL's settings sit under method.benchmarl: method.algorithm names this project's own
-        # algorithms (uavmarl.schema.METHODS), and a BenchMARL run is none of them
-        "method": {"name": name, **_label(name), "framework": "benchmarl",
-                   "benchmarl": {"algorithm": algorithm, "algorithm_config": _plain(algo_cfg), "model": model,
-                                 "model_config": _plain(model_cfg), "critic_model": critic_model,
-                                 "critic_model_config": _plain(critic_cfg)}},
-        "trainer": {"name": "benchmarl", "episodes": frames // T, "frames": frames, "experiment": _plain(exp_cfg)},
-        "task": {"name": f"uavbs/{task.lower()}", **_plain(task_obj.config)},
-        "versions": {"benchmarl": str(benchmarl.__version__), "torchrl": str(torchrl.__version__),
-                     "tensordict": str(tensordict.__version__), "torch": str(torch.__version__)},
-    }
+    c = configs(algorithm, model, critic_model, device, run_dir, experiment_overrides=experiment_overrides,
+                algorithm_overrides=algorithm_overrides, model_overrides=model_overrides,
+                critic_model_overrides=critic_model_overrides)
+    config = record(c, algorithm=algorithm, model=model, critic_model=critic_model, seed=seed, device=device,
+                    env_cfg=env_cfg, task=task, task_config=task_obj.config)
+    T, M, frames = int(env_cfg["episode_steps"]), int(env_cfg["n_agents"]), c.frames
     (run_dir / "benchmarl").mkdir(parents=True, exist_ok=True)
     OmegaConf.save(OmegaConf.create(config), RunDir(run_dir).config)
     write_provenance(run_dir, packages=tuple(sorted({d.metadata["Name"] for d in metadata.distributions()})))
@@ -451,8 +368,8 @@ def run_experiment(
     if metrics_path.exists():
         metrics_path.unlink()  # a fresh run in this directory
     callback = MetricsCallback(metrics_path, M, T)
-    experiment = Experiment(task=task_obj, algorithm_config=algo_cfg, model_config=model_cfg, seed=int(seed),
-                            config=exp_cfg, critic_model_config=critic_cfg, callbacks=[callback])
+    experiment = Experiment(task=task_obj, algorithm_config=c.algorithm, model_config=c.model, seed=int(seed),
+                            config=c.experiment, critic_model_config=c.critic, callbacks=[callback])
     experiment.run()
     trainer = OmegaConf.load(CONFIG_DIR / "trainer" / "quick.yaml")
     validation, _ = test_tables(experiment.policy, env_cfg, episodes=int(trainer.final_eval_envs),

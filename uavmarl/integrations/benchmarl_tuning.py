@@ -37,7 +37,8 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from uavmarl.integrations.benchmarl import RUN_DEFAULTS, run_experiment
+from uavmarl.integrations.benchmarl import run_experiment
+from uavmarl.integrations.benchmarl_config import RUN_DEFAULTS
 from uavmarl.schema import CONFIG_DIR
 from uavmarl.studies import storage_url, study_names
 

@@ -7,7 +7,7 @@ A checkpoint is two things in ``<run dir>/checkpoints/``:
   ``torch.load(path, weights_only=True)``;
 - ``buffer-<iteration>.pt``: the replay buffer's ``state_dict`` (storage, sampler, writer
   cursor) with its storage packed by :mod:`uavmarl.training.buffer_codec` (each observation
-  once, compressed: a quick run's full 100,000-transition buffer is about 70 MB instead of the
+  once, compressed: a quick run's full 100,000-transition buffer is 55–70 MB instead of the
   610 MB of TorchRL's ``dumps``), named by ``last.pt``'s ``"buffer"`` entry; it also loads with ``weights_only=True``.
 
 Both are written atomically and in this order: the buffer file through a temporary file and a
