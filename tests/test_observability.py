@@ -72,7 +72,7 @@ def test_the_tables_of_the_map(tmp_path):
     assert "| 700 m | Proposed (A: all) | 3 | 10.0 ± 0.0 | 50.0 ± 0.0 | 0.0 ± 0.0 | 0.200 ± 0.000 |" in text
     assert text.index("700 m") < text.index("| full |")  # radii in order, full observability last
     png = obs.figure(_table(), tmp_path / "map.png")
-    assert Image.open(png).size == (770, 715)
+    assert Image.open(png).size == (1045, 715)  # 9.5 x 6.5 in at 110 dpi: the legends beside the panels
 
 
 def test_the_figure_draws_its_points_and_writes_them_beside_it(tmp_path):

@@ -20,7 +20,8 @@ import pytest
 from repo import REPO
 
 from uavmarl.evaluation import aggregates, claims, curves, paper, report, tables
-from uavmarl.evaluation.runs import Run, load_run, mean_ci95, scan_runs
+from uavmarl.evaluation.runs import Run, load_run, scan_runs
+from uavmarl.evaluation.stats import mean_ci95
 
 TINY = [
     "num_envs=4", "trainer.episodes=8", "trainer.updates_per_batch=1", "trainer.batch_size=16",
@@ -362,3 +363,24 @@ def test_load_run_records_unreadable_rows(tmp_path):
     r = load_run(d)
     assert len(r.problems) == 1 and "4 unreadable row(s)" in r.problems[0] and str(d / "metrics.csv") in r.problems[0]
     assert r.metrics["train/return"][16] == pytest.approx((16 + 0 + 6) / 10) and r.episodes == 40 and r.trained == 40
+
+
+def test_the_intervals_match_hand_computed_t_intervals():
+    """uavmarl.evaluation.stats against the textbook formulas: the mean's t interval, Welch's with
+    its Welch–Satterthwaite degrees of freedom, the paired one on the differences."""
+    import math
+
+    import scipy.stats
+
+    from uavmarl.evaluation.stats import paired_ci95, welch_ci95
+
+    a, b = [1.0, 2.0, 4.0, 7.0], [2.0, 2.5, 3.0]
+    mean, half = mean_ci95(a)  # s = sqrt(7), t(0.975, 3) = 3.1824
+    assert mean == 3.5 and half == pytest.approx(scipy.stats.t.ppf(0.975, 3) * math.sqrt(7) / 2)
+    va, vb = 7 / 4, 0.25 / 3
+    dof = (va + vb) ** 2 / (va**2 / 3 + vb**2 / 2)
+    assert welch_ci95(a, b) == pytest.approx((3.5 - 2.5, scipy.stats.t.ppf(0.975, dof) * math.sqrt(va + vb)))
+    d = [x - y for x, y in zip(a[:3], b)]  # -1, -0.5, 1
+    assert paired_ci95(a[:3], b) == pytest.approx(mean_ci95(d))
+    assert mean_ci95([5.0]) == (5.0, 0.0) and mean_ci95([2.0, 2.0]) == (2.0, 0.0)
+    assert math.isnan(welch_ci95([1.0], b)[1]) and welch_ci95([1.0, 1.0], [3.0, 3.0]) == (-2.0, 0.0)

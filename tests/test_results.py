@@ -269,8 +269,11 @@ def test_tables_of_an_empty_folder_fail_clearly(tmp_path):
 def test_seeds_for_a_gap_against_the_t_quantiles():
     # pooled s = 10: n = 3 gives 2 * 4.303 * 10 / 1.732 = 49.7 > 20; n = 5 gives 2 * 2.776 * 10 / 2.236 = 24.8;
     # n = 6: 2 * 2.571 * 10 / 2.449 = 21.0; n = 7: 2 * 2.447 * 10 / 2.646 = 18.5 <= 20
-    assert tables.seeds_for_gap([0.0, 10.0, 20.0], [5.0, 15.0, 25.0]) == "7"
-    assert tables.seeds_for_gap([1.0], [2.0, 3.0]) == "—"
+    from uavmarl.evaluation.stats import seeds_for_gap
+
+    assert tables.GAP == 20
+    assert seeds_for_gap([0.0, 10.0, 20.0], [5.0, 15.0, 25.0], tables.GAP) == "7"
+    assert seeds_for_gap([1.0], [2.0, 3.0], tables.GAP) == "—"
 
 
 @pytest.mark.slow

@@ -28,7 +28,8 @@ from uavmarl.evaluation.claims import judge
 from uavmarl.evaluation.curves import colour_of, label_of, method_order
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.plots_episode import DPI, save_png
-from uavmarl.evaluation.runs import Run, load_run, mean_ci95
+from uavmarl.evaluation.runs import Run, load_run
+from uavmarl.evaluation.stats import columns_ci95, mean_ci95
 from uavmarl.evaluation.views import markdown, mean_pm, per_run
 from uavmarl.run_dir import results_files
 
@@ -139,8 +140,8 @@ def _mean_curve(curves: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.nd
     end = min(c[-1, 0] for c in curves)
     x = np.linspace(min(c[0, 0] for c in curves), end, GRID)
     ys = np.stack([np.interp(x, c[:, 0], c[:, 1]) for c in curves])
-    stats = np.array([mean_ci95(col.tolist()) for col in ys.T])
-    return x, stats[:, 0], stats[:, 1]
+    mean, half = columns_ci95(ys)
+    return x, mean, half
 
 
 PANELS = {"frames": (0, 1e6, "frames (millions)"), "minutes": (1, 60.0, "training minutes (evaluations left out)")}

@@ -16,7 +16,8 @@ import numpy as np
 from rliable import metrics as rly_metrics
 
 from uavmarl.evaluation.paper import Claim
-from uavmarl.evaluation.runs import Stat, welch_ci95
+from uavmarl.evaluation.runs import Stat
+from uavmarl.evaluation.stats import welch_ci95
 
 MIN_RUNS = 2  # runs of each method for a t-CI
 EQUIVALENCE = {"return": 20.0}  # the bound within which "X ≈ Y" is level (also tables.GAP)

@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 
 from uavmarl.evaluation import budget, observability, tables
 from uavmarl.evaluation.curves import colour_of, label_of
-from uavmarl.evaluation.runs import mean_ci95
+from uavmarl.evaluation.stats import mean_ci95
 from uavmarl.evaluation.views import agent_columns, per_run
 
 HEADLINE = ("headline_paper_pomdp", "headline_paper_fomdp", "comp1_dueling_paper_pomdp", "ctde_dnn_paper_pomdp")

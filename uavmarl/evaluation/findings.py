@@ -8,7 +8,7 @@ from pathlib import Path
 
 from uavmarl.evaluation import budget, doc_figures, observability, tables
 from uavmarl.evaluation.curves import label_of, method_order
-from uavmarl.evaluation.runs import welch_ci95
+from uavmarl.evaluation.stats import welch_ci95
 from uavmarl.evaluation.views import mean_pm, per_run
 
 MAP = ("map_heard_quick_*",)

@@ -28,7 +28,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from uavmarl.evaluation.curves import colour_of, label_of
-from uavmarl.evaluation.runs import mean_ci95, welch_ci95
+from uavmarl.evaluation.stats import mean_ci95, paired_ci95, welch_ci95
 from uavmarl.evaluation.style import legend_beside
 from uavmarl.evaluation.views import markdown, mean_pm, per_run, select
 from uavmarl.schema import CONFIG_DIR, compose_file
@@ -103,7 +103,7 @@ class Difference:
 def difference(a: pd.Series, b: pd.Series) -> Difference:
     """``a - b`` for two per-seed series indexed by seed, paired on the seeds both hold."""
     both = a.index.intersection(b.index)
-    mean, paired = mean_ci95((a[both] - b[both]).tolist())
+    mean, paired = paired_ci95(a[both].tolist(), b[both].tolist())
     return Difference(mean, paired, welch_ci95(a.tolist(), b.tolist())[1], len(both))
 
 

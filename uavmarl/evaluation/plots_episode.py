@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from uavmarl.envs.render import FRAME_SIZE, GIF_DPI, UE_BY_NONAGENT, agent_colour, draw_map, map_legend_handles
+from uavmarl.evaluation.stats import columns_ci95
 from uavmarl.schema import EnvConfig
 
 DPI = 100
@@ -75,7 +76,7 @@ def plot_energy(trained: np.ndarray, untrained: np.ndarray | None, path: Path, *
     for curves, label, style in ((trained, trained_label, "-"), (untrained, "untrained (initial network)", "--")):
         if curves is None:
             continue
-        mean, half = _mean_ci_rows(curves)
+        mean, half = columns_ci95(curves)
         t = np.arange(len(mean))
         line, = ax.plot(t, 100 * mean, style, lw=2, label=f"{label}: final {100 * mean[-1]:.1f} %, mean {100 * mean[1:].mean():.1f} %")
         ax.fill_between(t, 100 * (mean - half), 100 * (mean + half), color=line.get_color(), alpha=0.2, lw=0)
@@ -87,14 +88,6 @@ def plot_energy(trained: np.ndarray, untrained: np.ndarray | None, path: Path, *
     ax.legend(loc="lower left", fontsize=9, title=f"mean ± 95 % CI over {trained.shape[0]} run(s)", title_fontsize=9)
     ax.set_title(title)
     return save_png(fig, path)
-
-
-def _mean_ci_rows(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Column means of ``x [runs, T]`` and the half-widths of their 95 % Student-t intervals."""
-    from uavmarl.evaluation.runs import mean_ci95
-
-    cols = [mean_ci95([float(v) for v in x[:, t]]) for t in range(x.shape[1])]
-    return np.array([c[0] for c in cols]), np.array([c[1] for c in cols])
 
 
 def plot_altitude(rec: dict, n_agents: int, path: Path, *, title: str, levels: Sequence[float], leader: int | None = None) -> Path:

@@ -3,46 +3,14 @@ from __future__ import annotations
 
 import csv
 import math
-import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import scipy.stats
 from omegaconf import OmegaConf
 
+from uavmarl.evaluation.stats import mean_ci95
 from uavmarl.run_dir import RunDir
 from uavmarl.run_dir import find as find_run_dirs
-
-
-def mean_ci95(values) -> tuple[float, float]:
-    """Mean and the half-width of its 95 % Student-t confidence interval (``scipy.stats.t``;
-    0 for one value); NaNs (missing values) are left out. The one home of the CI (the pandas views
-    call it too); it needs no pandas, so that reading runs works in BenchMARL's venv."""
-    values = [float(v) for v in values if not math.isnan(v)]
-    n = len(values)
-    if n == 0:
-        return math.nan, math.nan
-    mean = statistics.fmean(values)
-    if n == 1:
-        return mean, 0.0
-    return mean, float(scipy.stats.t.ppf(0.975, n - 1)) * statistics.stdev(values) / math.sqrt(n)
-
-
-def welch_ci95(a, b) -> tuple[float, float]:
-    """``mean(a) - mean(b)`` and the half-width of its 95 % Welch interval (unequal variances,
-    Welch-Satterthwaite degrees of freedom); NaN half-width with fewer than two values on a side,
-    0 when both sides are constant."""
-    a, b = ([float(v) for v in x if not math.isnan(v)] for x in (a, b))
-    if not a or not b:
-        return math.nan, math.nan
-    diff = statistics.fmean(a) - statistics.fmean(b)
-    if min(len(a), len(b)) < 2:
-        return diff, math.nan
-    va, vb = statistics.variance(a) / len(a), statistics.variance(b) / len(b)
-    if va + vb == 0:
-        return diff, 0.0
-    dof = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
-    return diff, float(scipy.stats.t.ppf(0.975, dof)) * math.sqrt(va + vb)
 
 
 @dataclass(frozen=True)

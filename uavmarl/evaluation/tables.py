@@ -3,7 +3,7 @@ pandas frame of every evaluation episode of every run of a sweep (``episodes``),
 (:func:`uavmarl.evaluation.views.per_run`).
 
 Each run (seed) is one value: its mean over the test episodes. Means are over seeds with a
-95 % Student-t CI (:func:`uavmarl.evaluation.runs.mean_ci95`); the paper's orderings are judged
+95 % Student-t CI (:func:`uavmarl.evaluation.stats.mean_ci95`); the paper's orderings are judged
 by :func:`uavmarl.evaluation.claims.judge` (on the Welch 95 % interval of the difference), and
 ``seeds for 20`` is the smallest number of seeds per method at which two CIs of the pooled
 spread over seeds ``s`` would not overlap for a 20-point gap: ``2 t_{0.975, n-1} s / sqrt(n) <= 20``.
@@ -14,13 +14,13 @@ import math
 from pathlib import Path
 
 import pandas as pd
-import scipy.stats
 
 from uavmarl.envs.rollout import TEST_SEED
 from uavmarl.evaluation import paper
 from uavmarl.evaluation.claims import EQUIVALENCE, judge
 from uavmarl.evaluation.curves import label_of, method_order
 from uavmarl.evaluation.paper import Claim
+from uavmarl.evaluation.stats import seeds_for_gap
 from uavmarl.evaluation.views import agent_columns, markdown, mean_pm, per_run, select
 from uavmarl.run_dir import RunDir, results_files
 
@@ -68,17 +68,6 @@ def load(*folders: Path, name: str = RunDir.EPISODES) -> pd.DataFrame:
                 raise ValueError(f"{method} in {env} is in both {home[env, method]} and {folder}: "
                                  "a method's seeds must come from one folder")
     return pd.concat(frames, ignore_index=True)
-
-
-def seeds_for_gap(a: list[float], b: list[float], gap: float = GAP) -> str:
-    """The seeds per method at which a ``gap`` would separate two 95 % t-CIs of the pooled spread."""
-    if min(len(a), len(b)) < 2:
-        return "—"
-    s = math.sqrt((pd.Series(a).var() * (len(a) - 1) + pd.Series(b).var() * (len(b) - 1)) / (len(a) + len(b) - 2))
-    for n in range(2, 1001):
-        if 2 * scipy.stats.t.ppf(0.975, n - 1) * s / math.sqrt(n) <= gap:
-            return str(n)
-    return "> 1000"
 
 
 def headline(df: pd.DataFrame) -> list[str]:
@@ -162,7 +151,7 @@ def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAI
         rows.append([c.env.upper(), f"{label_of(c.higher)} {c.relation} {label_of(c.lower)} ({c.metric})",
                      c.source, mean_pm(a, fmt), mean_pm(b, fmt), diff, f"{v.p_higher:.2f}",
                      f"**{v.outcome}**",
-                     seeds_for_gap(a, b) if c.metric == "return" else "—"])
+                     seeds_for_gap(a, b, GAP) if c.metric == "return" else "—"])
     if not rows:
         return ["(no claimed pair of methods in this sweep)", ""]
     return markdown(["env", "claim", "source", "higher", "lower", "difference (Welch 95 %)", "P(higher > lower)", "verdict",

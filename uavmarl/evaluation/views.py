@@ -14,14 +14,14 @@ import math
 import numpy as np
 import pandas as pd
 
-from uavmarl.evaluation.runs import mean_ci95
+from uavmarl.evaluation.stats import mean_ci95
 
 GROUP = ["env", "method"]
 
 
 def ci95(values: pd.Series) -> float:
     """The half-width of the 95 % Student-t CI of the mean of ``values`` (NaNs left out): 0 for one
-    value, NaN for none (:func:`uavmarl.evaluation.runs.mean_ci95`)."""
+    value, NaN for none (:func:`uavmarl.evaluation.stats.mean_ci95`)."""
     return mean_ci95(values.tolist())[1]
 
 
