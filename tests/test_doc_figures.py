@@ -38,16 +38,31 @@ def test_an_unknown_figure_or_a_missing_folder_is_named(tmp_path):
         doc_figures.draw(tmp_path, tmp_path, ["observability_map"])
 
 
-@pytest.mark.parametrize("name", ["observability_map", "heard_map"])
-def test_the_maps_legends_list_every_series_drawn_and_cover_no_data(name):
-    from uavmarl.evaluation.observability import draw_figure
-    from uavmarl.evaluation.style import legend_problems
+def drawn(name: str):
+    """The Figure object of doc figure ``name``, drawn from results/ of today."""
+    from uavmarl.evaluation import budget, observability
 
     read, points, _, patterns = doc_figures.DOC_FIGURES[name]
-    fig = draw_figure(points(read(doc_figures.folders(REPO / "results", patterns))))
+    data = read(doc_figures.folders(REPO / "results", patterns))
+    if name == "headline_paper":
+        return doc_figures.draw_headline(points(data), per_run(data))
+    return (budget if name == "budget_quick" else observability).draw_figure(points(data))
+
+
+@pytest.mark.parametrize("name", list(doc_figures.DOC_FIGURES))
+def test_each_figures_legends_list_every_series_drawn_and_cover_no_data(name):
+    from uavmarl.evaluation.style import legend_problems
+
+    fig = drawn(name)
     assert legend_problems(fig) == []
     series = {label for ax in fig.axes for label in ax.get_legend_handles_labels()[1]}
-    assert "CTDE-DNN" in series and len(series) >= 4
+    assert len(series) >= 4
+
+
+def test_the_headline_legend_names_the_methods_of_one_world_only():
+    """Comp1 and CTDE-DNN have bars in the POMDP alone: they are in the legend all the same."""
+    labels = drawn("headline_paper").axes[0].get_legend_handles_labels()[1]
+    assert {"Comp1", "CTDE-DNN", "Proposed", "Comp2"} <= set(labels)
 
 
 def test_a_legend_over_the_data_or_missing_a_series_is_a_problem():
@@ -59,9 +74,9 @@ def test_a_legend_over_the_data_or_missing_a_series_is_a_problem():
     fig = Figure(layout="constrained")
     FigureCanvasAgg(fig)
     inside, beside = fig.subplots(1, 2)
-    for ax in (inside, beside):
-        ax.plot([0, 1], [0, 1], label="a")
-        ax.plot([0, 1], [1, 0], label="b")
+    for ax, names in ((inside, "ab"), (beside, "cd")):
+        ax.plot([0, 1], [0, 1], label=names[0])
+        ax.plot([0, 1], [1, 0], label=names[1])
     inside.legend([inside.lines[0]], ["a"], loc="center")  # over the data, and without "b"
     legend_beside(beside)
-    assert legend_problems(fig) == ["axes 0: ['b'] drawn but not in its legend", "axes 0: the legend covers the data area"]
+    assert legend_problems(fig) == ["axes 0: ['b'] drawn but in no legend", "axes 0: a legend covers the data area"]

@@ -30,6 +30,7 @@ from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.plots_episode import DPI, save_png
 from uavmarl.evaluation.runs import Run, load_run
 from uavmarl.evaluation.stats import columns_ci95, mean_ci95
+from uavmarl.evaluation.style import legend_beside
 from uavmarl.evaluation.views import markdown, mean_pm, per_run
 from uavmarl.run_dir import results_files
 
@@ -172,6 +173,13 @@ def figure(runs: pd.DataFrame, path: Path) -> Path:
     per method the mean over seeds with its 95 % band, and its test return (mean ± CI) at the end;
     written to ``path`` (PNG) with its points (:func:`figure_points`, ``.csv``)."""
     points = figure_points(runs)
+    save_png(draw_figure(points), Path(path))
+    points.to_csv(Path(path).with_suffix(".csv"), index=False, float_format="%.6g")
+    return Path(path)
+
+
+def draw_figure(points: pd.DataFrame) -> Figure:
+    """The figure of :func:`figure` from its points."""
     fig = Figure(figsize=(11.0, 4.5), dpi=DPI, layout="constrained")
     axes = dict(zip(PANELS, fig.subplots(1, 2, sharey=True)))
     colours = {m: colour_of(m) or f"C{i}" for i, m in enumerate(dict.fromkeys(points["series"]))}
@@ -186,8 +194,6 @@ def figure(runs: pd.DataFrame, path: Path) -> Path:
         ax.set_xlabel(PANELS[panel][2])
         ax.grid(alpha=0.3)
     axes["frames"].set_ylabel("greedy team return")
-    axes["frames"].legend(fontsize=8)
+    legend_beside(axes["minutes"])
     fig.suptitle("Evaluation return during training (lines, 95 % band over seeds); return on the test worlds at the end (dots)")
-    save_png(fig, Path(path))
-    points.to_csv(Path(path).with_suffix(".csv"), index=False, float_format="%.6g")
-    return Path(path)
+    return fig

@@ -185,7 +185,12 @@ def reference_level(runs: list[Run], name: str) -> float:
 
 
 def _reference_line(ax, method: str, runs: list[Run], name: str) -> bool:
-    """A method without learning as a dashed horizontal line at its mean; False if it has no ``name``."""
+    """A method without learning as a dashed horizontal line at its mean; False if it has no ``name``.
+    Its greedy and its training episodes are the same policy, so a panel of ``train/`` takes its
+    ``eval/`` level where it logged only that, and the other way round: the line is in every panel."""
+    source, _, quantity = name.partition("/")
+    other = f"{'eval' if source == 'train' else 'train'}/{quantity}"
+    name = name if not math.isnan(reference_level(runs, name)) else other
     level = reference_level(runs, name)
     if math.isnan(level):
         return False

@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 from uavmarl.evaluation import budget, observability, tables
 from uavmarl.evaluation.curves import colour_of, label_of
 from uavmarl.evaluation.stats import mean_ci95
+from uavmarl.evaluation.style import legend_beside
 from uavmarl.evaluation.views import agent_columns, per_run
 
 HEADLINE = ("headline_paper_pomdp", "headline_paper_fomdp", "comp1_dueling_paper_pomdp", "ctde_dnn_paper_pomdp")
@@ -56,8 +57,16 @@ def headline_figure(df: pd.DataFrame, path: Path) -> Path:
     references as dashed lines), and each agent's return in the POMDP beside the paper's Fig. 4
     (b1–b3 about 200, the leader b4 400–450); written to ``path`` (PNG) with its points (``.csv``)."""
     points = headline_points(df)
-    seeds = per_run(df)
-    fig = Figure(figsize=(11.0, 4.6), dpi=110)
+    fig = draw_headline(points, per_run(df))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    points.to_csv(path.with_suffix(".csv"), index=False, float_format="%.6g")
+    return path
+
+
+def draw_headline(points: pd.DataFrame, seeds: pd.DataFrame) -> Figure:
+    """The figure of :func:`headline_figure` from its points and the seeds' returns."""
+    fig = Figure(figsize=(13.0, 4.8), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
     left, right = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
     team = points[points["panel"] == "return"]
@@ -66,12 +75,14 @@ def headline_figure(df: pd.DataFrame, path: Path) -> Path:
     width = 0.8 / max(1, len(learners))
     for j, method in enumerate(learners):
         colour = colour_of(method) or f"C{j}"
+        labelled = False  # the legend entry on the first world the method has a bar in
         for i, env in enumerate(envs):
             p = team[(team["env"] == env) & (team["series"] == method)]
             if p.empty:
                 continue
             x = i + (j - (len(learners) - 1) / 2) * width
-            left.bar(x, p["mean"].iloc[0], width * 0.9, color=colour, alpha=0.6, label=label_of(method) if i == 0 else None)
+            left.bar(x, p["mean"].iloc[0], width * 0.9, color=colour, alpha=0.6, label=None if labelled else label_of(method))
+            labelled = True
             left.errorbar(x, p["mean"].iloc[0], yerr=p["half"].iloc[0], color="black", capsize=3)
             dots = seeds[(seeds["env"] == env) & (seeds["method"] == method)]["return"]
             left.scatter(np.full(len(dots), x), dots, s=9, color="black", zorder=3)
@@ -83,7 +94,7 @@ def headline_figure(df: pd.DataFrame, path: Path) -> Path:
                         label=label_of(method) if n == 0 else None)
     left.set_xticks(range(len(envs)), [e.upper() for e in envs])
     left.set_ylabel("team return, test worlds (mean over seeds, 95 % CI)")
-    left.legend(fontsize=7, loc="lower right")
+    legend_beside(left, fontsize=7)
     left.grid(alpha=0.3, axis="y")
     agents = points[points["panel"] == "agent"]
     slots = list(dict.fromkeys(agents["x"]))
@@ -100,13 +111,9 @@ def headline_figure(df: pd.DataFrame, path: Path) -> Path:
                            label="paper, Fig. 4: leader 400–450")
     right.set_xticks(range(len(slots)), [s + (" (leader)" if s == slots[-1] else "") for s in slots])
     right.set_ylabel("agent's return, POMDP test worlds")
-    right.legend(fontsize=7)
+    legend_beside(right, fontsize=7)
     right.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    points.to_csv(path.with_suffix(".csv"), index=False, float_format="%.6g")
-    return path
+    return fig
 
 
 def episodes(folders: list[Path]) -> pd.DataFrame:

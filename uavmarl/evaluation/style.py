@@ -14,16 +14,17 @@ def legend_beside(ax, *, fontsize: int = 8):
 
 
 def legend_problems(fig) -> list[str]:
-    """What is wrong with ``fig``'s legends: an axes whose labelled series are not all in its
-    legend, or a legend that overlaps its axes' data area. Empty: nothing."""
+    """What is wrong with ``fig``'s legends: a labelled series of an axes that no legend of the
+    figure lists (panels that share their series may share one legend), or a legend that overlaps
+    any axes' data area. Empty: nothing."""
     fig.canvas.draw()
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    shown = {t.get_text() for legend in legends for t in legend.get_texts()}
     out = []
     for i, ax in enumerate(fig.axes):
-        labels = set(ax.get_legend_handles_labels()[1])
-        legend = ax.get_legend()
-        shown = {t.get_text() for t in legend.get_texts()} if legend is not None else set()
-        if labels - shown:
-            out.append(f"axes {i}: {sorted(labels - shown)} drawn but not in its legend")
-        if legend is not None and legend.get_window_extent().overlaps(ax.get_window_extent()):
-            out.append(f"axes {i}: the legend covers the data area")
+        missing = set(ax.get_legend_handles_labels()[1]) - shown
+        if missing:
+            out.append(f"axes {i}: {sorted(missing)} drawn but in no legend")
+        if any(legend.get_window_extent().overlaps(ax.get_window_extent()) for legend in legends):
+            out.append(f"axes {i}: a legend covers the data area")
     return out
