@@ -384,3 +384,18 @@ def test_the_intervals_match_hand_computed_t_intervals():
     assert paired_ci95(a[:3], b) == pytest.approx(mean_ci95(d))
     assert mean_ci95([5.0]) == (5.0, 0.0) and mean_ci95([2.0, 2.0]) == (2.0, 0.0)
     assert math.isnan(welch_ci95([1.0], b)[1]) and welch_ci95([1.0, 1.0], [3.0, 3.0]) == (-2.0, 0.0)
+
+
+def test_a_reference_policys_line_is_in_both_panels_of_a_curve(tmp_path):
+    """A reference policy logs its greedy episodes only; its level is the line of the training panel
+    too (the same policy explores nothing)."""
+    from matplotlib.figure import Figure
+
+    from uavmarl.evaluation.curves import plot_lines
+
+    oracle = Run(tmp_path, "planner", "pomdp", 0, {"eval/return": {0: 1100.0, 64: 1110.0}}, algorithm="planner")
+    for name in ("eval/return", "train/return"):
+        ax = Figure().subplots()
+        assert plot_lines(ax, {"planner": [oracle]}, name, "pomdp", [])
+        (line,) = ax.get_lines()
+        assert list(line.get_ydata()) == [1105.0, 1105.0]
