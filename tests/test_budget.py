@@ -68,11 +68,11 @@ def test_the_table_sets_the_methods_side_by_side_at_the_shortest_and_at_proposed
     assert set(rows) == {"Comp1", "Proposed"}  # the reference does not train
     assert "evaluation return at 0.1 min | evaluation return at 0.5 min |" in side  # Comp1's 4 s, Proposed's 30 s
     comp1, proposed = rows["Comp1"], rows["Proposed"]
-    assert comp1[1:5] == ["2", "400", "0.1 (0.1–0.1)", "100"] and proposed[3] == "0.5 (0.5–0.5)"
+    assert comp1[1:6] == ["2", "fp32", "400", "0.1 (0.1–0.1)", "100"] and proposed[4] == "0.5 (0.5–0.5)"
     # at 4 s: Comp1 at its end (700 and 701), Proposed before its first iteration (the untrained 500)
-    assert comp1[6].startswith("700") and proposed[6] == "500 ± 0"
-    assert proposed[7].startswith("700") and comp1[7].startswith("700")  # at 30 s both at their end: 700 and 701
-    assert proposed[5].startswith("901 ± ")  # the test worlds: 900 and 902 over seeds
+    assert comp1[7].startswith("700") and proposed[7] == "500 ± 0"
+    assert proposed[8].startswith("700") and comp1[8].startswith("700")  # at 30 s both at their end: 700 and 701
+    assert proposed[6].startswith("901 ± ")  # the test worlds: 900 and 902 over seeds
     assert [line.split(" | ")[0] for line in against.splitlines()[2:]] == ["| Comp1"]  # then each against Proposed
     assert budget.render(pd.DataFrame(columns=["method"])).startswith("(no run")
 
@@ -108,4 +108,4 @@ def test_the_budget_command_prints_the_table_and_draws_the_figure(folder, tmp_pa
     png = tmp_path / "fig.png"
     assert run_script("results", "budget", str(folder), "--figure", str(png)) == 0
     printed = capsys.readouterr().out
-    assert "| Comp1 | 2 | 400 |" in printed and f"figure: {png}" in printed and png.is_file()
+    assert "| Comp1 | 2 | fp32 | 400 |" in printed and f"figure: {png}" in printed and png.is_file()

@@ -53,7 +53,8 @@ def clock(run: Run, steps_per_episode: int) -> dict[int, float]:
 def runs_table(folders) -> pd.DataFrame:
     """One row per run of a learning method in the results ``folders`` (their results table,
     :func:`uavmarl.evaluation.tables.load`; the references, which do not train, left out): ``method``,
-    ``seed``, ``run``, ``frames``, ``seconds``, ``fps``, ``test`` (return) and ``curve``
+    ``seed``, ``run``, ``frames``, ``seconds``, ``fps``, ``precision`` (``trainer.precision``; fp32 for
+    a run made before it, and for BenchMARL's, which run in float32), ``test`` (return) and ``curve``
     (``[(frames, seconds, eval return)]``)."""
     folders = [Path(f) for f in folders]
     tests = per_run(tables.load(*folders)).set_index("run")
@@ -76,8 +77,9 @@ def runs_table(folders) -> pd.DataFrame:
             frames = (run.trained if episodes is None else int(episodes)) * T
             rows.append(dict(method=tests.loc[name, "method"], seed=int(tests.loc[name, "seed"]), run=name, frames=frames,
                              seconds=seconds, fps=frames / seconds if seconds > 0 else math.nan,
+                             precision=str(cfg.trainer.get("precision") or "fp32"),
                              test=float(tests.loc[name, "return"]), curve=curve))
-    return pd.DataFrame(rows, columns=["method", "seed", "run", "frames", "seconds", "fps", "test", "curve"])
+    return pd.DataFrame(rows, columns=["method", "seed", "run", "frames", "seconds", "fps", "precision", "test", "curve"])
 
 
 def at_time(curve: list[tuple], seconds: float) -> float:
@@ -103,10 +105,10 @@ def render(runs: pd.DataFrame, reference: str = REFERENCE) -> str:
     for m in method_order(runs["method"]):
         r = runs[runs["method"] == m]
         minutes = r["seconds"] / 60
-        rows.append([label_of(m), str(len(r)), f"{r['frames'].median():,.0f}",
+        rows.append([label_of(m), str(len(r)), ", ".join(sorted(set(r["precision"]))), f"{r['frames'].median():,.0f}",
                      f"{minutes.median():.1f} ({minutes.min():.1f}–{minutes.max():.1f})", f"{r['fps'].median():,.0f}",
                      mean_pm(r["test"])] + [mean_pm([at_time(c, t) for c in r["curve"]]) for t in times])
-    head = ["method", "seeds", "frames", "training minutes, median (range)", "frames/s", "return on the test worlds"]
+    head = ["method", "seeds", "precision", "frames", "training minutes, median (range)", "frames/s", "return on the test worlds"]
     head += [f"evaluation return at {t / 60:.1f} min" for t in times]
     return "\n".join(markdown(head, rows) + [""] + differences(runs, reference)) + "\n"
 
