@@ -277,20 +277,26 @@ def test_extending_episodes_continues_the_run(reference, finished, tmp_path):
     assert len(buffer_contents(finished)) == 8 * NUM_ENVS * 8  # the buffer was kept, not restarted
 
 
+def cut_at_4_and_resumed(tmp_path, monkeypatch, *overrides: str) -> tuple[Path, Path]:
+    """``(run, reference)``: a run of ``overrides`` cut after iteration 4 and resumed, and the same
+    run never interrupted; asserted the same run value for value."""
+    ref = tmp_path / "ref"
+    train(compose_cfg(*overrides), ref)
+    run_dir = tmp_path / "cut"
+    crash_in(monkeypatch, "save_checkpoint", 4, lambda real, state, path: real(state, path))
+    with pytest.raises(KeyboardInterrupt):
+        train(compose_cfg(*overrides), run_dir)
+    monkeypatch.undo()
+    train(compose_cfg(*overrides, f"resume={run_dir}"), tmp_path / "unused")
+    assert_same_run(run_dir, ref)
+    return run_dir, ref
+
+
 @pytest.mark.slow
 def test_prioritized_replay_resumes_exactly(tmp_path, monkeypatch):
     """With prioritized replay the priorities travel with the buffer: a run cut after iteration 4
     and resumed is the uninterrupted one, priorities included."""
-    per = "trainer.priority_alpha=0.6"
-    ref = tmp_path / "ref"
-    train(compose_cfg(per), ref)
-    run_dir = tmp_path / "cut"
-    crash_in(monkeypatch, "save_checkpoint", 4, lambda real, state, path: real(state, path))
-    with pytest.raises(KeyboardInterrupt):
-        train(compose_cfg(per), run_dir)
-    monkeypatch.undo()
-    train(compose_cfg(per, f"resume={run_dir}"), tmp_path / "unused")
-    assert_same_run(run_dir, ref)
+    run_dir, ref = cut_at_4_and_resumed(tmp_path, monkeypatch, "trainer.priority_alpha=0.6")
 
     def priorities(d: Path) -> torch.Tensor:
         return torch.load(d / "checkpoints" / checkpoint(d)["buffer"], weights_only=True)["_sampler"]["priority"]
@@ -303,17 +309,8 @@ def test_prioritized_replay_resumes_exactly(tmp_path, monkeypatch):
 @pytest.mark.skipif(not fast_bf16("cpu"), reason="this CPU has no fast bfloat16")
 def test_a_bf16_run_resumes_exactly(tmp_path, monkeypatch):
     """bfloat16 autocast on a CPU is deterministic: a bf16 run cut after iteration 4 and resumed is
-    the uninterrupted bf16 run, value for value (docs/model.md, "Precision")."""
-    bf16 = "trainer.precision=bf16"
-    ref = tmp_path / "ref"
-    train(compose_cfg(bf16), ref)
-    run_dir = tmp_path / "cut"
-    crash_in(monkeypatch, "save_checkpoint", 4, lambda real, state, path: real(state, path))
-    with pytest.raises(KeyboardInterrupt):
-        train(compose_cfg(bf16), run_dir)
-    monkeypatch.undo()
-    train(compose_cfg(bf16, f"resume={run_dir}"), tmp_path / "unused")
-    assert_same_run(run_dir, ref)
+    the uninterrupted bf16 run, value for value (docs/model.md, "Choices where the paper is silent")."""
+    cut_at_4_and_resumed(tmp_path, monkeypatch, "trainer.precision=bf16")
 
 
 @pytest.mark.parametrize("content", [b"PK\x03\x04 cut short", b"not a checkpoint"])

@@ -5,6 +5,7 @@ before/after pair is measured side by side in one run. Standard library only, an
 versions when asked for."""
 from __future__ import annotations
 
+import argparse
 import os
 import platform
 import shlex
@@ -71,3 +72,21 @@ def result_of(proc: subprocess.Popen, what: str, marker: str = "RESULT ") -> str
     if proc.returncode != 0 or not lines:
         raise RuntimeError(f"benchmark of {what} failed (exit status {proc.returncode}):\n{err[-3000:]}")
     return lines[-1][len(marker):]
+
+
+def timing_args(argv: list[str], description: str, methods: list[str], *, out: Path, methods_help: str,
+                steps_help: str) -> argparse.Namespace:
+    """The options of a benchmark that times steps of methods in rounds (``critics``, ``precision``):
+    ``--methods``, ``--updates`` timed steps per round after ``--warmup``, ``--rounds``, ``--threads``,
+    ``--out``; checked."""
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--methods", nargs="+", default=methods, help=methods_help)
+    p.add_argument("--updates", type=int, default=20, help=steps_help)
+    p.add_argument("--warmup", type=int, default=3)
+    p.add_argument("--rounds", type=int, default=3)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--out", type=Path, default=out)
+    args = p.parse_args(argv)
+    if min(args.updates, args.rounds) < 1 or args.warmup < 0:
+        p.error("--updates and --rounds must be at least 1, --warmup at least 0")
+    return args

@@ -13,7 +13,6 @@ the first method. The table goes between its markers in docs/benchmarks.md.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import time
@@ -89,16 +88,8 @@ def ms_per_update(method, sample, n: int) -> float:
 
 
 def main(argv: list[str]) -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--methods", nargs="+", default=METHODS, help="method configs; the first is the reference")
-    p.add_argument("--updates", type=int, default=20, help="timed gradient steps per method per round")
-    p.add_argument("--warmup", type=int, default=3)
-    p.add_argument("--rounds", type=int, default=3)
-    p.add_argument("--threads", type=int, default=1)
-    p.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmarks.md")
-    args = p.parse_args(argv)
-    if min(args.updates, args.rounds) < 1 or args.warmup < 0:
-        p.error("--updates and --rounds must be at least 1, --warmup at least 0")
+    args = bench.timing_args(argv, __doc__.splitlines()[0], METHODS, out=ROOT / "docs" / "benchmarks.md",
+                             methods_help="method configs; the first is the reference", steps_help="timed gradient steps per method per round")
     torch.set_num_threads(args.threads)
     load_before = os.getloadavg()[0]
     built = {m: build(m, args.threads) for m in args.methods}
