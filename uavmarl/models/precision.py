@@ -1,4 +1,5 @@
-"""``trainer.precision``: the networks' forward passes in bfloat16 autocast (docs/model.md, "Choices where the paper is silent or differs").
+"""``trainer.precision``: the networks' forward passes in bfloat16 autocast (docs/model.md,
+"Choices where the paper is silent or differs").
 
 Under ``bf16`` every forward pass of a method's networks (collection, the loss, evaluation) runs
 inside ``torch.autocast(dtype=torch.bfloat16)``: the matrix products compute in bfloat16, while the
