@@ -235,8 +235,9 @@ def _iterations(cfg, setup, budget: Budget, collector, buffer, logger: RunLogger
             _checkpoint(run, buffer, logger, dict(iteration=it, episodes=episodes, method=method.state_dict(),
                                                   train_s=train_s, wall_s=budget.wall_s, **generators(env, eval_env),
                                                   config=OmegaConf.to_yaml(cfg)), t.checkpoint_buffer)
+        left = {} if budget.seconds is None else {"left": f"{max(0.0, budget.seconds - budget.wall_s) / 60:.1f} min"}
         bar.set_postfix({"return": f"{metrics['train/return']:.0f}", "tau": f"{metrics['train/support_rate']:.2f}",
-                         "eval": f"{last_eval:.0f}", "fps": f"{metrics['time/fps']:.0f}"})
+                         "eval": f"{last_eval:.0f}", "fps": f"{metrics['time/fps']:.0f}", **left})
         bar.update(1)
         if last:
             break
