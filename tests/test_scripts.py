@@ -68,8 +68,9 @@ SMALL = ["trainer.batch_size=16", "trainer.updates_per_batch=2", "trainer.final_
 
 
 @pytest.mark.parametrize("mode,marker,row", [
-    (["--methods", "comp1", "--iterations", "1", "--no-compile", "num_envs=4", "env.n_ues=5", "env.n_agents=2"],
-     "train-benchmark", "| comp1 | eager |"),
+    (["--methods", "comp1", "--iterations", "1", "--no-compile", "num_envs=4", "env.n_ues=5", "env.n_agents=2",
+      "--variant", "bf16", "trainer.precision=bf16"],
+     "train-benchmark", "| comp1 | bf16 |"),
     (["--to-quality", "1", "1e9", "--methods", "comp1", "--parallel", "num_envs=4", "env.n_ues=5", "env.n_agents=2",
       "trainer.episodes=8", "trainer.eval_every=1", "trainer.warmup_episodes=4", "--seeds", "3", "4",
       "--variant", "g05", "method.gamma=0.5"],

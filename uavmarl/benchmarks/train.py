@@ -5,6 +5,7 @@ validation worlds first reaches each target.
 
     python scripts/bench.py train --methods proposed --baseline-src /tmp/uavmarl-296353a
     python scripts/bench.py train --methods proposed comp1 comp2 --repeats 3 trainer.updates_per_batch=32
+    python scripts/bench.py train --methods proposed comp1 --repeats 2 --threads 1 --variant bf16 trainer.precision=bf16
     python scripts/bench.py train --to-quality 950 1000 --methods proposed --baseline-src /tmp/main --parallel --threads 1
     python scripts/bench.py train --to-quality 950 1000 --methods proposed --variant eps02 method.eps_anneal_fraction=0.2
     python scripts/bench.py train --to-quality 950 1000 --methods proposed --seeds 100 101 --parallel --threads 1 \
@@ -211,7 +212,7 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--parallel", action="store_true", help="run a repeat's variants at once (--to-quality)")
     p.add_argument("--seeds", type=int, nargs="+", help="--to-quality: one repeat per seed (instead of --repeats of the config's seed)")
     p.add_argument("--variant", nargs="+", action="append", default=[], metavar=("LABEL", "OVERRIDE"),
-                   help="--to-quality: also this tree with these Hydra overrides, labelled LABEL (repeatable; "
+                   help="also this tree with these Hydra overrides, labelled LABEL (repeatable; "
                         "the overrides of every variant go before the first --variant)")
     p.add_argument("--agents", type=int, nargs="+", help="the cost over these M and --ues N instead (this tree, the first method)")
     p.add_argument("--ues", type=int, nargs="+", default=[25, 50, 100, 200])
@@ -222,13 +223,14 @@ def _parse(argv: list[str]) -> argparse.Namespace:
         p.error("--iterations and --repeats must be at least 1")
     if args.baseline_src is not None and not (args.baseline_src / "uavmarl").is_dir():
         p.error(f"--baseline-src {args.baseline_src} holds no uavmarl package")
-    if (args.variant or args.seeds) and not args.to_quality:
-        p.error("--variant and --seeds are for --to-quality runs")
+    if args.seeds and not args.to_quality:
+        p.error("--seeds is for --to-quality runs")
     if any(len(v) < 2 for v in args.variant):
         p.error("each --variant needs a label and at least one override: --variant LABEL KEY=VALUE ...")
-    labels = ["this tree", *([args.baseline_label] if args.baseline_src else []), *(v[0] for v in args.variant)]
-    if args.to_quality and len(set(labels)) < len(labels):
-        p.error("the variants need labels of their own: \"this tree\", --baseline-label and each --variant")
+    own = ["this tree"] if args.to_quality else ["eager", *([] if args.no_compile else ["compiled"])]
+    labels = [*own, *([args.baseline_label] if args.baseline_src else []), *(v[0] for v in args.variant)]
+    if len(set(labels)) < len(labels):
+        p.error(f"the variants need labels of their own: {', '.join(own)}, --baseline-label and each --variant")
     return args
 
 
@@ -286,6 +288,7 @@ def main(argv: list[str]) -> None:
         variants.append(("eager", ROOT, [*common, "trainer.final_eval_envs=0", "trainer.compile=false"]))
         if not args.no_compile:
             variants.append(("compiled", ROOT, [*common, "trainer.final_eval_envs=0", "trainer.compile=true"]))
+        variants += [(label, ROOT, [*common, "trainer.final_eval_envs=0", *ov]) for label, *ov in args.variant]
         mode, (head, rows) = "throughput", throughput(args, variants)
     print("\n".join(head + rows))
     start, end, title, note = MODES[mode]
