@@ -44,6 +44,7 @@ from uavmarl.evaluation.figures import episode_figures
 from uavmarl.evaluation.records import VIEWS, evaluate
 from uavmarl.evaluation.report import commits, write_report
 from uavmarl.evaluation.runs import scan_runs
+from uavmarl.evaluation.views import select
 from uavmarl.notices import one_line_warnings
 from uavmarl.run_dir import RunDir
 from uavmarl.schema.run import AUTO, check_num_threads
@@ -84,7 +85,7 @@ def _score(run, *, episodes: int, seed: int, device: str):
     own = RunDir(run.path)
     if not own.last_checkpoint.exists() and own.episodes.exists() and own.steps.exists():
         table, steps = pd.read_csv(own.episodes), pd.read_csv(own.steps)
-        played = table[(table["view"] == "real") & (table["policy"] == "trained")]
+        played = select(table)
         worlds, seeds = played["episode"].nunique(), sorted(set(played["worlds_seed"]))
         if seeds != [seed] or worlds != episodes:
             return None, (f"its own episodes.csv holds {worlds} worlds of seed {', '.join(map(str, seeds))}, "
@@ -104,7 +105,7 @@ def _keep(run, out: Path, table: pd.DataFrame, steps: pd.DataFrame) -> float:
             shutil.copy2(run.path / name, out / name)
     table.to_csv(out / RunDir.EPISODES, index=False, float_format="%.6g")
     steps.to_csv(out / RunDir.STEPS, index=False, float_format="%.6g")
-    return table[(table["view"] == "real") & (table["policy"] == "trained")]["return"].mean()
+    return select(table)["return"].mean()
 
 
 def _threads(text: str) -> int | str:

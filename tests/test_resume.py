@@ -27,6 +27,7 @@ import uavmarl.training.loop as loop
 from uavmarl.models.precision import fast_bf16
 from uavmarl.training import train
 from uavmarl.training.buffer_codec import unpack
+from uavmarl.training.resume import _flatten as leaves  # the dotted leaves of a nested dict
 
 NUM_ENVS, EPISODES, ITERATIONS = 4, 24, 6
 TINY = [
@@ -50,14 +51,6 @@ def metric_rows(run_dir: Path) -> list[list[str]]:
 
 def checkpoint(run_dir: Path) -> dict:
     return torch.load(run_dir / "checkpoints" / "last.pt", map_location="cpu", weights_only=True)
-
-
-def leaves(node, prefix: str = ""):
-    for k, v in node.items():
-        if isinstance(v, dict):
-            yield from leaves(v, f"{prefix}{k}.")
-        else:
-            yield f"{prefix}{k}", v
 
 
 def tb_scalars(run_dir: Path) -> dict[str, list[tuple[int, float]]]:
