@@ -125,8 +125,9 @@ def test_a_module_that_does_not_register_its_algorithm_is_one_line(user_folder):
 
 def test_a_missing_module_names_the_field(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(ValueError, match=r"^method.module: cannot import 'nowhere/x.py': FileNotFoundError"):
-        ensure_registered({"algorithm": "toy_q", "module": "nowhere/x.py"})
+    for algorithm in ("toy_q", "iql"):  # a module named beside a shipped algorithm is imported too
+        with pytest.raises(ValueError, match=r"^method.module: cannot import 'nowhere/x.py': FileNotFoundError"):
+            ensure_registered({"algorithm": algorithm, "module": "nowhere/x.py"})
     assert "toy_q" not in METHODS
 
 

@@ -188,17 +188,22 @@ def load_module(spec: str):
     return importlib.import_module(spec)
 
 
+_LOADED: set[str] = set()  # the modules ensure_registered has imported in this process
+
+
 def ensure_registered(node) -> None:
-    """Import ``node.module`` where ``node.algorithm`` is not registered yet; ``ValueError`` naming
-    ``method.module`` if it cannot be imported or registers no such algorithm."""
+    """Import ``node.module`` (once per process) where one is named; ``ValueError`` naming
+    ``method.module`` if it cannot be imported or ``node.algorithm`` is still not registered."""
     algorithm = node.get("algorithm") if hasattr(node, "get") else None
     module = node.get("module") if hasattr(node, "get") else None
-    if algorithm in METHODS or not module:
+    if not module:
         return
-    try:
-        load_module(str(module))
-    except Exception as err:  # the user's module: any error of its import is theirs to see
-        MethodConfig.fail("module", f"cannot import {module!r}: {type(err).__name__}: {err}")
+    if str(module) not in _LOADED:
+        try:
+            load_module(str(module))
+        except Exception as err:  # the user's module: any error of its import is theirs to see
+            MethodConfig.fail("module", f"cannot import {module!r}: {type(err).__name__}: {err}")
+        _LOADED.add(str(module))
     if algorithm not in METHODS:
         MethodConfig.fail("module", f"{module!r} registers no algorithm {algorithm!r} (it should end with "
                                     f"uavmarl.schema.register({algorithm!r}, <its config class>))")
