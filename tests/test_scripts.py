@@ -89,14 +89,20 @@ def test_benchmark_train_writes_its_section(tmp_path, mode, marker, row):
         assert text.count("(2/2)") == text.count("(0/2)") == 2 and out.count("comp1 g05: final") == 2
 
 
-@pytest.mark.parametrize("args", [["--variant", "g05", "method.gamma=0.5"],  # without --to-quality
-                                  ["--to-quality", "1", "--variant", "g05"],  # no override
-                                  ["--to-quality", "1", "--variant", "this tree", "method.gamma=0.5"],  # a taken label
-                                  ["--seeds", "1", "2"]])  # without --to-quality
+@pytest.mark.parametrize("args,said", [
+    (["--variant", "g05", "method.gamma=0.5"], "--variant g05: Could not override 'method.gamma'"),  # no such key
+    (["--variant", "bf", "trainer.precision=fp64"], "--variant bf: trainer.precision: must be one of"),  # the schema's word
+    (["trainer.episodes=-5"], "the overrides: trainer.episodes: must be >= 1, got -5"),  # every variant's
+    (["--to-quality", "1", "--variant", "g05"], "each --variant needs a label and at least one override"),
+    (["--to-quality", "1", "--variant", "this tree", "method.gamma=0.5"], "the variants need labels of their own"),
+    (["--seeds", "1", "2"], "--seeds is for --to-quality runs")])
 @pytest.mark.slow
-def test_benchmark_train_refuses_a_bad_variant(args):
-    proc = subprocess.run([sys.executable, "scripts/bench.py", "train", *args], cwd=REPO, capture_output=True, text=True)
-    assert proc.returncode == 2 and "--variant" in proc.stderr
+def test_benchmark_train_refuses_a_bad_variant_before_any_run(args, said, tmp_path):
+    out = tmp_path / "bench.md"
+    proc = subprocess.run([sys.executable, "scripts/bench.py", "train", "--out", str(out), *args], cwd=REPO,
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and said in proc.stderr.strip().splitlines()[-1] and "frames/s" not in proc.stdout
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("args,rc", [([], 2), (["--help"], 0), (["speed"], 2)], ids=["none", "help", "unknown"])

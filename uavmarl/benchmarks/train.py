@@ -231,7 +231,24 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     labels = [*own, *([args.baseline_label] if args.baseline_src else []), *(v[0] for v in args.variant)]
     if len(set(labels)) < len(labels):
         p.error(f"the variants need labels of their own: {', '.join(own)}, --baseline-label and each --variant")
+    for label, *overrides in [["the overrides"], *args.variant]:
+        problem = _refused(args.methods, [*args.overrides, *overrides])
+        if problem:
+            p.error(f"{label if label == 'the overrides' else '--variant ' + label}: {problem}")
     return args
+
+
+def _refused(methods: list[str], overrides: list[str]) -> str | None:
+    """The first line of what this tree's Hydra or schema says to ``overrides`` for any of ``methods``, or None."""
+    from hydra import compose, initialize_config_dir  # here: the timed runs import them in their own process
+    from uavmarl.training.config import validate_train_config
+    for method in methods:
+        try:
+            with initialize_config_dir(config_dir=str(ROOT / "configs"), version_base=None):
+                validate_train_config(compose("config", overrides=[f"method={method}", *overrides]))
+        except Exception as err:  # noqa: BLE001 - whatever Hydra or the schema refuses, said in one line
+            return str(err).strip().splitlines()[0]
+    return None
 
 
 def throughput(args, variants: list) -> tuple[list[str], list[str]]:
