@@ -9,7 +9,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import scipy.stats
-from repo import run_script
+from omegaconf import OmegaConf
+from repo import recorded, run_script
 
 from uavmarl.evaluation import budget
 
@@ -21,8 +22,9 @@ def run_folder(root: Path, method: str, seed: int, *, algorithm: str, fps: float
     20 episodes (200 frames) at ``fps`` or a hand-given ``time/train_s``; two test episodes of mean ``test``."""
     d = root / f"{method}_seed{seed}"
     d.mkdir(parents=True)
-    (d / "config.yaml").write_text(f"seed: {seed}\nenv:\n  name: pomdp\n  episode_steps: {T}\nmethod:\n  name: {method}\n"
-                                   f"  algorithm: {algorithm}\ntrainer:\n  episodes: {EPISODES}\n")
+    cfg = OmegaConf.merge(recorded(method), {"seed": seed, "env": {"episode_steps": T}, "method": {"algorithm": algorithm},
+                                             "trainer": {"episodes": EPISODES}})
+    (d / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
     lines = ["step,name,value", "0,eval/return,500"]
     for step in (20, 40):
         lines.append(f"{step},eval/return,{500 + 5 * step + seed}")

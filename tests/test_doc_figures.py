@@ -51,10 +51,10 @@ def drawn(name: str):
 
 @pytest.mark.parametrize("name", list(doc_figures.DOC_FIGURES))
 def test_each_figures_legends_list_every_series_drawn_and_cover_no_data(name):
-    from uavmarl.evaluation.style import legend_problems
+    from uavmarl.evaluation.style import figure_problems
 
     fig = drawn(name)
-    assert legend_problems(fig) == []
+    assert figure_problems(fig) == []
     series = {label for ax in fig.axes for label in ax.get_legend_handles_labels()[1]}
     assert len(series) >= 4
 
@@ -69,7 +69,7 @@ def test_a_legend_over_the_data_or_missing_a_series_is_a_problem():
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from uavmarl.evaluation.style import legend_beside, legend_problems
+    from uavmarl.evaluation.style import figure_problems, legend_beside
 
     fig = Figure(layout="constrained")
     FigureCanvasAgg(fig)
@@ -79,4 +79,25 @@ def test_a_legend_over_the_data_or_missing_a_series_is_a_problem():
         ax.plot([0, 1], [1, 0], label=names[1])
     inside.legend([inside.lines[0]], ["a"], loc="center")  # over the data, and without "b"
     legend_beside(beside)
-    assert legend_problems(fig) == ["axes 0: ['b'] drawn but in no legend", "axes 0: a legend covers the data area"]
+    assert figure_problems(fig) == ["axes 0: ['b'] drawn but in no legend", "axes 0: a legend covers the data area"]
+
+
+def test_series_in_colours_a_colour_blind_reader_confuses_are_a_problem():
+    """Tol's rose-pink and teal are far apart for normal vision and close for a deuteranope; a bar's
+    colour counts as a line's; one colour given twice is one colour; Okabe-Ito's first four are apart."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from uavmarl.evaluation.style import PALETTE, confusable, figure_problems, legend_beside
+
+    said = confusable(["#CC79A7", "#44AA99"])
+    assert len(said) == 1 and said[0].startswith("#CC79A7 ~ #44AA99 (deuteranopia, ΔE ")
+    assert confusable(["#0072B2", "#0072B2"]) == [] and confusable(PALETTE[:4]) == []
+    fig = Figure(layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    ax.plot([0, 1], [0, 1], color="#44AA99", label="teal")
+    ax.bar([0.5], [0.5], color="#999999", label="grey")
+    legend_beside(ax)
+    assert [p.split(" (")[0] for p in figure_problems(fig)] == ["axes 0: colours #44aa99 ~ #999999"] * 2
+    assert len(PALETTE) == len(set(PALETTE))

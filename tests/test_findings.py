@@ -2,7 +2,7 @@
 full views print, and the map's verdict applies the science's aim (+20, the paired interval above 0)."""
 from __future__ import annotations
 
-from repo import REPO
+from repo import REPO, remember
 
 from uavmarl.evaluation import budget, doc_figures, findings, observability
 from uavmarl.evaluation.observability import Difference
@@ -26,6 +26,7 @@ def test_the_map_line_takes_the_best_method_per_radius_and_applies_the_aim(monke
 
     monkeypatch.setattr(observability, "against_best", fake)
     monkeypatch.setattr(findings.tables, "load", lambda *folders: None)
+    remember(*((m, "pomdp") for m in ("proposed_heard", "comp2_heard", "broadcast_heard", "ctde_dnn")))
     line = findings.map_verdict(RESULTS)
     assert "1,400 m: Proposed (A: heard) − CTDE-DNN +25 ± 10; 2,100 m: Broadcast (A: heard) − CTDE-DNN +30 ± 40" in line
     assert line.endswith("is met at 1,400 m.")

@@ -9,14 +9,16 @@ import pandas as pd
 import pytest
 import scipy.stats
 from PIL import Image
+from repo import remember
 
 from uavmarl.evaluation import observability as obs
 
 
-def test_the_radius_of_each_scenario_comes_from_its_file():
+def test_the_radius_of_each_scenario_comes_from_its_runs():
+    remember(*(("ctde_dnn", e) for e in ("pomdp_r700", "pomdp_r1000", "pomdp_r1400", "pomdp", "fomdp")))
     assert [obs.radius_of(e) for e in ("pomdp_r700", "pomdp_r1000", "pomdp_r1400", "pomdp")] == [700.0, 1000.0, 1400.0, 2100.0]
     assert math.isinf(obs.radius_of("fomdp")) and obs.radius_text(math.inf) == "full" and obs.radius_text(1000.0) == "1,000 m"
-    with pytest.raises(ValueError, match="not a named scenario"):
+    with pytest.raises(ValueError, match="no run read records the visibility radius"):
         obs.radius_of("pomdp+obs_radius_m=700.0")
 
 
@@ -45,6 +47,7 @@ def test_a_verdict_says_level_only_with_its_bound(mean, half, seeds, verdict):
 
 def _table() -> pd.DataFrame:
     """Two scenarios x two methods x three seeds x two worlds; the shuffled view costs Proposed 10 %."""
+    remember(*((m, e) for m in ("proposed_all", "ctde_dnn_all", "ctde_dnn") for e in ("pomdp_r700", "fomdp")))
     rows = []
     for env, base in (("pomdp_r700", 800.0), ("fomdp", 900.0)):
         for method, gain in (("proposed_all", 30.0), ("ctde_dnn_all", 0.0)):

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from repo import REPO
+from omegaconf import OmegaConf
+from repo import REPO, recorded, remember
 
 from uavmarl.evaluation import aggregates, claims, curves, paper, report, tables
 from uavmarl.evaluation.runs import Run, load_run, scan_runs
@@ -56,8 +57,9 @@ def fake_run(root: Path, env: str, method: str, seed: int, *, episodes: int = 40
     (eval also at step 0); values are simple functions of step and seed."""
     d = root / f"{env}_{method}_{seed}"
     d.mkdir(parents=True)
-    (d / "config.yaml").write_text(f"seed: {seed}\nenv:\n  name: {env}\nmethod:\n  name: {method}\n"
-                                   f"  algorithm: {ALGORITHM_OF[method]}\ntrainer:\n  episodes: {episodes}\n")
+    cfg = OmegaConf.merge(recorded(method, env), {"seed": seed, "method": {"algorithm": ALGORITHM_OF[method]},
+                                                  "trainer": {"episodes": episodes}})
+    (d / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
     names = [*QUANTITIES, *(f"return_agent{m}" for m in range(n_agents))]
     lines = ["step,name,value"]
     for src, ss in (("eval", (0, *steps)), ("train", steps)):
@@ -346,6 +348,7 @@ def test_claim_verdicts_against_hand_computations():
 
 
 def test_claims_tested_only_where_the_sweep_has_both_methods():
+    remember(("proposed", "pomdp"), ("comp1", "pomdp"))
     df = pd.DataFrame([{"env": "pomdp", "method": m, "seed": i, "run": f"{m}_{i}", "view": "real", "return": v, "support_rate": 0.5}
                        for m, values in (("proposed", [3.0, 4.0]), ("comp1", [1.0, 2.0])) for i, v in enumerate(values)]
                       + [{"env": "fomdp", "method": "proposed", "seed": 0, "run": "f", "view": "real", "return": 5.0, "support_rate": 0.5}])

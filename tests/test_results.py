@@ -22,8 +22,8 @@ from tensordict import TensorDict
 
 from uavmarl.envs import UAVBSEnv
 from uavmarl.evaluation import paper, tables
-from uavmarl.evaluation.curves import label_of
 from uavmarl.evaluation.records import VIEWS, LeaderViewPolicy, episode_rows, evaluate, leader_view, play
+from uavmarl.evaluation.shown import label_of
 from uavmarl.provenance import provenance
 from uavmarl.run_dir import RunDir
 from uavmarl.training import train
@@ -334,8 +334,8 @@ def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path, capsys
     def benchmarl_run(name: str, worlds_seed: int, views=("real",)) -> None:
         d = tmp_path / "sweep" / name
         d.mkdir(parents=True)
-        (d / "config.yaml").write_text("seed: 3\nenv:\n  name: pomdp\nmethod:\n  name: benchmarl_mappo\n  framework: benchmarl\n"
-                                       "trainer:\n  episodes: 16\n")
+        (d / "config.yaml").write_text("seed: 3\nenv:\n  name: pomdp\n  obs_radius_m: 2100\nmethod:\n  name: benchmarl_mappo\n"
+                                       "  label: MAPPO as run\n  color: '#332288'\n  framework: benchmarl\ntrainer:\n  episodes: 16\n")
         (d / "metrics.csv").write_text("step,name,value\n8,train/return,1\n16,train/return,2\n")
         labels = dict(policy="trained", env="pomdp", method="benchmarl_mappo", seed=3, actor="mappo", learns=True,
                       worlds_seed=worlds_seed, checkpoint_episodes=16)
@@ -353,24 +353,50 @@ def test_collect_keeps_a_run_that_played_the_test_worlds_itself(tmp_path, capsys
     assert sorted(p.name for p in (tmp_path / "res").iterdir()) == ["mappo"]
     df = tables.load(tmp_path / "res")
     assert df["return"].tolist() == [100.0, 101.0, 102.0, 103.0] and set(df["method"]) == {"benchmarl_mappo"}
-    assert label_of("benchmarl_mappo") == "MAPPO (BenchMARL)"
+    assert label_of("benchmarl_mappo") == "MAPPO as run"  # the run's own word, not configs/benchmarl/labels.yaml
 
 
-def test_the_variants_in_results_take_label_and_colour_from_their_configs():
-    """Labels and colours come from configs (a method's YAML, or the experiment that names it), not
-    from the plotting code; a name no config holds is shown as it is."""
+def test_a_view_names_and_colours_a_run_by_its_own_config_only(tmp_path):
+    """A run's label, colour and radius are what its config.yaml records (here not what configs/ says);
+    a run that records none is shown by its name, said once per method; another label of the same
+    method is said and the first kept."""
+    import shutil
+
+    from uavmarl.evaluation.shown import colour_of, radius_of
+
+    src = REPO / "results" / "map_heard_quick_r700"
+    for i, seed in enumerate((500, 501, 502)):
+        run = shutil.copytree(src / f"ctde_dnn_seed{seed}", tmp_path / "res" / f"ctde_dnn_seed{seed}")
+        text = (run / "config.yaml").read_text()
+        text = text.replace("  label: CTDE-DNN\n", "" if i == 0 else f"  label: CTDE-DNN {i}\n")
+        (run / "config.yaml").write_text(text.replace("obs_radius_m: 700.0", "obs_radius_m: 650.0"))
+    with pytest.warns(UserWarning) as said:
+        tables.load(tmp_path / "res")
+    said = [str(w.message) for w in said]
+    assert len(said) == 2 and "records no method.label: ctde_dnn is shown by its name" in said[0]
+    assert "method.label 'CTDE-DNN 2' differs from 'CTDE-DNN 1' of another run of ctde_dnn" in said[1]
+    assert (label_of("ctde_dnn"), colour_of("ctde_dnn"), radius_of("pomdp_r700")) == ("CTDE-DNN 1", "#E69F00", 650.0)
+    assert (label_of("no_such_method"), colour_of("no_such_method")) == ("no_such_method", None)
+    with pytest.raises(ValueError, match="no run read records the visibility radius of env 'pomdp'"):
+        radius_of("pomdp")
+
+
+def test_every_run_in_results_records_a_label_and_a_colour_blind_safe_colour():
+    """Each run of results/ names its method and colours it from the palette, and the methods of one
+    results folder (drawn together by its report) stay distinct for colour-blind readers; so do the
+    colours that configs/ gives new runs."""
     from omegaconf import OmegaConf
 
-    from uavmarl.evaluation.curves import colour_of
+    from uavmarl.evaluation.style import PALETTE, confusable
 
-    held = {yaml.load(p.read_text(), Loader=yaml.CSafeLoader)["method"]["name"] for p in (REPO / "results").glob("*/*/config.yaml")}
-    variants = {"proposed_own": "Proposed-own", "proposed_shared": "Proposed-shared", "comp2_own": "Comp2-own",
-                "comp1_individual": "Comp1-individual", "comp1_double": "Comp1-double", "comp1_dueling": "Comp1-dueling"}
-    assert set(variants) <= held
-    for method, label in variants.items():
-        cfg = OmegaConf.load(REPO / "configs" / "method" / f"{method}.yaml")
-        assert (label_of(method), colour_of(method)) == (label, cfg.color)
-    for method in ("proposed_tuned", "comp1_tuned", "comp2_tuned"):
-        tuned = OmegaConf.load(REPO / "configs" / "experiment" / f"tuned_{method.removesuffix('_tuned')}.yaml").method
-        assert method in held and (label_of(method), colour_of(method)) == (tuned.label, tuned.color)
-    assert (label_of("no_such_method"), colour_of("no_such_method")) == ("no_such_method", None)
+    folders: dict[str, dict[str, str]] = {}
+    for path in (REPO / "results").glob("*/*/config.yaml"):
+        method = yaml.load(path.read_text(), Loader=yaml.CSafeLoader)["method"]
+        assert method.get("label") and method.get("color") in PALETTE, path
+        folders.setdefault(path.parts[-3], {})[method["name"]] = method["color"]
+    assert len(folders) >= 30
+    for folder, colours in folders.items():
+        assert confusable(colours.values()) == [] and len(set(colours.values())) == len(colours), folder
+    shipped = [OmegaConf.load(p).color for p in (REPO / "configs" / "method").glob("*.yaml")]
+    shipped += [v["color"] for v in OmegaConf.load(REPO / "configs" / "benchmarl" / "labels.yaml").values()]
+    assert len(shipped) >= 30 and set(shipped) <= set(PALETTE)

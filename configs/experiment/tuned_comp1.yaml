@@ -10,7 +10,7 @@ defaults:
 method:
   name: comp1_tuned
   label: "Comp1-tuned"
-  color: "darkblue"
+  color: "#332288"
   actor:
     num_cells: 64
   double_dqn: false

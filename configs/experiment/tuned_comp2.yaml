@@ -10,7 +10,7 @@ defaults:
 method:
   name: comp2_tuned
   label: "Comp2-tuned"
-  color: "darkgreen"
+  color: "#117733"
   actor_loss: sac
   actor_lr: 0.001
   alpha_init: 0.05

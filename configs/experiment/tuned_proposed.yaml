@@ -10,7 +10,7 @@ defaults:
 method:
   name: proposed_tuned
   label: "Proposed-tuned"
-  color: "darkred"
+  color: "#882255"
   actor_loss: sac
   actor_lr: 0.001
   alpha_init: 0.05

@@ -8,7 +8,7 @@ defaults:
 
 name: broadcast
 label: "Broadcast (A: all)"
-color: "darkviolet"
+color: "#CC79A7"
 actor:
   actor: leader_broadcast
   message_dim: 16

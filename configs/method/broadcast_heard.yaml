@@ -6,6 +6,6 @@ defaults:
 
 name: broadcast_heard
 label: "Broadcast (A: heard)"
-color: "mediumorchid"
+color: "#AA4499"
 critic:
   advantage: heard

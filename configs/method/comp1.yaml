@@ -5,7 +5,7 @@ defaults:
 
 name: comp1
 label: "Comp1"
-color: "tab:blue"
+color: "#0072B2"
 algorithm: iql
 actor:
   actor: dnn

@@ -5,6 +5,6 @@ defaults:
 
 name: comp1_double
 label: "Comp1-double"
-color: "navy"
+color: "#88CCEE"
 double_dqn: true
 dueling: false

@@ -5,5 +5,5 @@ defaults:
 
 name: comp1_dueling
 label: "Comp1-dueling"
-color: "slateblue"
+color: "#332288"
 dueling: true

@@ -5,6 +5,6 @@ defaults:
 
 name: comp1_individual
 label: "Comp1-individual"
-color: "tab:cyan"
+color: "#332288"
 reward: individual
 dueling: false

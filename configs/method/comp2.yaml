@@ -5,6 +5,6 @@ defaults:
 
 name: comp2
 label: "Comp2"
-color: "tab:green"
+color: "#009E73"
 actor:
   actor: commnet

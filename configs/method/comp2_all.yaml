@@ -6,6 +6,6 @@ defaults:
 
 name: comp2_all
 label: "Comp2 (A: all)"
-color: "seagreen"
+color: "#117733"
 critic:
   advantage: all

@@ -6,6 +6,6 @@ defaults:
 
 name: comp2_heard
 label: "Comp2 (A: heard)"
-color: "limegreen"
+color: "#117733"
 critic:
   advantage: heard

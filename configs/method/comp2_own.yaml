@@ -5,6 +5,6 @@ defaults:
 
 name: comp2_own
 label: "Comp2-own"
-color: "tab:olive"
+color: "#117733"
 critic:
   advantage: own

@@ -6,6 +6,6 @@ defaults:
 
 name: ctde_dnn
 label: "CTDE-DNN"
-color: "tab:brown"
+color: "#E69F00"
 actor:
   actor: dnn

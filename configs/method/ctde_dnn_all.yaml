@@ -6,6 +6,6 @@ defaults:
 
 name: ctde_dnn_all
 label: "CTDE-DNN (A: all)"
-color: "#E69F00"             # Okabe–Ito orange: apart from CTDE-DNN's brown for colour-blind readers
+color: "#882255"
 critic:
   advantage: all

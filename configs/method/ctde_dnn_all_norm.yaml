@@ -6,7 +6,7 @@ defaults:
 
 name: ctde_dnn_all_norm
 label: "CTDE-DNN (A: all, norm + residual)"
-color: "hotpink"
+color: "#117733"
 critic:
   layer_norm: true
   residual: true

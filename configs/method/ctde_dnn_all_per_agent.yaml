@@ -6,6 +6,6 @@ defaults:
 
 name: ctde_dnn_all_per_agent
 label: "CTDE-DNN (A: all, per agent)"
-color: "darkorange"
+color: "#882255"
 critic:
   advantage: all_per_agent

@@ -6,6 +6,6 @@ defaults:
 
 name: ctde_dnn_attention
 label: "CTDE-DNN (attention critic)"
-color: "teal"
+color: "#44AA99"
 critic:
   trunk: attention

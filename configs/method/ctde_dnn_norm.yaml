@@ -6,7 +6,7 @@ defaults:
 
 name: ctde_dnn_norm
 label: "CTDE-DNN (norm + residual)"
-color: "goldenrod"
+color: "#DDCC77"
 critic:
   layer_norm: true
   residual: true

@@ -6,7 +6,7 @@ defaults:
 
 name: formation
 label: "best fixed formation (reference)"
-color: "dimgray"
+color: "#000000"
 radius_m: 900.0
 first_angle_deg: 45.0
 level: 0

@@ -7,6 +7,6 @@ defaults:
 
 name: planner
 label: "full-state one-step oracle (reference)"
-color: "tab:purple"
+color: "#56B4E9"
 algorithm: planner
 max_sweeps: 4

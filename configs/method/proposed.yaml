@@ -7,7 +7,7 @@ defaults:
 
 name: proposed
 label: "Proposed"
-color: "tab:red"
+color: "#D55E00"
 algorithm: ctde_sac            # ctde_sac | iql | random | spread | planner
 actor:
   actor: leader_commnet        # dnn | commnet | leader_commnet

@@ -6,6 +6,6 @@ defaults:
 
 name: proposed_actor
 label: "Proposed (A: actor)"
-color: "salmon"
+color: "#88CCEE"
 critic:
   advantage: actor

@@ -7,6 +7,6 @@ defaults:
 
 name: proposed_all
 label: "Proposed (A: all)"
-color: "firebrick"
+color: "#CC6677"
 critic:
   advantage: all

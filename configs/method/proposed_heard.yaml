@@ -7,6 +7,6 @@ defaults:
 
 name: proposed_heard
 label: "Proposed (A: heard)"
-color: "crimson"
+color: "#CC6677"
 critic:
   advantage: heard

@@ -6,6 +6,6 @@ defaults:
 
 name: proposed_own
 label: "Proposed-own"
-color: "tab:orange"
+color: "#882255"
 critic:
   advantage: own

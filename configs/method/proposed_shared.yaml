@@ -5,6 +5,6 @@ defaults:
 
 name: proposed_shared
 label: "Proposed-shared"
-color: "tab:pink"
+color: "#CC6677"
 actor:
   share_params: true

@@ -5,5 +5,5 @@ defaults:
 
 name: random
 label: "Random"
-color: "tab:gray"
+color: "#999999"
 algorithm: random

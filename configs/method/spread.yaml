@@ -7,7 +7,7 @@ defaults:
 
 name: spread
 label: "Spread (reference)"
-color: "black"
+color: "#999933"
 algorithm: spread
 radius_m: 1500.0
 first_angle_deg: 30.0

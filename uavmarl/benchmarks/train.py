@@ -241,6 +241,7 @@ def _parse(argv: list[str]) -> argparse.Namespace:
 def _refused(methods: list[str], overrides: list[str]) -> str | None:
     """The first line of what this tree's Hydra or schema says to ``overrides`` for any of ``methods``, or None."""
     from hydra import compose, initialize_config_dir  # here: the timed runs import them in their own process
+
     from uavmarl.training.config import validate_train_config
     for method in methods:
         try:

@@ -22,6 +22,7 @@ from rliable import metrics as rly_metrics
 from rliable import plot_utils
 
 from uavmarl.evaluation.plots_episode import DPI, save_png
+from uavmarl.evaluation.style import legend_beside
 
 REPS = 1000  # bootstrap replications (`scripts/results.py report --reps`)
 N_TAUS = 51  # thresholds of a performance profile
@@ -115,7 +116,7 @@ def profile_figure(agg: Aggregates, path: Path, *, labels: dict[str, str], color
         performance_profile_cis={labels.get(m, m): c for m, c in agg.profile_cis.items()},
         colors={labels.get(m, m): colors.get(m, "tab:gray") for m in agg.profiles}, ax=ax,
         xlabel=f"{score} τ", ylabel="fraction of runs with score > τ", labelsize="medium", ticklabelsize="small")
-    ax.legend(fontsize=8)
+    legend_beside(ax)
     ax.set_title(title, fontsize=10)
     return save_png(fig, path)
 

@@ -25,10 +25,11 @@ from omegaconf import OmegaConf
 
 from uavmarl.evaluation import tables
 from uavmarl.evaluation.claims import judge
-from uavmarl.evaluation.curves import colour_of, label_of, method_order
+from uavmarl.evaluation.curves import method_order
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.plots_episode import DPI, save_png
 from uavmarl.evaluation.runs import Run, load_run
+from uavmarl.evaluation.shown import colour_of, label_of
 from uavmarl.evaluation.stats import columns_ci95, mean_ci95
 from uavmarl.evaluation.style import legend_beside
 from uavmarl.evaluation.views import markdown, mean_pm, per_run

@@ -24,7 +24,6 @@ and returns :data:`Figures`, ``{env: {kind: path}}`` (kinds: the file name after
 """
 from __future__ import annotations
 
-import functools
 import math
 import re
 from collections import defaultdict
@@ -34,12 +33,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
-from omegaconf import OmegaConf
 
 from uavmarl.evaluation.plots_episode import DPI, save_png
 from uavmarl.evaluation.runs import Run
+from uavmarl.evaluation.shown import colour_of, label_of
+from uavmarl.evaluation.style import legend_beside
 from uavmarl.evaluation.views import ci95
-from uavmarl.schema import CONFIG_DIR, compose_file
 
 FIGSIZE = (11.0, 4.5)  # inches: 1100 x 450 px, two panels
 GRID_FIGSIZE = (11.0, 7.0)  # 1100 x 700 px, one panel per agent
@@ -50,37 +49,6 @@ ENVS = ("pomdp", "fomdp")
 ENV_LABELS = {"pomdp": "POMDP (partial observation)", "fomdp": "FOMDP (full observation)"}
 METHODS = ("proposed", "proposed_tuned", "proposed_own", "proposed_shared", "comp1", "comp1_individual", "comp1_double", "comp1_dueling",
            "comp1_tuned", "comp2", "comp2_tuned", "comp2_own", "ctde_dnn", "random", "spread", "formation", "planner")
-
-
-@functools.cache
-def _shown(method: str, key: str) -> str | None:
-    """``key`` of ``configs/method/<method>.yaml``, else of the experiment that names its method
-    ``method`` (``configs/experiment/tuned_*.yaml``), else, for ``benchmarl_<algorithm>``, of
-    ``<algorithm>`` in ``configs/benchmarl/labels.yaml``; else None."""
-    if method.startswith("benchmarl_"):
-        return OmegaConf.load(CONFIG_DIR / "benchmarl" / "labels.yaml").get(method.removeprefix("benchmarl_"), {}).get(key)
-    try:
-        return compose_file(CONFIG_DIR / "method", method).get(key) or None
-    except FileNotFoundError:
-        pass
-    for path in sorted((CONFIG_DIR / "experiment").glob("*.yaml")):
-        node = OmegaConf.load(path).get("method") or {}
-        if node.get("name") == method:
-            return node.get(key) or None
-    return None
-
-
-def label_of(method: str) -> str:
-    """What tables and figures call ``method``: the ``label`` of its config (:func:`_shown`), else
-    ``<ALGORITHM> (BenchMARL)`` for a BenchMARL run's ``benchmarl_<algorithm>``, else the name itself."""
-    if label := _shown(method, "label"):
-        return str(label)
-    return f"{method.removeprefix('benchmarl_').upper()} (BenchMARL)" if method.startswith("benchmarl_") else method
-
-
-def colour_of(method: str) -> str | None:
-    """The ``color`` of its config (:func:`_shown`), else None (matplotlib's next colour)."""
-    return _shown(method, "color")
 
 
 QUANTITIES = {
@@ -221,7 +189,7 @@ def plot_lines(ax, groups: dict[str, list[Run]], name: str, env: str, notes: lis
     if not drawn:
         ax.text(0.5, 0.5, f"no {name} logged", ha="center", va="center", transform=ax.transAxes)
     elif legend:
-        ax.legend(fontsize=8)
+        legend_beside(ax)
     ax.grid(alpha=0.3)
     return drawn
 
@@ -316,7 +284,7 @@ def binned_figures(runs: list[Run], out_dir: Path, quantities=tuple(QUANTITIES),
             ax.set_xlabel("slice of training (share of trainer.episodes)")
             ax.set_ylabel(SHORT.get(q, q))
             ax.grid(axis="y", alpha=0.3)
-            ax.legend(fontsize=8)
+            legend_beside(ax)
             ax.set_title(f"{ENV_LABELS.get(env, env)}: {QUANTITIES.get(q, q)}, averaged per 10 % of training\n"
                          f"{SOURCES.get(source, source)}; mean and 95 % CI over seeds", fontsize=10)
             out.setdefault(env, {})[f"binned_{q}"] = save_png(fig, Path(out_dir) / f"{env}_binned_{q}.png")

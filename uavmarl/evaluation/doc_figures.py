@@ -22,7 +22,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from uavmarl.evaluation import budget, observability, tables
-from uavmarl.evaluation.curves import colour_of, label_of
+from uavmarl.evaluation.shown import colour_of, label_of
 from uavmarl.evaluation.stats import mean_ci95
 from uavmarl.evaluation.style import legend_beside
 from uavmarl.evaluation.views import agent_columns, per_run

@@ -7,7 +7,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from uavmarl.evaluation import budget, doc_figures, observability, tables
-from uavmarl.evaluation.curves import label_of, method_order
+from uavmarl.evaluation.curves import method_order
+from uavmarl.evaluation.shown import label_of
 from uavmarl.evaluation.stats import welch_ci95
 from uavmarl.evaluation.views import mean_pm, per_run
 

@@ -27,11 +27,10 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from uavmarl.evaluation.curves import colour_of, label_of
+from uavmarl.evaluation.shown import colour_of, label_of, radius_of
 from uavmarl.evaluation.stats import mean_ci95, paired_ci95, welch_ci95
 from uavmarl.evaluation.style import legend_beside
 from uavmarl.evaluation.views import markdown, mean_pm, per_run, select
-from uavmarl.schema import CONFIG_DIR, compose_file
 
 CONTROL = "ctde_dnn_all"  # no communication, the crediting critic
 # (method, control): the gains the map reports, where the folders hold both: against the same critic
@@ -54,15 +53,6 @@ ORDER = ("proposed_heard", "broadcast_heard", "comp2_heard", "proposed_all", "br
 # against the best of those a radius holds, the one with the higher mean there (chosen on the same seeds,
 # so the comparison leans against the method)
 CONTROLS = ("ctde_dnn", CONTROL, *(c for _, c in CRITIC_COSTS))
-
-
-def radius_of(env: str) -> float:
-    """The visibility radius (m) of the scenario ``env``; ``inf`` for a fully observable one."""
-    try:
-        cfg = compose_file(CONFIG_DIR / "env", env)
-    except FileNotFoundError as err:
-        raise ValueError(f"env {env!r} is not a named scenario (configs/env/{env}.yaml): the map needs one") from err
-    return math.inf if cfg.observability == "full" else float(cfg.obs_radius_m)
 
 
 def radius_text(radius: float) -> str:

@@ -20,6 +20,7 @@ from matplotlib.lines import Line2D
 
 from uavmarl.envs.render import FRAME_SIZE, GIF_DPI, UE_BY_NONAGENT, agent_colour, draw_map, map_legend_handles
 from uavmarl.evaluation.stats import columns_ci95
+from uavmarl.evaluation.style import legend_beside
 from uavmarl.schema import EnvConfig
 
 DPI = 100
@@ -85,7 +86,7 @@ def plot_energy(trained: np.ndarray, untrained: np.ndarray | None, path: Path, *
     ax.set_ylim(0, 102)
     ax.set_xlim(0, trained.shape[1] - 1)
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower left", fontsize=9, title=f"mean ± 95 % CI over {trained.shape[0]} run(s)", title_fontsize=9)
+    legend_beside(ax, fontsize=9, title=f"mean ± 95 % CI over {trained.shape[0]} run(s)", title_fontsize=9)
     ax.set_title(title)
     return save_png(fig, path)
 

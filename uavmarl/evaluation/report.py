@@ -24,6 +24,7 @@ from uavmarl.evaluation.aggregates import Aggregates, Estimate
 from uavmarl.evaluation.figures import FIGURE_KINDS, Figures, group_figures
 from uavmarl.evaluation.plots_episode import map_grid_times
 from uavmarl.evaluation.runs import Run, scan_runs
+from uavmarl.evaluation.shown import colour_of, label_of
 from uavmarl.evaluation.views import markdown
 from uavmarl.run_dir import RunDir, results_files
 
@@ -96,13 +97,13 @@ def over_seeds(df, out: Path, reps: int, seed: int) -> list[str]:
     for env, by_env in runs.groupby("env", sort=True):
         scores = {m: by_env[by_env["method"] == m]["return"].tolist() for m in curves.method_order(by_env["method"])}
         agg = aggregates.aggregate(scores, reps=reps, seed=seed)
-        labels = {m: curves.label_of(m) for m in scores}
+        labels = {m: label_of(m) for m in scores}
         lines += [f"### {env}", ""] + markdown(["method", "runs", "mean", "IQM"], [
             [labels[m], str(len(v)), _interval(agg.mean[m]), _interval(agg.iqm[m])] for m, v in scores.items()]) + [""]
         if agg.improvement:
             lines += markdown(["P(row > column)", *labels.values()],
                               [[labels[x]] + [_improvement(agg, x, y) for y in scores] for x in scores]) + [""]
-        kw = dict(labels=labels, colors={m: curves.colour_of(m) for m in scores}, title=f"{env}: return per run",
+        kw = dict(labels=labels, colors={m: colour_of(m) for m in scores}, title=f"{env}: return per run",
                   score="return per episode")
         lines += _image(aggregates.interval_figure(agg, out / "figures" / f"{env}_iqm.png", **kw), f"{env}: IQM and mean", out)
         lines += _image(aggregates.profile_figure(agg, out / "figures" / f"{env}_profile.png", **kw), f"{env}: performance profile", out)
@@ -128,14 +129,14 @@ def table_iv(steps, figures: Figures, out: Path) -> list[str]:
         header, rows = ["t"], [[str(t)] for t in ts] + [["Total"]]
         for method in methods:
             at = by_env.loc[(env, method)]
-            header.append(curves.label_of(method))
+            header.append(label_of(method))
             for t, row in zip(ts, rows):
                 row.append(_cell(at.at[t, "agents"], at.at[t, "nonagents"]) if t in at.index else "—")
             listed = at.loc[[t for t in ts if t in at.index]]
             rows[-1].append(_cell(listed["agents"].sum(), listed["nonagents"].sum()))
             if env == "pomdp" and method in paper.TABLE_IV and ts == paper.TABLE_IV_T:
                 p = paper.TABLE_IV[method]
-                header.append(f"{curves.label_of(method)} (paper)")
+                header.append(f"{label_of(method)} (paper)")
                 for j, row in enumerate(rows[:-1]):
                     row.append(f"{p['agents'][j]} + {p['nonagents'][j]} = {p['total'][j]}")
                 rows[-1].append(f"{p['sum_agents']} + {p['sum_nonagents']} = {p['sum_total']}")
@@ -153,7 +154,7 @@ def energy(df, figures: Figures, out: Path) -> list[str]:
     for (env, method), e in views.energy(df).iterrows():
         if math.isnan(e["untrained_final"]):
             continue  # no learning, or collected before the untrained network was kept
-        rows.append([env, curves.label_of(method), f"{e['trained_final']:.3f}", f"{e['untrained_final']:.3f}",
+        rows.append([env, label_of(method), f"{e['trained_final']:.3f}", f"{e['untrained_final']:.3f}",
                      f"{e['gain_final_pct']:+.1f} %", f"{e['trained_mean']:.3f}", f"{e['untrained_mean']:.3f}",
                      f"{e['gain_mean_pct']:+.1f} %"])
     lines += markdown(["env", "method", "trained, end", "untrained, end", "gain, end", "trained, mean", "untrained, mean",
@@ -163,7 +164,7 @@ def energy(df, figures: Figures, out: Path) -> list[str]:
 
 def _group_images(figures: Figures, kind: str, out: Path) -> list[str]:
     return [x for (env, method), by_kind in figures.items()
-            for x in _image(by_kind[kind], f"{curves.label_of(method)}, {env}: {FIGURE_KINDS[kind]}", out)]
+            for x in _image(by_kind[kind], f"{label_of(method)}, {env}: {FIGURE_KINDS[kind]}", out)]
 
 
 def write_report(folders: list[Path], out: Path, *, reps: int = aggregates.REPS, seed: int = 0) -> Path:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
+from uavmarl.evaluation import shown
 from uavmarl.evaluation.stats import mean_ci95
 from uavmarl.run_dir import RunDir
 from uavmarl.run_dir import find as find_run_dirs
@@ -80,6 +81,7 @@ def load_run(run_dir: Path, *, require_metrics: bool = True) -> Run:
         method, env, seed = str(cfg.method.name), str(cfg.env.name), int(cfg.seed)
     except Exception as err:
         raise ValueError(f"{cfg_path}: unreadable run config ({err})") from err
+    shown.remember(cfg, run_dir)
     try:
         episodes = int(OmegaConf.select(cfg, "trainer.episodes", default=0) or 0)
     except (TypeError, ValueError):

@@ -14,12 +14,14 @@ import math
 from pathlib import Path
 
 import pandas as pd
+from omegaconf import OmegaConf
 
 from uavmarl.envs.rollout import TEST_SEED
-from uavmarl.evaluation import paper
+from uavmarl.evaluation import paper, shown
 from uavmarl.evaluation.claims import EQUIVALENCE, judge
-from uavmarl.evaluation.curves import label_of, method_order
+from uavmarl.evaluation.curves import method_order
 from uavmarl.evaluation.paper import Claim
+from uavmarl.evaluation.shown import label_of
 from uavmarl.evaluation.stats import seeds_for_gap
 from uavmarl.evaluation.views import agent_columns, markdown, mean_pm, per_run, select
 from uavmarl.run_dir import RunDir, results_files
@@ -56,12 +58,16 @@ def load(*folders: Path, name: str = RunDir.EPISODES) -> pd.DataFrame:
     """Every run's ``name`` table (``episodes.csv``, or ``steps.csv``) under ``folders`` in one frame,
     with a ``run`` column: the run's folder name, after its results folder's name (``NAME/run``) when
     there are several (a folder may be one run's own); ``FileNotFoundError`` when a folder is missing
-    or holds none, ``ValueError`` when two
-    folders hold one method in one env (its seeds would be pooled across sweeps)."""
+    or holds none (and then what the views know of methods stays as it was), ``ValueError`` when two
+    folders hold one method in one env (its seeds would be pooled across sweeps). The runs' labels,
+    colours and radii, remembered (:mod:`uavmarl.evaluation.shown`), replace those of the last view."""
+    found = {folder: results_files(folder, name) for folder in map(Path, folders)}
     frames, home = [], {}
-    for folder in map(Path, folders):
-        files = results_files(folder, name)
+    shown.forget()
+    for folder, files in found.items():
         prefix = f"{folder.name}/" if len(folders) > 1 else ""
+        for f in files:
+            shown.remember(OmegaConf.load(f.parent / RunDir.CONFIG), f.parent)
         frames.append(pd.concat([pd.read_csv(f).assign(run=prefix + f.parent.name) for f in files], ignore_index=True))
         for env, method in frames[-1][["env", "method"]].drop_duplicates().itertuples(index=False):
             if home.setdefault((env, method), folder) != folder:

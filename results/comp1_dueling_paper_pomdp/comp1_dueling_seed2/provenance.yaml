@@ -20,3 +20,4 @@ argv:
 - seed=2
 - hydra.run.dir=/work/main/outputs/comp1_dueling_paper_pomdp/comp1_dueling_seed2
 time: '2026-12-20T11:50:26+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

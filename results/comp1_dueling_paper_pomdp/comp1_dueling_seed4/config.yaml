@@ -93,6 +93,8 @@ env:
   obs_ue_order: nearest
 method:
   name: comp1_dueling
+  label: Comp1-dueling
+  color: '#332288'
   algorithm: iql
   actor:
     depth: 5

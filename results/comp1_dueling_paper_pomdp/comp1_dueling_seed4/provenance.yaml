@@ -20,3 +20,4 @@ argv:
 - seed=4
 - hydra.run.dir=/work/main/outputs/comp1_dueling_paper_pomdp/comp1_dueling_seed4
 time: '2026-12-20T12:08:39+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -93,6 +93,8 @@ env:
   obs_ue_order: nearest
 method:
   name: comp1_double
+  label: Comp1-double
+  color: '#88CCEE'
   algorithm: iql
   actor:
     depth: 5

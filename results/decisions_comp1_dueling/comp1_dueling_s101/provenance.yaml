@@ -19,3 +19,4 @@ argv:
 - seed=101
 - hydra.run.dir=/work/main/outputs/decisions_comp1_dueling/comp1_dueling_s101
 time: '2026-12-18T21:06:23+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

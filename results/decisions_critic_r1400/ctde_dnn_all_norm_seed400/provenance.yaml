@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/dec_cand/pomdp_r1400_ctde_dnn_all_norm_seed400
 time: '2026-12-25T02:06:59+00:00'
+amended: 'method.color hotpink replaced by #117733 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -96,7 +96,7 @@ method:
   name: ctde_dnn_all_norm
   algorithm: ctde_sac
   label: 'CTDE-DNN (A: all, norm + residual)'
-  color: hotpink
+  color: '#117733'
   actor:
     depth: 5
     num_cells: 64

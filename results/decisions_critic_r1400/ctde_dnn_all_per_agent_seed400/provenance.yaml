@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/dec_cand/pomdp_r1400_ctde_dnn_all_per_agent_seed400
 time: '2026-12-25T02:01:57+00:00'
+amended: 'method.color darkorange replaced by #882255 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

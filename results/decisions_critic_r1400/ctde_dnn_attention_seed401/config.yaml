@@ -96,7 +96,7 @@ method:
   name: ctde_dnn_attention
   algorithm: ctde_sac
   label: CTDE-DNN (attention critic)
-  color: teal
+  color: '#44AA99'
   actor:
     depth: 5
     num_cells: 64

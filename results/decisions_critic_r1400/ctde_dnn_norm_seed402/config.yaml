@@ -96,7 +96,7 @@ method:
   name: ctde_dnn_norm
   algorithm: ctde_sac
   label: CTDE-DNN (norm + residual)
-  color: goldenrod
+  color: '#DDCC77'
   actor:
     depth: 5
     num_cells: 64

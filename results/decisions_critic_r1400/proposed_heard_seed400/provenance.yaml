@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/dec_heard/pomdp_r1400_proposed_heard_seed400
 time: '2026-12-25T02:57:13+00:00'
+amended: 'method.color crimson replaced by #CC6677 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

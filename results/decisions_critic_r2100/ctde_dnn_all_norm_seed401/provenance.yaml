@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/dec_cand/pomdp_ctde_dnn_all_norm_seed401
 time: '2026-12-25T02:32:39+00:00'
+amended: 'method.color hotpink replaced by #117733 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -96,7 +96,7 @@ method:
   name: ctde_dnn_all_per_agent
   algorithm: ctde_sac
   label: 'CTDE-DNN (A: all, per agent)'
-  color: darkorange
+  color: '#882255'
   actor:
     depth: 5
     num_cells: 64

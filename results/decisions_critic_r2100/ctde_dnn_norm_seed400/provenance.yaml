@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/dec_cand/pomdp_ctde_dnn_norm_seed400
 time: '2026-12-25T02:16:43+00:00'
+amended: 'method.color goldenrod replaced by #DDCC77 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

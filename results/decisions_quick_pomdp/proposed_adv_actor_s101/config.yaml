@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: proposed_adv_actor
+  label: proposed_adv_actor
+  color: '#88CCEE'
   algorithm: ctde_sac
   actor:
     depth: 5

@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: proposed_adv_own
+  label: proposed_adv_own
+  color: '#882255'
   algorithm: ctde_sac
   actor:
     depth: 5

@@ -18,3 +18,4 @@ argv:
 - method.name=proposed_adv_own
 - hydra.run.dir=outputs/decide/proposed_adv_own_s101
 time: '2026-12-18T10:24:37+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

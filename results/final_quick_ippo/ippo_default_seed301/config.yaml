@@ -97,6 +97,8 @@ env:
   obs_ue_order: nearest
 method:
   name: benchmarl_ippo
+  label: IPPO (BenchMARL)
+  color: '#88CCEE'
   framework: benchmarl
   benchmarl:
     algorithm: ippo

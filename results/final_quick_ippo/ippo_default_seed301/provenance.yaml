@@ -69,3 +69,4 @@ argv:
 - --out
 - /work/bmrun/outputs/final/ippo_default/ippo_default_seed301
 time: '2026-12-24T11:13:04+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -97,6 +97,8 @@ env:
   obs_ue_order: nearest
 method:
   name: benchmarl_iql
+  label: IQL (BenchMARL)
+  color: '#999999'
   framework: benchmarl
   benchmarl:
     algorithm: iql

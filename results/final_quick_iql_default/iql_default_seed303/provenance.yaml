@@ -69,3 +69,4 @@ argv:
 - --out
 - /work/bmrun/outputs/final/iql_default/iql_default_seed303
 time: '2026-12-24T22:17:44+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

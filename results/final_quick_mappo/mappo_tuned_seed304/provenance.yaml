@@ -71,3 +71,4 @@ argv:
 - --out
 - /work/bmrun/outputs/final/mappo_tuned/mappo_tuned_seed304
 time: '2026-12-24T10:46:37+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

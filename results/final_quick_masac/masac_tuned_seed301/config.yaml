@@ -97,6 +97,8 @@ env:
   obs_ue_order: nearest
 method:
   name: benchmarl_masac
+  label: MASAC (BenchMARL)
+  color: '#882255'
   framework: benchmarl
   benchmarl:
     algorithm: masac

@@ -18,3 +18,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/bmrun/outputs/final/paper/comp2_seed302
 time: '2026-12-24T09:59:20+00:00'
+amended: 'method.color tab:green replaced by #009E73 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -96,7 +96,7 @@ method:
   name: comp2
   algorithm: ctde_sac
   label: Comp2
-  color: tab:green
+  color: '#009E73'
   actor:
     depth: 5
     num_cells: 64

@@ -18,3 +18,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/bmrun/outputs/final/paper/ctde_dnn_seed304
 time: '2026-12-24T10:39:00+00:00'
+amended: 'method.color tab:brown replaced by #E69F00 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -96,7 +96,7 @@ method:
   name: proposed
   algorithm: ctde_sac
   label: Proposed
-  color: tab:red
+  color: '#D55E00'
   actor:
     depth: 5
     num_cells: 64

@@ -18,3 +18,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/bmrun/outputs/final/paper/proposed_seed303
 time: '2026-12-24T09:42:12+00:00'
+amended: 'method.color tab:red replaced by #D55E00 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -71,3 +71,4 @@ argv:
 - --out
 - /work/bmrun/outputs/final/qmix_tuned/qmix_tuned_seed300
 time: '2026-12-24T07:19:13+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -97,6 +97,8 @@ env:
   obs_ue_order: nearest
 method:
   name: benchmarl_vdn
+  label: VDN (BenchMARL)
+  color: '#117733'
   framework: benchmarl
   benchmarl:
     algorithm: vdn

@@ -66,3 +66,4 @@ argv:
 - --out
 - /work/bmrun/outputs/final/vdn_default/vdn_default_seed302
 time: '2026-12-24T16:53:09+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

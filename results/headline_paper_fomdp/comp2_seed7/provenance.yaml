@@ -20,3 +20,4 @@ argv:
 - seed=7
 - hydra.run.dir=/work/main/outputs/headline_paper_fomdp/comp2_seed7
 time: '2026-12-22T00:40:01+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -22,3 +22,4 @@ argv:
 - trainer.eval_every=0
 - hydra.run.dir=/work/main/outputs/headline_paper_fomdp/planner_seed5
 time: '2026-12-22T02:00:50+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

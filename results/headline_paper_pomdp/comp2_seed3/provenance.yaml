@@ -19,3 +19,4 @@ argv:
 - seed=3
 - hydra.run.dir=/work/main/outputs/headline_paper_pomdp/comp2_seed3
 time: '2026-12-18T23:43:08+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -93,6 +93,8 @@ env:
   obs_ue_order: nearest
 method:
   name: proposed
+  label: Proposed
+  color: '#D55E00'
   algorithm: ctde_sac
   actor:
     depth: 5

@@ -18,3 +18,4 @@ argv:
 - seed=1
 - hydra.run.dir=/work/main/outputs/headline_paper_pomdp/proposed_seed1
 time: '2026-12-18T16:07:56+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

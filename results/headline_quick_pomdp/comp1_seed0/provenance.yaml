@@ -17,3 +17,4 @@ argv:
 - seed=0
 - hydra.run.dir=/work/main/outputs/headline_quick_pomdp/comp1_seed0
 time: '2026-12-18T10:42:25+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

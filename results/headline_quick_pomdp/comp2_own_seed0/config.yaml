@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: comp2_own
+  label: Comp2-own
+  color: '#117733'
   algorithm: ctde_sac
   actor:
     depth: 5

@@ -19,3 +19,4 @@ argv:
 - seed=2
 - hydra.run.dir=/work/main/outputs/headline_quick_pomdp/comp2_own_seed2
 time: '2026-12-18T12:10:47+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

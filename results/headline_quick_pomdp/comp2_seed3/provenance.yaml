@@ -18,3 +18,4 @@ argv:
 - seed=3
 - hydra.run.dir=/work/main/outputs/headline_quick_pomdp/comp2_seed3
 time: '2026-12-18T11:21:59+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -18,3 +18,4 @@ argv:
 - seed=0
 - hydra.run.dir=/work/main/outputs/headline_quick_pomdp/ctde_dnn_seed0
 time: '2026-12-18T10:41:42+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: ctde_dnn
+  label: CTDE-DNN
+  color: '#E69F00'
   algorithm: ctde_sac
   actor:
     depth: 5

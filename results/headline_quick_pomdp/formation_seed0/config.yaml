@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: formation
+  label: best fixed formation (reference)
+  color: '#000000'
   algorithm: spread
   radius_m: 900.0
   first_angle_deg: 45.0

@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: proposed_own
+  label: Proposed-own
+  color: '#882255'
   algorithm: ctde_sac
   actor:
     depth: 5

@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: spread
+  label: Spread (reference)
+  color: '#999933'
   algorithm: spread
   radius_m: 1500.0
   first_angle_deg: 30.0

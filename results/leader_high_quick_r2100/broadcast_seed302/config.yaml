@@ -99,7 +99,7 @@ method:
   name: broadcast
   algorithm: ctde_sac
   label: 'Broadcast (A: all)'
-  color: darkviolet
+  color: '#CC79A7'
   actor:
     depth: 5
     num_cells: 64

@@ -99,7 +99,7 @@ method:
   name: comp1
   algorithm: iql
   label: Comp1
-  color: tab:blue
+  color: '#0072B2'
   actor:
     depth: 5
     num_cells: 64

@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=outputs/map/leader_high/comp1_seed304
 time: '2026-12-23T22:27:05+00:00'
+amended: 'method.color tab:blue replaced by #0072B2 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

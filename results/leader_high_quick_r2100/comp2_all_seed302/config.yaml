@@ -99,7 +99,7 @@ method:
   name: comp2_all
   algorithm: ctde_sac
   label: 'Comp2 (A: all)'
-  color: seagreen
+  color: '#117733'
   actor:
     depth: 5
     num_cells: 64

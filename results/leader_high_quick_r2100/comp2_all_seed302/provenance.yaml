@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=outputs/map/leader_high/comp2_all_seed302
 time: '2026-12-23T22:11:44+00:00'
+amended: 'method.color seagreen replaced by #117733 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

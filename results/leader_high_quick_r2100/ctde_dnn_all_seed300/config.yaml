@@ -99,7 +99,7 @@ method:
   name: ctde_dnn_all
   algorithm: ctde_sac
   label: 'CTDE-DNN (A: all)'
-  color: saddlebrown
+  color: '#882255'
   actor:
     depth: 5
     num_cells: 64

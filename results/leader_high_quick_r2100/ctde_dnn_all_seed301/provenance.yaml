@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=outputs/map/leader_high/ctde_dnn_all_seed301
 time: '2026-12-23T20:42:01+00:00'
+amended: 'method.color saddlebrown replaced by #882255 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

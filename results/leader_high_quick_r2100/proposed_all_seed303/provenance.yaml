@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=outputs/map/leader_high/proposed_all_seed303
 time: '2026-12-23T20:52:06+00:00'
+amended: 'method.color firebrick replaced by #CC6677 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -99,7 +99,7 @@ method:
   name: proposed_all
   algorithm: ctde_sac
   label: 'Proposed (A: all)'
-  color: firebrick
+  color: '#CC6677'
   actor:
     depth: 5
     num_cells: 64

@@ -17,3 +17,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/main/outputs/ttq/base_seed102
 time: '2026-12-22T03:26:02+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -19,3 +19,4 @@ argv:
 - method.eps_init=0.2
 - method.eps_anneal_fraction=0.25
 time: '2026-12-22T03:05:32+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

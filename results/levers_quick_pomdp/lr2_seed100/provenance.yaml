@@ -19,3 +19,4 @@ argv:
 - method.lr=2e-3
 - method.actor_lr=2e-3
 time: '2026-12-22T03:10:43+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

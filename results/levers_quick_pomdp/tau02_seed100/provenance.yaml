@@ -18,3 +18,4 @@ argv:
 - hydra.run.dir=/work/main/outputs/ttq/tau02_seed100
 - method.tau=0.02
 time: '2026-12-22T03:15:38+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -18,3 +18,4 @@ argv:
 - hydra.run.dir=/work/main/outputs/ttq/utd64_seed100
 - trainer.updates_per_batch=64
 time: '2026-12-22T03:10:30+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

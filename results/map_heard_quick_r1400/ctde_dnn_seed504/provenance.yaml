@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/map/r1400/ctde_dnn_seed504
 time: '2026-12-25T03:56:44+00:00'
+amended: 'method.color tab:brown replaced by #E69F00 in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

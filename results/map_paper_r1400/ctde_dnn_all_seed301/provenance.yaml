@@ -20,3 +20,4 @@ argv:
 - trainer=paper
 - hydra.run.dir=outputs/map/paper_r1400/ctde_dnn_all_seed301
 time: '2026-12-23T03:55:49+00:00'
+amended: 'method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

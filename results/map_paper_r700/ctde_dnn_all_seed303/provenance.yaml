@@ -19,3 +19,4 @@ argv:
 - trainer.progress=false
 - hydra.run.dir=outputs/map/paper_r700/ctde_dnn_all_seed303
 time: '2026-12-23T19:47:49+00:00'
+amended: 'method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -93,6 +93,7 @@ env:
   obs_ue_order: nearest
 method:
   name: ctde_dnn_all
+  color: '#882255'
   algorithm: ctde_sac
   label: 'CTDE-DNN (A: all)'
   actor:

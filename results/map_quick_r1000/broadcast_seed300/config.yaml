@@ -93,6 +93,7 @@ env:
   obs_ue_order: nearest
 method:
   name: broadcast
+  color: '#CC79A7'
   algorithm: ctde_sac
   label: 'Broadcast (A: all)'
   actor:

@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=outputs/map/r1000/comp1_seed304
 time: '2026-12-22T16:13:45+00:00'
+amended: 'method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

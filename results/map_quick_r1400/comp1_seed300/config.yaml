@@ -93,6 +93,7 @@ env:
   obs_ue_order: nearest
 method:
   name: comp1
+  color: '#0072B2'
   algorithm: iql
   label: Comp1 (dueling)
   actor:

@@ -93,6 +93,7 @@ env:
   obs_ue_order: nearest
 method:
   name: ctde_dnn
+  color: '#E69F00'
   algorithm: ctde_sac
   label: CTDE-DNN
   actor:

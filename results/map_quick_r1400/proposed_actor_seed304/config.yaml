@@ -93,6 +93,7 @@ env:
   obs_ue_order: nearest
 method:
   name: proposed_actor
+  color: '#88CCEE'
   algorithm: ctde_sac
   label: 'Proposed (A: actor)'
   actor:

@@ -93,6 +93,7 @@ env:
   obs_ue_order: nearest
 method:
   name: proposed_all
+  color: '#CC6677'
   algorithm: ctde_sac
   label: 'Proposed (A: all)'
   actor:

@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=outputs/map/r2100/proposed_actor_seed302
 time: '2026-12-23T23:15:44+00:00'
+amended: 'method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

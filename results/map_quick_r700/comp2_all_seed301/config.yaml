@@ -93,6 +93,7 @@ env:
   obs_ue_order: nearest
 method:
   name: comp2_all
+  color: '#117733'
   algorithm: ctde_sac
   label: 'Comp2 (A: all)'
   actor:

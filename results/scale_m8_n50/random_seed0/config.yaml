@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: random
+  label: Random
+  color: '#999999'
   algorithm: random
 trainer:
   name: quick

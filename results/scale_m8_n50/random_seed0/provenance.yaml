@@ -21,3 +21,4 @@ argv:
 - trainer.episodes=128
 - hydra.run.dir=/work/main/outputs/scale_m8_n50/random_seed0
 time: '2026-12-18T14:19:27+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -93,6 +93,8 @@ env:
   obs_ue_order: nearest
 method:
   name: comp2_tuned
+  label: Comp2-tuned
+  color: '#117733'
   algorithm: ctde_sac
   actor:
     depth: 5

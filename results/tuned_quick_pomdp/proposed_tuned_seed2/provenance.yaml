@@ -34,3 +34,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/main/outputs/tuned_quick_pomdp/proposed_tuned_seed2
 time: '2026-12-18T21:43:44+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

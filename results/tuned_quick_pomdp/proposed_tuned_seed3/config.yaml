@@ -93,6 +93,8 @@ env:
   obs_ue_order: nearest
 method:
   name: proposed_tuned
+  label: Proposed-tuned
+  color: '#882255'
   algorithm: ctde_sac
   actor:
     depth: 5

@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: planner
+  label: full-state one-step oracle (reference)
+  color: '#56B4E9'
   algorithm: planner
   max_sweeps: 4
 trainer:

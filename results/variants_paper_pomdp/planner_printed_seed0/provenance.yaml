@@ -21,3 +21,4 @@ argv:
 - env.name=pomdp_printed
 - hydra.run.dir=/work/main/outputs/variants_paper_pomdp/planner_printed_seed0
 time: '2026-12-18T14:07:47+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

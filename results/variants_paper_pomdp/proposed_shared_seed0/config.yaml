@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: proposed_shared
+  label: Proposed-shared
+  color: '#CC6677'
   algorithm: ctde_sac
   actor:
     depth: 5

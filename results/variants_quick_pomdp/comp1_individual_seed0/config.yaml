@@ -94,6 +94,8 @@ env:
   obs_ue_order: nearest
 method:
   name: comp1_individual
+  label: Comp1-individual
+  color: '#332288'
   algorithm: iql
   actor:
     depth: 5

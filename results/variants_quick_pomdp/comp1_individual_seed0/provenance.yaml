@@ -19,3 +19,4 @@ argv:
 - method.name=comp1_individual
 - hydra.run.dir=/work/main/outputs/variants_quick_pomdp/comp1_individual_seed0
 time: '2026-12-18T11:58:07+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

@@ -20,3 +20,4 @@ argv:
 - method.name=proposed_shared
 - hydra.run.dir=/work/main/outputs/variants_quick_pomdp/proposed_shared_seed0
 time: '2026-12-18T11:54:57+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

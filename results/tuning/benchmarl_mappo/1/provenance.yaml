@@ -71,3 +71,4 @@ argv:
 - --out
 - /work/bmrun/outputs/tuning/benchmarl_mappo
 time: '2026-12-24T01:26:35+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

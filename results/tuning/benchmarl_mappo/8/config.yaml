@@ -97,6 +97,8 @@ env:
   obs_ue_order: nearest
 method:
   name: benchmarl_mappo
+  label: MAPPO (BenchMARL)
+  color: '#332288'
   framework: benchmarl
   benchmarl:
     algorithm: mappo

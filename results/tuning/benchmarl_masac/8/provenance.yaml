@@ -71,3 +71,4 @@ argv:
 - --out
 - /work/bmrun/outputs/tuning/benchmarl_masac
 time: '2026-12-24T07:50:02+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

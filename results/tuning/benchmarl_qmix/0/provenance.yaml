@@ -71,3 +71,4 @@ argv:
 - --threads
 - '1'
 time: '2026-12-24T01:02:37+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

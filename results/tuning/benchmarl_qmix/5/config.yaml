@@ -97,6 +97,8 @@ env:
   obs_ue_order: nearest
 method:
   name: benchmarl_qmix
+  label: QMIX (BenchMARL)
+  color: '#DDCC77'
   framework: benchmarl
   benchmarl:
     algorithm: qmix

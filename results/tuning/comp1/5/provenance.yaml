@@ -22,3 +22,4 @@ argv:
 - hydra.sweeper.storage=sqlite:////work/main/outputs/tuning/comp1.db
 - hydra.sweep.dir=/work/main/outputs/tuning/comp1
 time: '2026-12-18T20:47:47+00:00'
+amended: 'method.label added; method.color added in config.yaml at 5244322: display only (the label the views showed the run with; a colour-blind-safe colour)'

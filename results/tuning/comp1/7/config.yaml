@@ -93,6 +93,8 @@ env:
   obs_ue_order: nearest
 method:
   name: comp1
+  label: Comp1
+  color: '#0072B2'
   algorithm: iql
   actor:
     depth: 5

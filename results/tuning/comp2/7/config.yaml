@@ -93,6 +93,8 @@ env:
   obs_ue_order: nearest
 method:
   name: comp2
+  label: Comp2
+  color: '#009E73'
   algorithm: ctde_sac
   actor:
     depth: 5
