@@ -402,3 +402,25 @@ def test_a_reference_policys_line_is_in_both_panels_of_a_curve(tmp_path):
         assert plot_lines(ax, {"planner": [oracle]}, name, "pomdp", [])
         (line,) = ax.get_lines()
         assert list(line.get_ydata()) == [1105.0, 1105.0]
+
+
+@pytest.mark.slow
+def test_every_figure_of_the_report_lists_its_series_beside_the_data_in_distinct_colours(tmp_path, monkeypatch):
+    """Each figure the report draws (curves, binned, per agent, aggregates, energy, the group figures)
+    passes the figure check of the doc figures: every labelled series in a legend, no legend over
+    the data, no two series confusable for a colour-blind reader."""
+    from uavmarl.evaluation import plots_episode
+    from uavmarl.evaluation.style import figure_problems
+
+    drawn, save = {}, plots_episode.save_png
+
+    def keep(fig, path):
+        drawn[Path(path).name] = fig
+        return save(fig, path)
+
+    for module in (plots_episode, curves, aggregates):
+        monkeypatch.setattr(module, "save_png", keep)
+    report.write_report([results_folder(tmp_path / "res")], tmp_path / "out", reps=50)
+    assert len(drawn) >= 15 and any("binned" in n for n in drawn) and any("profile" in n for n in drawn)
+    problems = {name: p for name, fig in drawn.items() if (p := figure_problems(fig))}
+    assert problems == {}, "\n".join(f"{k}: {v}" for k, v in problems.items())

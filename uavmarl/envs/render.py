@@ -12,8 +12,9 @@ from uavmarl.physics.coverage import tan_half_beam
 from uavmarl.schema import EnvConfig
 
 FRAME_SIZE, GIF_DPI = (6.0, 6.0), 80  # GIF frames: 480 x 480 px
-AGENT_COLOURS = ("tab:blue", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
-UE_BY_AGENT, UE_BY_NONAGENT, UE_UNSERVED = "tab:green", "tab:orange", "lightgray"
+# colour-blind safe (Okabe-Ito and Tol's muted; uavmarl/evaluation/style.py checks them): agents b1..b8, then UEs by who serves them
+AGENT_COLOURS = ("#0072B2", "#D55E00", "#CC79A7", "#56B4E9", "#882255", "#332288", "#999933", "#DDCC77")
+UE_BY_AGENT, UE_BY_NONAGENT, UE_UNSERVED = "#009E73", "#E69F00", "lightgray"
 NONAGENT_COLOUR = "black"
 
 

@@ -130,6 +130,9 @@ def improvement_figure(agg: Aggregates, path: Path, *, labels: dict[str, str], t
     plot_utils.plot_probability_of_improvement(points, intervals, pair_separator=";", ax=ax, xticks=[0, 0.25, 0.5, 0.75, 1],
                                                left_ylabel="method X", right_ylabel="method Y",
                                                ylabel_x_coordinate=0.1, labelsize="medium", ticklabelsize="small")
+    for each in fig.axes:  # rliable labels its bars with the methods, which the two y axes already name: no legend
+        for handle in each.get_legend_handles_labels()[0]:
+            handle.set_label("_nolegend_")
     ax.axvline(0.5, ls=":", color="gray")
     ax.set_xlim(0, 1)
     ax.set_title(title, fontsize=10)

@@ -74,6 +74,8 @@ def confusable(colours) -> list[str]:
     """Pairs of ``colours`` (matplotlib colour specs) closer than :data:`MIN_DELTA_E` for normal
     vision or any of :data:`DICHROMACY`, as ``"a ~ b (vision, ΔE)"``; empty: all distinct."""
     names = list(dict.fromkeys(colours))
+    if len(names) < 2:
+        return []
     srgb = np.array([to_rgb(c) for c in names])
     linear = np.where(srgb <= 0.04045, srgb / 12.92, ((srgb + 0.055) / 1.055) ** 2.4)
     out = []
