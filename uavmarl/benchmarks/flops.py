@@ -247,7 +247,12 @@ the other agents are not counted.
 The percentages are (ratio − 1)·100, the way the paper's text reads its Table V: "249.5% more
 than Comp1, 214.2% less than Comp2" (the latter meaning Comp2 needs 214.2% more than Proposed).
 
-## Why the numbers differ from the paper
+{_why_different(D, dnn, comm)}"""
+
+
+def _why_different(D: int, dnn, comm) -> str:
+    """The section of docs/flops.md on why its counts differ from the paper's."""
+    return f"""## Why the numbers differ from the paper
 
 - The paper does not give its observation size or exactly how it counts FLOPs. Its DNN value,
   38,457, is odd, so it is not a 2-per-multiply-add matmul count like ours. It does equal a
