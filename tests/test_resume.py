@@ -79,7 +79,10 @@ def assert_same_run(got: Path, ref: Path) -> None:
     tensors = [k for k, v in state_a.items() if isinstance(v, torch.Tensor)]
     assert any("actor_network_params" in k for k in tensors) and any(k.startswith("optimizer.") for k in tensors)
     for k, v in state_a.items():
-        assert torch.equal(v, state_b[k]) if isinstance(v, torch.Tensor) else v == state_b[k], k
+        if isinstance(v, torch.Tensor) and v.is_meta:  # TorchRL's multi-agent nets keep a value-less meta copy
+            assert state_b[k].is_meta and v.shape == state_b[k].shape, k
+        else:
+            assert torch.equal(v, state_b[k]) if isinstance(v, torch.Tensor) else v == state_b[k], k
     for key in ("rng", "env_rng", "eval_rng"):
         assert torch.equal(a[key], b[key]), key
     buf_a, buf_b = buffer_contents(got), buffer_contents(ref)
@@ -316,3 +319,10 @@ def test_an_unreadable_checkpoint_is_refused_naming_it(tmp_path, content):
     with pytest.raises(ValueError, match=r"^resume: .*last\.pt: unreadable checkpoint, truncated or corrupt"):
         train(compose_cfg(f"resume={run_dir}"), tmp_path / "unused")
     assert not (tmp_path / "unused").exists() and sorted(p.name for p in run_dir.rglob("*")) == ["checkpoints", "last.pt"]
+
+
+@pytest.mark.slow
+def test_a_crossq_run_resumes_exactly(tmp_path, monkeypatch):
+    """CrossQ's batch-renormalisation statistics travel in the checkpoint with the critic: a run cut
+    after iteration 4 and resumed is the uninterrupted one, value for value."""
+    cut_at_4_and_resumed(tmp_path, monkeypatch, "method.crossq=true", "method.critic.batch_renorm=true")

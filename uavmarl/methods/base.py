@@ -164,7 +164,7 @@ class OffPolicyMethod(Method):
         done = min(1.0, max(self.frames / self.anneal_frames, time_done / cfg.eps_anneal_fraction))
         self.exploration.eps.fill_(cfg.eps_init + (cfg.eps_end - cfg.eps_init) * done)
 
-    def _finish(self, greedy: TensorDictModule, param_groups: list[dict]) -> None:
+    def _finish(self, greedy: TensorDictModule, param_groups: list[dict], *, targets: bool = True) -> None:
         cfg, env = self.cfg, self.env
         self.frames = 0
         self.anneal_frames = math.inf if self.total_frames is None else max(1, int(cfg.eps_anneal_fraction * self.total_frames))
@@ -180,7 +180,9 @@ class OffPolicyMethod(Method):
         self.loss_fn = torch.compile(self.loss) if self.compile else self.loss
         # the TD target bootstraps after n_step rewards (a window cut by the episode's end does not bootstrap)
         self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma ** cfg.n_step)
-        if cfg.target_update == "hard":
+        if not targets:  # the loss bootstraps from its own critic (CrossQ)
+            self.target_updater = None
+        elif cfg.target_update == "hard":
             # the paper copies the targets every `target_update_episodes` episodes
             interval = max(1, math.ceil(cfg.target_update_episodes / self.episodes_per_batch * self.updates_per_batch))
             # TorchRL's HardUpdate copies on the step after its counter reaches the interval,
@@ -203,8 +205,9 @@ class OffPolicyMethod(Method):
             # critic's large TD gradients shrink the actor's step
             norms = [torch.nn.utils.clip_grad_norm_(p, self.cfg.max_grad_norm) for p in self.param_groups]
             self.optimizer.step()
-        with record_function("target_update"):
-            self.target_updater.step()
+        if self.target_updater is not None:
+            with record_function("target_update"):
+                self.target_updater.step()
         metrics = {k: float(v.detach()) for k, v in out.items() if v.numel() == 1}
         metrics.update({f"grad_norm_{name}": float(n) for name, n in zip(self.group_names, norms)})
         return metrics

@@ -37,9 +37,9 @@ class CTDEActorCritic(OffPolicyMethod):
         self.loss = DiscreteSACActorLoss(
             self.actor, critic, num_actions=A, action_space="categorical", num_qvalue_nets=cfg.num_qvalue_nets,
             target_entropy_weight=cfg.target_entropy_weight, alpha_init=cfg.alpha_init, fixed_alpha=cfg.fixed_alpha,
-            delay_qvalue=True,
+            delay_qvalue=not cfg.crossq,  # CrossQ has no target critic
             loss_function=cfg.critic_loss, actor_loss=cfg.actor_loss,
-            value_target=cfg.value_target,
+            value_target=cfg.value_target, crossq=cfg.crossq,
         )
         self.loss.set_keys(
             action_value=ACTION_VALUE, action=env.action_key, reward=env.reward_key,
@@ -50,7 +50,7 @@ class CTDEActorCritic(OffPolicyMethod):
             {"name": "critic", "params": list(self.loss.qvalue_network_params.values(True, True)), "lr": cfg.lr},
             {"name": "alpha", "params": [self.loss.log_alpha], "lr": cfg.alpha_lr},
         ]
-        self._finish(self.actor, groups)
+        self._finish(self.actor, groups, targets=not cfg.crossq)
 
     def update(self, sample):
         """One gradient step; under ``critic.advantage: heard`` the sample first gets what each actor

@@ -7,7 +7,8 @@ per-agent action values ``Q_m [*B, M, A]``. docs/model.md, "Networks" and "Criti
 Every MLP of a critic is :func:`trunk` (one net) or :func:`agent_trunks` (one net per agent,
 batched with ``torch.vmap`` over stacked parameters, TorchRL's ``MultiAgentNetBase``): ``depth``
 hidden layers of ``num_cells``; ``critic.layer_norm`` puts a LayerNorm after each hidden linear
-layer, before its activation (BRO's ordering); ``critic.residual`` makes the hidden layers after
+layer, before its activation (BRO's ordering), ``critic.batch_renorm`` a batch renormalisation
+there instead (CrossQ's); ``critic.residual`` makes the hidden layers after
 the first residual, ``h <- h + act(W LN(h))`` (SimBa's pre-norm skip, one linear per layer, so
 the parameters and FLOPs are the plain MLP's).
 """
@@ -17,7 +18,7 @@ import math
 
 import torch
 from torch import nn
-from torchrl.modules import MLP, MultiAgentMLP, MultiAgentNetBase
+from torchrl.modules import MLP, BatchRenorm1d, MultiAgentMLP, MultiAgentNetBase
 
 from uavmarl.models.nets import ACTIVATIONS, DuelingHead, dueling_q, xavier_init_
 
@@ -61,6 +62,8 @@ class MultiAgentResidualMLP(MultiAgentNetBase):
 
 
 def _norm_kwargs(cfg) -> dict:
+    if cfg.get("batch_renorm"):  # TorchRL's BatchRenorm1d at its defaults (momentum 0.01, 10,000 warm-up steps)
+        return dict(norm_class=BatchRenorm1d, norm_kwargs={"num_features": cfg.num_cells})
     return dict(norm_class=nn.LayerNorm, norm_kwargs={"normalized_shape": cfg.num_cells}) if cfg.get("layer_norm") else {}
 
 

@@ -62,6 +62,7 @@ class CriticConfig(NetConfig):
     advantage: str = choice("own", "all", "all_per_agent", "actor", "heard")
     layer_norm: bool = False  # a LayerNorm after every hidden linear layer of the critic's MLPs
     residual: bool = False  # the hidden layers after the first as pre-norm residual layers, h + act(W LN(h))
+    batch_renorm: bool = False  # a batch renormalisation (CrossQ's) after every hidden linear layer, in place of layer_norm
     heads: int = number(ge=1, default=4)  # attention only: attention heads; must divide num_cells
 
     def __post_init__(self) -> None:
@@ -72,6 +73,9 @@ class CriticConfig(NetConfig):
             self.fail("heads", f"must divide method.critic.num_cells={self.num_cells}, got {self.heads}")
         if self.trunk == "attention" and self.depth < 2:
             self.fail("depth", f"must be >= 2 for trunk=attention (an encoder layer and a head), got {self.depth}")
+        if self.batch_renorm and (self.layer_norm or self.residual or self.trunk in ("attention", "joint_action")):
+            self.fail("batch_renorm", "needs method.critic.layer_norm=false, residual=false and trunk dueling, shared or "
+                                      f"per_agent, got layer_norm={self.layer_norm}, residual={self.residual}, trunk={self.trunk!r}")
 
 
 @dataclasses.dataclass(kw_only=True)
@@ -155,6 +159,13 @@ class CTDESACConfig(OffPolicyConfig):
     actor_loss: str = choice("sac", "kl")
     value_target: str = choice("actor", "boltzmann")
     critic_loss: str = choice("l2", "smooth_l1")
+    # CrossQ (Bhatt et al., 2024): no target critic; s and s' through the batch-renormalised critic in one forward
+    crossq: bool = False
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.crossq and not self.critic.batch_renorm:
+            self.fail("crossq", "needs method.critic.batch_renorm=true (CrossQ's critic normalises s and s' together)")
 
 
 METHODS: dict[str, type[MethodConfig]] = {

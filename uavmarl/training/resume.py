@@ -21,7 +21,7 @@ from uavmarl.training.checkpoint import read_checkpoint, resolve_checkpoint, see
 # do not change results; `resume` itself names the run
 RESUMABLE = ("trainer.episodes", "trainer.max_minutes", "device", "trainer.progress", "trainer.num_threads")
 # keys newer than some checkpoints, with the value an older run had
-ADDED = {"trainer.precision": "fp32", "trainer.max_minutes": None}
+ADDED = {"trainer.precision": "fp32", "trainer.max_minutes": None, "method.crossq": False, "method.critic.batch_renorm": False}
 
 
 def generators(env: UAVBSEnv, eval_env: UAVBSEnv) -> dict:
@@ -96,8 +96,8 @@ def resume_config(saved: DictConfig, given: DictConfig, overrides: list[str] | N
     A checkpoint older than a key of :data:`ADDED` reads as having that key's old value."""
     saved = saved.copy()
     for key, value in ADDED.items():
-        if OmegaConf.select(saved, key, default="missing") == "missing":
-            OmegaConf.update(saved, key, value, force_add=True)
+        if OmegaConf.select(saved, key, default="missing") == "missing" != OmegaConf.select(given, key, default="missing"):
+            OmegaConf.update(saved, key, value, force_add=True)  # only where this method has the key
     diffs = _differences(saved, given)
     if overrides is not None:
         keys = [k for k in map(_override_key, overrides) if k != "resume"]
