@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/map/r1000/broadcast_heard_seed502
 time: '2026-12-25T08:17:42+00:00'
+amended: 'method.color mediumorchid replaced by #AA4499 in config.yaml at b999235: display only (the label the views showed the run with; a colour-blind-safe colour)'

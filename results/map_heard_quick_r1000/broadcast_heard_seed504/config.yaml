@@ -96,7 +96,7 @@ method:
   name: broadcast_heard
   algorithm: ctde_sac
   label: 'Broadcast (A: heard)'
-  color: mediumorchid
+  color: '#AA4499'
   actor:
     depth: 5
     num_cells: 64

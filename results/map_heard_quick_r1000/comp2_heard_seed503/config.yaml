@@ -96,7 +96,7 @@ method:
   name: comp2_heard
   algorithm: ctde_sac
   label: 'Comp2 (A: heard)'
-  color: limegreen
+  color: '#117733'
   actor:
     depth: 5
     num_cells: 64

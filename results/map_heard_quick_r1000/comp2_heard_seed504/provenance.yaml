@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/map/r1000/comp2_heard_seed504
 time: '2026-12-25T08:41:00+00:00'
+amended: 'method.color limegreen replaced by #117733 in config.yaml at b999235: display only (the label the views showed the run with; a colour-blind-safe colour)'

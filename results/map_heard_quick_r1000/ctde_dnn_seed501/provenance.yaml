@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/map/r1000/ctde_dnn_seed501
 time: '2026-12-25T07:12:55+00:00'
+amended: 'method.color tab:brown replaced by #E69F00 in config.yaml at b999235: display only (the label the views showed the run with; a colour-blind-safe colour)'

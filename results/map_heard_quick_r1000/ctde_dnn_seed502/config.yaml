@@ -96,7 +96,7 @@ method:
   name: ctde_dnn
   algorithm: ctde_sac
   label: CTDE-DNN
-  color: tab:brown
+  color: '#E69F00'
   actor:
     depth: 5
     num_cells: 64

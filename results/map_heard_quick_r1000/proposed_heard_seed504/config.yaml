@@ -96,7 +96,7 @@ method:
   name: proposed_heard
   algorithm: ctde_sac
   label: 'Proposed (A: heard)'
-  color: crimson
+  color: '#CC6677'
   actor:
     depth: 5
     num_cells: 64

@@ -19,3 +19,4 @@ argv:
 - trainer.checkpoint_buffer=false
 - hydra.run.dir=/work/runs/map/r1000/proposed_heard_seed504
 time: '2026-12-25T08:42:19+00:00'
+amended: 'method.color crimson replaced by #CC6677 in config.yaml at b999235: display only (the label the views showed the run with; a colour-blind-safe colour)'
