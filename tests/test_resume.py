@@ -326,3 +326,10 @@ def test_a_crossq_run_resumes_exactly(tmp_path, monkeypatch):
     """CrossQ's batch-renormalisation statistics travel in the checkpoint with the critic: a run cut
     after iteration 4 and resumed is the uninterrupted one, value for value."""
     cut_at_4_and_resumed(tmp_path, monkeypatch, "method.crossq=true", "method.critic.batch_renorm=true")
+
+
+@pytest.mark.slow
+def test_a_run_with_resets_resumes_exactly(tmp_path, monkeypatch):
+    """The reset schedule (the count of updates) travels in the checkpoint: with a reset every 3
+    updates, on both sides of the cut, the resumed run is the uninterrupted one, value for value."""
+    cut_at_4_and_resumed(tmp_path, monkeypatch, "method.reset_every=3")

@@ -26,5 +26,6 @@ eps_anneal_fraction: 0.5
 target_update: soft
 target_update_episodes: 20
 tau: 0.01
+reset_every: 0                 # gradient updates between resets of every network, SR-SAC's (0: never)
 double_dqn: false           # true: the next action by the online network, its value by the target network
 dueling: true               # each agent's network gives V and A, Q = V + A - mean A (a dueling Q-network; false: the paper's plain Q-network); docs/decisions.md

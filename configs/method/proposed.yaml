@@ -25,6 +25,7 @@ critic:                        # uavmarl/models/critics.py; docs/model.md, "Crit
   init: xavier
   layer_norm: false            # a LayerNorm after every hidden linear layer
   residual: false              # hidden layers after the first as residual layers h + act(W LN(h))
+  batch_renorm: false          # a batch renormalisation after every hidden linear layer (CrossQ's)
   heads: 4                     # attention only
 reward: team                   # team (every agent learns the sum over agents) | individual (its own r_m)
 reward_scale: 0.1              # rewards are multiplied by this before they reach the losses
@@ -40,6 +41,7 @@ eps_anneal_fraction: 0.5       # of the run's frames
 target_update: soft            # hard (paper: copy every target_update_episodes) | soft (Polyak, tau per update)
 target_update_episodes: 20
 tau: 0.01                      # soft updates only
+reset_every: 0                 # gradient updates between resets of every network, SR-SAC's (0: never)
 target_entropy_weight: 0.2     # target entropy = weight * ln(7)
 alpha_init: 0.05
 fixed_alpha: false             # true: alpha stays at alpha_init (no temperature learning)
@@ -47,3 +49,4 @@ num_qvalue_nets: 2             # twin critics, min over them in the target
 actor_loss: sac                # sac (TorchRL: E_pi[alpha log pi - Q]) | kl (cross-entropy to softmax(Q / alpha)); methods/losses.py
 value_target: actor            # actor (TorchRL: E_pi[Qt - alpha log pi]) | boltzmann (alpha logsumexp(Qt / alpha)); methods/losses.py
 critic_loss: l2                # Algorithm 1 line 13: squared TD error (l2 | smooth_l1)
+crossq: false                  # true: CrossQ, no target critic, s and s' in one forward (needs critic.batch_renorm)

@@ -63,6 +63,8 @@ class Method:
     def __init__(self, cfg, env: EnvBase, *, total_frames: int | None, episodes_per_batch: int, updates_per_batch: int,
                  compile: bool = False, precision: str = "fp32"):
         self.cfg, self.env, self.compile, self.precision = cfg, env, compile, precision
+        self._made = dict(total_frames=total_frames, episodes_per_batch=episodes_per_batch, updates_per_batch=updates_per_batch,
+                          precision=precision)  # what a fresh copy of the networks is built with (OffPolicyMethod.reset_networks)
         # the run's schedule: epsilon anneals over total_frames (None: a run with a time budget alone);
         # a hard target copy every target_update_episodes is a number of gradient steps through the other two
         self.total_frames, self.episodes_per_batch, self.updates_per_batch = total_frames, episodes_per_batch, updates_per_batch
@@ -166,7 +168,7 @@ class OffPolicyMethod(Method):
 
     def _finish(self, greedy: TensorDictModule, param_groups: list[dict], *, targets: bool = True) -> None:
         cfg, env = self.cfg, self.env
-        self.frames = 0
+        self.frames = self.updates = 0
         self.anneal_frames = math.inf if self.total_frames is None else max(1, int(cfg.eps_anneal_fraction * self.total_frames))
         # EGreedyModule's own annealing is never stepped: after_batch sets eps
         self.exploration = EGreedyModule(env.full_action_spec_unbatched, eps_init=cfg.eps_init, eps_end=cfg.eps_end,
@@ -208,12 +210,28 @@ class OffPolicyMethod(Method):
         if self.target_updater is not None:
             with record_function("target_update"):
                 self.target_updater.step()
+        self.updates += 1
+        if self.cfg.reset_every and self.updates % self.cfg.reset_every == 0:
+            self.reset_networks()
         metrics = {k: float(v.detach()) for k, v in out.items() if v.numel() == 1}
         metrics.update({f"grad_norm_{name}": float(n) for name, n in zip(self.group_names, norms)})
         return metrics
 
+    def reset_networks(self) -> None:
+        """Every network of the loss (actors, critics, their targets) back to a fresh draw of its
+        initialisation and its Adam moments cleared: the periodic resets of SR-SAC (D'Oro et al.,
+        ICLR 2023), every ``method.reset_every`` updates. The replay buffer, the temperature and the
+        schedules stay."""
+        fresh = type(self)(self.cfg, self.env, **self._made).loss.state_dict()
+        self.loss.load_state_dict({k: v for k, v in fresh.items() if "alpha" not in k}, strict=False)
+        for name, params in zip(self.group_names, self.param_groups):
+            if name != "alpha":
+                for p in params:
+                    self.optimizer.state.pop(p, None)
+
     def state_dict(self) -> dict:
         return {
+            "updates": self.updates,  # the reset schedule
             "loss": self.loss.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "exploration": self.exploration.state_dict(),
@@ -228,6 +246,6 @@ class OffPolicyMethod(Method):
         self.loss.load_state_dict(state["loss"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.exploration.load_state_dict(state["exploration"])
-        self.frames = int(state.get("frames", 0))
+        self.frames, self.updates = int(state.get("frames", 0)), int(state.get("updates", 0))
         if hasattr(self.target_updater, "counter"):
             self.target_updater.counter = int(state.get("target_update_counter", 0))

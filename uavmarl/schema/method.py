@@ -126,6 +126,7 @@ class OffPolicyConfig(MethodConfig):
     target_update: str = choice("hard", "soft")
     target_update_episodes: int = number(ge=1)
     tau: float = number(gt=0, le=1)
+    reset_every: int = number(ge=0, default=0)  # gradient updates between resets of every network (0: never)
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -21,7 +21,8 @@ from uavmarl.training.checkpoint import read_checkpoint, resolve_checkpoint, see
 # do not change results; `resume` itself names the run
 RESUMABLE = ("trainer.episodes", "trainer.max_minutes", "device", "trainer.progress", "trainer.num_threads")
 # keys newer than some checkpoints, with the value an older run had
-ADDED = {"trainer.precision": "fp32", "trainer.max_minutes": None, "method.crossq": False, "method.critic.batch_renorm": False}
+ADDED = {"trainer.precision": "fp32", "trainer.max_minutes": None, "method.crossq": False, "method.critic.batch_renorm": False,
+         "method.reset_every": 0}
 
 
 def generators(env: UAVBSEnv, eval_env: UAVBSEnv) -> dict:
