@@ -133,6 +133,12 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    except ModuleNotFoundError as err:
+        if err.name != "benchmarl":
+            raise
+        print(f"error: BenchMARL is not installed in {sys.prefix}: it needs its own venv "
+              "(docs/usage.md, \"BenchMARL and PettingZoo\")", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

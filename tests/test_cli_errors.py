@@ -68,3 +68,12 @@ def test_a_resume_continues_its_own_run_and_makes_no_folder(finished, tmp_path):
     assert sorted(p.name for p in finished.iterdir() if not p.name.startswith(".")) == sorted(
         ["checkpoints", "config.yaml", "metrics.csv", "provenance.yaml", "tb"])  # and no empty train.log
     assert f"collect {finished} outputs/results/{finished.name}" in proc.stdout  # the hint names the run's own folder
+
+
+@pytest.mark.skipif(__import__("importlib.util").util.find_spec("benchmarl") is not None, reason="BenchMARL is installed here")
+def test_run_benchmarl_without_benchmarl_says_where_it_runs(tmp_path):
+    proc = subprocess.run([sys.executable, "scripts/run_benchmarl.py", "--out", str(tmp_path / "run")], cwd=REPO,
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and not (tmp_path / "run").exists()
+    assert proc.stderr.strip() == (f"error: BenchMARL is not installed in {sys.prefix}: it needs its own venv "
+                                   '(docs/usage.md, "BenchMARL and PettingZoo")')
