@@ -185,3 +185,23 @@ def test_the_train_script_prints_the_field_of_a_wrong_type(tmp_path):
                            f"hydra.run.dir={tmp_path}"], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert proc.returncode != 0
     assert "full_key: trainer.batch_size" in proc.stderr and "could not be converted to Integer" in proc.stderr
+
+
+def test_a_method_node_written_before_a_field_existed_builds_with_the_fields_default():
+    """A run's config.yaml from before ``method.crossq``, ``method.critic.batch_renorm`` and
+    ``method.reset_every`` (struct mode, as Hydra gives it) builds its method with their defaults,
+    and the node itself is left as it was."""
+    from omegaconf import OmegaConf
+    from test_learning import compose_cfg
+
+    from uavmarl.envs import UAVBSEnv
+    from uavmarl.methods import build_method
+
+    cfg = compose_cfg("method=proposed")
+    node = OmegaConf.to_container(cfg.method)
+    del node["crossq"], node["reset_every"], node["critic"]["batch_renorm"]
+    old = OmegaConf.create(node)
+    OmegaConf.set_struct(old, True)
+    method = build_method(old, UAVBSEnv(cfg.env, num_envs=2, seed=0), total_frames=100, episodes_per_batch=2, updates_per_batch=1)
+    assert (method.cfg.crossq, method.cfg.reset_every, method.cfg.critic.batch_renorm) == (False, 0, False)
+    assert "crossq" not in old and "batch_renorm" not in old.critic

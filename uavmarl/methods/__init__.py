@@ -5,6 +5,7 @@ import importlib
 
 from uavmarl.methods.base import Method, expand_done_to_agents
 from uavmarl.schema import METHODS
+from uavmarl.schema.base import with_defaults
 from uavmarl.schema.method import ensure_registered
 
 
@@ -18,9 +19,11 @@ def method_class(algorithm: str) -> type[Method]:
 
 def build_method(cfg, env, **kwargs) -> Method:
     """The method named by ``cfg.algorithm`` (the ``method`` config node), built for ``env``; a method
-    defined outside uavmarl is imported from ``cfg.module`` first."""
+    defined outside uavmarl is imported from ``cfg.module`` first. Fields newer than ``cfg`` take
+    their schema default (:func:`uavmarl.schema.base.with_defaults`)."""
     ensure_registered(cfg)
-    return method_class(cfg.algorithm)(cfg, env, **kwargs)
+    cls = method_class(cfg.algorithm)
+    return cls(with_defaults(METHODS[cfg.algorithm], cfg), env, **kwargs)
 
 
 __all__ = ["Method", "build_method", "expand_done_to_agents", "method_class"]

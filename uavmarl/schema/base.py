@@ -135,6 +135,22 @@ def build(schema: type[S], node: DictConfig | Mapping[str, Any], *, context: str
     return schema(**node)
 
 
+def with_defaults(schema: type, node: DictConfig) -> DictConfig:
+    """A copy of ``node`` with the default of each field of ``schema`` that it lacks, and so on into
+    the nested schema nodes it has: a run's config.yaml (or a user's YAML) written before a field
+    existed reads as having the field's default, the value such a run had."""
+    out = node.copy()
+    OmegaConf.set_struct(out, False)
+    hints = _hints(schema)
+    for f in dataclasses.fields(schema):
+        if f.name not in out:
+            if f.default is not dataclasses.MISSING or f.default_factory is not dataclasses.MISSING:
+                out[f.name] = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        elif dataclasses.is_dataclass(hints[f.name]) and isinstance(out[f.name], DictConfig):
+            out[f.name] = with_defaults(hints[f.name], out[f.name])
+    return out
+
+
 def compose_file(folder: Path, name: str) -> DictConfig:
     """``folder/<name>.yaml`` with its Hydra ``defaults`` list merged in, as Hydra composes a group's
     option: entries of ``defaults`` are other files of the same folder, merged in order; ``_self_``
