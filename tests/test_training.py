@@ -406,6 +406,29 @@ def test_an_older_checkpoints_config_is_upgraded_to_a_valid_one():
     assert "double_dqn" not in new.method and "dueling" not in new.method  # independent-Q-learning fields: not given to the actor-critic
 
 
+@pytest.mark.parametrize("method", ["proposed", "comp1"])
+def test_an_older_config_gets_each_added_field_that_its_schema_has_and_no_other(method):
+    """A config from before CrossQ, resets, precision and time budgets: each field its algorithm's
+    schema has comes back with the value such runs had (no CrossQ, no resets, fp32, no time budget);
+    Comp1's independent Q-learning, which has resets but no critic, gets no ``crossq``."""
+    from omegaconf import open_dict
+
+    from uavmarl.training.checkpoint import upgrade_config
+    from uavmarl.training.config import validate_train_config
+
+    old = OmegaConf.create(OmegaConf.to_yaml(compose_cfg(f"method={method}")))
+    with open_dict(old):
+        for node, key in ((old.method, "crossq"), (old.method, "reset_every"), (old.trainer, "precision"),
+                          (old.trainer, "max_minutes"), (old.method.get("critic", {}), "batch_renorm")):
+            node.pop(key, None)
+    new = upgrade_config(old)
+    assert new.method.reset_every == 0 and new.trainer.precision == "fp32" and new.trainer.max_minutes is None
+    assert ("crossq" in new.method) == (method == "proposed")
+    if method == "proposed":
+        assert new.method.crossq is False and new.method.critic.batch_renorm is False
+    validate_train_config(new)
+
+
 def test_an_older_comp1_config_gets_plain_dqn():
     """A Comp1 config from before ``method.double_dqn`` and ``method.dueling``: upgraded to the plain
     DQN target and Q-network those runs had."""

@@ -151,6 +151,15 @@ def with_defaults(schema: type, node: DictConfig) -> DictConfig:
     return out
 
 
+def has_field(schema: type, dotted: str) -> bool:
+    """Whether ``schema`` has the (nested, dotted) field ``dotted``: ``has_field(CTDESACConfig,
+    "critic.batch_renorm")``."""
+    head, _, rest = dotted.partition(".")
+    if not dataclasses.is_dataclass(schema) or head not in {f.name for f in dataclasses.fields(schema)}:
+        return False
+    return not rest or has_field(_hints(schema)[head], rest)
+
+
 def compose_file(folder: Path, name: str) -> DictConfig:
     """``folder/<name>.yaml`` with its Hydra ``defaults`` list merged in, as Hydra composes a group's
     option: entries of ``defaults`` are other files of the same folder, merged in order; ``_self_``

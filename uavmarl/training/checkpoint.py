@@ -30,6 +30,9 @@ from torch.profiler import record_function
 from torchrl.data import TensorDictReplayBuffer
 
 from uavmarl.run_dir import RunDir
+from uavmarl.schema.base import has_field
+from uavmarl.schema.method import METHODS, ensure_registered
+from uavmarl.schema.run import TrainerConfig
 from uavmarl.training.buffer_codec import pack, unpack
 
 BUFFER_PREFIX = "buffer-"  # checkpoints/buffer-<iteration>.pt beside last.pt
@@ -129,25 +132,32 @@ def resolve_checkpoint(resume: str) -> Path:
         raise FileNotFoundError(f"resume: {err}") from None
 
 
-# fields added since older checkpoints were written: the value those runs had in effect, and the
-# method.algorithm values the field belongs to (None: every one that has its parent node); and
+# fields added since older checkpoints were written, with the value those runs had in effect; a
+# field is added where the run's schema has it (method.dueling to Comp1's node, not Proposed's); and
 # fields removed since (read by nothing then either)
-ADDED_FIELDS = {"method.actor.share_params": (False, None), "method.critic.advantage": ("own", None),
-                "method.double_dqn": (False, ("iql",)), "method.dueling": (False, ("iql",)),
-                "method.n_step": (1, ("iql", "ctde_sac")), "trainer.priority_alpha": (0.0, None),
-                "trainer.priority_beta": (0.4, None)}
+ADDED_FIELDS = {"method.actor.share_params": False, "method.critic.advantage": "own", "method.double_dqn": False,
+                "method.dueling": False, "method.n_step": 1, "method.crossq": False, "method.critic.batch_renorm": False,
+                "method.reset_every": 0, "trainer.priority_alpha": 0.0, "trainer.priority_beta": 0.4,
+                "trainer.precision": "fp32", "trainer.max_minutes": None}
 REMOVED_FIELDS = ("env.interferer_boresight",)
 
 
+def _schema_of(cfg: DictConfig, root: str) -> type | None:
+    """The schema class of ``cfg``'s node ``root`` (``method``: its algorithm's, registered first)."""
+    if root != "method":
+        return {"trainer": TrainerConfig}.get(root)
+    ensure_registered(cfg.method)
+    return METHODS.get(OmegaConf.select(cfg, "method.algorithm"))
+
+
 def upgrade_config(cfg: DictConfig) -> DictConfig:
-    """An older checkpoint's config in today's schema: each of :data:`ADDED_FIELDS` its node has
-    not got set to the old value, each of :data:`REMOVED_FIELDS` dropped; in place."""
-    for key, (value, algorithms) in ADDED_FIELDS.items():
+    """An older checkpoint's config in today's schema: each of :data:`ADDED_FIELDS` that its schema
+    has and its node has not got set to the old value, each of :data:`REMOVED_FIELDS` dropped; in place."""
+    for key, value in ADDED_FIELDS.items():
+        root, _, rest = key.partition(".")
         parent, _, leaf = key.rpartition(".")
         node = OmegaConf.select(cfg, parent)
-        if algorithms is not None and OmegaConf.select(cfg, "method.algorithm") not in algorithms:
-            continue
-        if isinstance(node, DictConfig) and leaf not in node:
+        if isinstance(node, DictConfig) and leaf not in node and has_field(_schema_of(cfg, root), rest):
             node[leaf] = value
     for key in REMOVED_FIELDS:
         parent, _, leaf = key.rpartition(".")

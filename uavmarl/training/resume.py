@@ -20,9 +20,6 @@ from uavmarl.training.checkpoint import read_checkpoint, resolve_checkpoint, see
 # what a resumed run may change: its length (to extend it), where it runs, and two settings that
 # do not change results; `resume` itself names the run
 RESUMABLE = ("trainer.episodes", "trainer.max_minutes", "device", "trainer.progress", "trainer.num_threads")
-# keys newer than some checkpoints, with the value an older run had
-ADDED = {"trainer.precision": "fp32", "trainer.max_minutes": None, "method.crossq": False, "method.critic.batch_renorm": False,
-         "method.reset_every": 0}
 
 
 def generators(env: UAVBSEnv, eval_env: UAVBSEnv) -> dict:
@@ -94,11 +91,8 @@ def resume_config(saved: DictConfig, given: DictConfig, overrides: list[str] | N
     """The checkpoint's config with the overrides of :data:`RESUMABLE` applied; any other key the
     overrides change raises ``ValueError`` naming it. ``overrides`` ``None`` (a call from code
     with a composed config): every key where ``given`` differs from ``saved`` counts as given.
-    A checkpoint older than a key of :data:`ADDED` reads as having that key's old value."""
+    ``saved`` is in today's schema already (:func:`~uavmarl.training.checkpoint.upgrade_config`)."""
     saved = saved.copy()
-    for key, value in ADDED.items():
-        if OmegaConf.select(saved, key, default="missing") == "missing" != OmegaConf.select(given, key, default="missing"):
-            OmegaConf.update(saved, key, value, force_add=True)  # only where this method has the key
     diffs = _differences(saved, given)
     if overrides is not None:
         keys = [k for k in map(_override_key, overrides) if k != "resume"]
