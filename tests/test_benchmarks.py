@@ -74,16 +74,20 @@ def test_the_profile_labels_every_section_within_the_wall_time_and_puts_the_loop
     assert "| env step |" in table and "| wall time, profiled (s) |" in table
 
 
-def test_the_critics_benchmark_counts_the_own_row_critic_by_hand():
-    """``scripts/bench.py critics`` on the default CTDE-DNN: one critic's parameters and matmul FLOPs
-    for one sample equal the dueling critic's layers written out (docs/model.md, "Critics"): the value
-    trunk 4·185 -> 64 ×5 -> 4, and per agent the advantage 185 -> 64 ×5 -> 7."""
+@pytest.mark.parametrize("name", ["ctde_dnn", "proposed_crossq"])
+def test_the_critics_benchmark_counts_the_own_row_critic_by_hand(name):
+    """``scripts/bench.py critics``: one critic's parameters and matmul FLOPs for one sample equal
+    the dueling critic's layers written out (docs/model.md, "Critics"): the value trunk
+    4·185 -> 64 ×5 -> 4, and per agent the advantage 185 -> 64 ×5 -> 7. CrossQ's critic adds a
+    scale and a shift of 64 after each of those 25 hidden layers, and its running statistics are
+    not parameters."""
     from uavmarl.benchmarks.critics import build, critic_cost
 
-    method, sample = build("ctde_dnn", threads=1)
+    method, sample = build(name, threads=1)
     layers = lambda dims: list(zip(dims, dims[1:]))  # noqa: E731
     value, advantage = layers([740] + [64] * 5 + [4]), layers([185] + [64] * 5 + [7])
     params = sum(i * o + o for i, o in value) + 4 * sum(i * o + o for i, o in advantage)
+    params += 25 * 2 * 64 if name == "proposed_crossq" else 0
     flops = 2 * sum(i * o for i, o in value) + 4 * 2 * sum(i * o for i, o in advantage)
     assert critic_cost(method, sample) == (params, flops) and sample.shape[0] == 256
 

@@ -32,7 +32,7 @@ from uavmarl.schema import CONFIG_DIR
 ROOT = Path(__file__).resolve().parents[2]
 START, END = "<!-- critics-benchmark:start -->", "<!-- critics-benchmark:end -->"
 METHODS = ["ctde_dnn", "ctde_dnn_all", "ctde_dnn_all_per_agent", "ctde_dnn_attention", "ctde_dnn_all_norm", "ctde_dnn_norm",
-           "proposed", "proposed_heard", "broadcast_heard", "comp2_heard"]
+           "proposed", "proposed_heard", "broadcast_heard", "comp2_heard", "proposed_crossq"]
 
 
 def build(name: str, threads: int, precision: str = "fp32"):
@@ -70,8 +70,10 @@ class MatmulFlops(TorchDispatchMode):
 def critic_cost(method, sample) -> tuple[int, int]:
     """``(parameters, forward FLOPs for one sample)`` of one of the method's critics."""
     critic = method.loss.qvalue_network
-    params = method.loss.qvalue_network_params.data[0]  # the first of the twin critics
-    n_params = sum(p.numel() for p in params.values(True, True))
+    twins = method.loss.qvalue_network_params
+    params = twins.data[0]  # the first of the twin critics
+    # learned parameters only: batch renormalisation's running statistics are buffers
+    n_params = sum(p.numel() for p in twins.values(True, True) if isinstance(p, torch.nn.Parameter)) // twins.shape[0]
     one = sample[:1].clone()
     if getattr(method, "hears", False):  # the heard critic reads what each actor hears
         method.add_messages(one)
@@ -108,7 +110,8 @@ def main(argv: list[str]) -> None:
     for m in args.methods:
         c = built[m][0].cfg.critic
         form = f"{c.trunk}" + (f", advantage {c.advantage}" if c.trunk == "dueling" else "") + \
-            (", layer norm" if c.layer_norm else "") + (", residual" if c.residual else "")
+            (", layer norm" if c.layer_norm else "") + (", residual" if c.residual else "") + \
+            (", batch renorm" if c.batch_renorm else "") + (", CrossQ (no target critics)" if built[m][0].cfg.crossq else "")
         rows.append(f"| {m} | {form} | {cost[m][0]:,} | {cost[m][1]:,} | {med[m]:.1f} | {med[m] / med[ref]:.2f}× |")
     when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     section = "\n".join([
