@@ -36,6 +36,8 @@ COMM_CLAIMS = (
     Claim("return", "pomdp", "comp2", "ctde_dnn", ">", "all-CommNet beats no communication (the sweep's Comp2 critic)"),
     Claim("return", "pomdp", "proposed", "proposed_own", ">", "a critic that credits what the leader hears helps"),
     Claim("return", "pomdp", "comp2", "comp2_own", ">", "a critic that credits what the CommNets hear helps"),
+    Claim("return", "pomdp+obs_radius_m=1400", "benchmarl_mappo_commnet", "benchmarl_mappo", ">",  # a BenchMARL task is named with its --env
+          "a CommNet policy beats an MLP one under MAPPO's critic of the global state (BenchMARL)"),
 ) + tuple(Claim(c.metric, c.env, *(m + "_own" if m in ("proposed", "comp2") else m for m in (c.higher, c.lower)), c.relation, c.source)
           for c in paper.CLAIMS if c.metric == "return" and c.env == "pomdp")
 
