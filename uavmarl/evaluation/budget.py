@@ -114,6 +114,13 @@ def render(runs: pd.DataFrame, reference: str = REFERENCE) -> str:
     return "\n".join(markdown(head, rows) + [""] + differences(runs, reference)) + "\n"
 
 
+def samples(ref: pd.DataFrame, other: pd.DataFrame, seconds: float) -> tuple[tuple[list, list], tuple[list, list]]:
+    """Two methods' seeds (rows of :func:`runs_table`) as the samples the comparisons use: the test
+    returns (equal frames), then the evaluation returns at ``seconds`` of training (equal wall time)."""
+    return ((list(ref["test"]), list(other["test"])),
+            ([at_time(c, seconds) for c in ref["curve"]], [at_time(c, seconds) for c in other["curve"]]))
+
+
 def differences(runs: pd.DataFrame, reference: str = REFERENCE) -> list[str]:
     """Each other method against ``reference`` as Markdown lines: the difference ``reference`` − method
     of the test return (equal frames) and of the evaluation return at ``reference``'s median training
@@ -129,8 +136,8 @@ def differences(runs: pd.DataFrame, reference: str = REFERENCE) -> list[str]:
             continue
         r = runs[runs["method"] == m]
         cells = [label_of(m), f"{len(ref)} / {len(r)}"]
-        for a, b in ((ref["test"], r["test"]), ([at_time(c, seconds) for c in ref["curve"]], [at_time(c, seconds) for c in r["curve"]])):
-            v = judge(Claim("return", "", reference, m, ">", ""), list(a), list(b))
+        for a, b in samples(ref, r, seconds):
+            v = judge(Claim("return", "", reference, m, ">", ""), a, b)
             verdict = {"shown": f"{label_of(reference)} ahead", "reversed": f"{label_of(m)} ahead"}.get(v.outcome, v.outcome)
             cells += [f"{v.diff.mean:+.0f}" + ("" if math.isnan(v.diff.ci) else f" ± {v.diff.ci:.0f}"), verdict]
         rows.append(cells)

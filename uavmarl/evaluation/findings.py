@@ -39,10 +39,9 @@ def field(results: Path) -> str:
     seconds = ref["seconds"].median()
     frames, minutes = [], []
     for m in (m for m in method_order(runs["method"]) if m.startswith("benchmarl_")):
-        r = runs[runs["method"] == m]
-        frames.append((welch_ci95(ref["test"], r["test"]), m))
-        minutes.append((welch_ci95([budget.at_time(c, seconds) for c in ref["curve"]],
-                                   [budget.at_time(c, seconds) for c in r["curve"]]), m))
+        at_frames, at_minutes = budget.samples(ref, runs[runs["method"] == m], seconds)
+        frames.append((welch_ci95(*at_frames), m))
+        minutes.append((welch_ci95(*at_minutes), m))
     closest, closest_t = min(frames, key=lambda d: d[0][0]), min(minutes, key=lambda d: d[0][0])
     return (f"- **Against the field at equal tuning** (quick budget, {len(ref)} seeds, {len(frames)} BenchMARL algorithms): "
             f"Proposed − each at equal frames {min(d[0][0] for d in frames):+.0f} to {max(d[0][0] for d in frames):+.0f}, "
