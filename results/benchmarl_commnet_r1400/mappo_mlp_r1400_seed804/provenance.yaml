@@ -1,0 +1,73 @@
+commit: ab14f5e78df1d1dbce5c86a9c1dd58ccbb135326
+dirty: false
+versions:
+  Jinja2: 3.1.6
+  Mako: 1.4.3
+  MarkupSafe: 3.0.4
+  PyYAML: 6.0.5
+  Pygments: 2.21.1
+  SQLAlchemy: 1.4.54
+  alembic: 1.19.2
+  antlr4-python3-runtime: 4.9.3
+  autopage: 0.6.0
+  av: 13.1.0
+  benchmarl: 1.5.2
+  cliff: 4.17.0
+  cloudpickle: 3.1.3
+  cmaes: 0.13.1
+  cmd2: 4.4.5
+  colorlog: 6.12.0
+  filelock: 4.7.0
+  fsspec: 2026.9.0
+  greenlet: 3.5.6
+  hydra-core: 1.3.8
+  importlib_metadata: 10.2.0
+  iniconfig: 2.3.1
+  lazy-importer: 0.1.0
+  markdown-it-py: 4.4.0
+  mdurl: 0.1.2
+  mpmath: 1.3.0
+  networkx: 3.6.1
+  numpy: 2.4.6
+  omegaconf: 2.3.1
+  optuna: 2.10.1
+  orjson: 3.13.0
+  packaging: '26.4'
+  pillow: 13.0.0
+  pip: 26.3.1
+  pluggy: 1.7.0
+  prettytable: 3.19.0
+  prompt_toolkit: 3.0.53
+  pyperclip: 1.11.0
+  pytest: 9.2.0
+  pyvers: 0.2.3
+  rich: 15.0.0
+  rich-argparse: 1.8.0
+  scipy: 1.17.1
+  setuptools: 84.2.1
+  stevedore: 5.10.0
+  sympy: 1.14.0
+  tensordict: 0.11.0
+  torch: 2.13.0+cpu
+  torchrl: 0.11.1
+  torchvision: 0.28.0
+  tqdm: 4.70.2
+  typing_extensions: 4.16.0
+  uavmarl: 0.1.0
+  wcwidth: 0.9.6
+  zipp: 4.1.2
+python: 3.11.7
+platform: Linux-7.3.0-fc-v793-x86_64-with-glibc2.36
+argv:
+- scripts/run_benchmarl.py
+- --tuned
+- configs/benchmarl/tuned/mappo.yaml
+- --env
+- obs_radius_m=1400
+- --seed
+- '804'
+- --threads
+- '1'
+- --out
+- /work/runs/mappo_r1400/mappo_mlp_r1400_seed804
+time: '2026-12-25T12:53:57+00:00'
