@@ -142,22 +142,16 @@ ADDED_FIELDS = {"method.actor.share_params": False, "method.critic.advantage": "
 REMOVED_FIELDS = ("env.interferer_boresight",)
 
 
-def _schema_of(cfg: DictConfig, root: str) -> type | None:
-    """The schema class of ``cfg``'s node ``root`` (``method``: its algorithm's, registered first)."""
-    if root != "method":
-        return {"trainer": TrainerConfig}.get(root)
-    ensure_registered(cfg.method)
-    return METHODS.get(OmegaConf.select(cfg, "method.algorithm"))
-
-
 def upgrade_config(cfg: DictConfig) -> DictConfig:
     """An older checkpoint's config in today's schema: each of :data:`ADDED_FIELDS` that its schema
     has and its node has not got set to the old value, each of :data:`REMOVED_FIELDS` dropped; in place."""
+    ensure_registered(cfg.method)  # the method's schema is its algorithm's, which a module may register
+    schemas = {"method": METHODS.get(OmegaConf.select(cfg, "method.algorithm")), "trainer": TrainerConfig}
     for key, value in ADDED_FIELDS.items():
         root, _, rest = key.partition(".")
         parent, _, leaf = key.rpartition(".")
         node = OmegaConf.select(cfg, parent)
-        if isinstance(node, DictConfig) and leaf not in node and has_field(_schema_of(cfg, root), rest):
+        if isinstance(node, DictConfig) and leaf not in node and has_field(schemas.get(root), rest):
             node[leaf] = value
     for key in REMOVED_FIELDS:
         parent, _, leaf = key.rpartition(".")
