@@ -17,11 +17,11 @@ import pytest
 import torch
 import yaml
 from hydra import compose, initialize_config_dir
-from repo import REPO, run_script
+from repo import REPO, remember, run_script
 from tensordict import TensorDict
 
 from uavmarl.envs import UAVBSEnv
-from uavmarl.evaluation import paper, tables
+from uavmarl.evaluation import paper, shown, tables
 from uavmarl.evaluation.records import VIEWS, LeaderViewPolicy, episode_rows, evaluate, leader_view, play
 from uavmarl.evaluation.shown import label_of
 from uavmarl.provenance import provenance
@@ -274,6 +274,23 @@ def test_seeds_for_a_gap_against_the_t_quantiles():
     assert tables.GAP == 20
     assert seeds_for_gap([0.0, 10.0, 20.0], [5.0, 15.0, 25.0], tables.GAP) == "7"
     assert seeds_for_gap([1.0], [2.0, 3.0], tables.GAP) == "—"
+
+
+def test_the_paired_view_differences_each_method_from_the_reference_seed_by_seed():
+    # per run, the mean of its two episodes: Proposed 900 / 910 / 920, the variant 930 / 905 / 950 and a
+    # seed 603 the reference lacks; differences +30 / -5 / +30: mean 18.33, sd 20.21, se 11.67,
+    # t_{0.975, 2} = 4.303, half-width 50.2; the interval -31.9 to 68.5 holds 0
+    runs = {("proposed", 600): 900, ("proposed", 601): 910, ("proposed", 602): 920,
+            ("variant", 600): 930, ("variant", 601): 905, ("variant", 602): 950, ("variant", 603): 990}
+    df = pd.DataFrame([{"env": "pomdp", "method": m, "seed": seed, "run": f"{m}_seed{seed}", "view": "real",
+                        "episode": e, "return": ret + (10 if e else -10)} for (m, seed), ret in runs.items() for e in (0, 1)])
+    shown.forget()
+    remember(("proposed", "pomdp"))  # the reference by its label; the variant, unknown, by its name
+    [row] = [line for line in tables.paired(df) if line.startswith("| POMDP")]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1:6] == ["variant − Proposed", "3", "+30 / -5 / +30", "+18.3", "± 50.2"]
+    assert cells[7:] == ["-5", "not separated at 3 seeds (within ± 69 at 95 %)"]
+    assert tables.paired(df[df["method"] == "variant"])[0].startswith("(no method beside")
 
 
 @pytest.mark.slow

@@ -36,7 +36,7 @@ from uavmarl.evaluation.views import markdown, mean_pm, per_run
 from uavmarl.run_dir import results_files
 
 GRID = 60  # points of a mean curve
-REFERENCE = "proposed"  # the method the others are set against
+REFERENCE = tables.REFERENCE  # the method the others are set against
 
 
 def clock(run: Run, steps_per_episode: int) -> dict[int, float]:

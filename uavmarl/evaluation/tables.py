@@ -20,12 +20,14 @@ from uavmarl.envs.rollout import TEST_SEED
 from uavmarl.evaluation import paper, shown
 from uavmarl.evaluation.claims import EQUIVALENCE, judge
 from uavmarl.evaluation.curves import method_order
+from uavmarl.evaluation.observability import difference
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.shown import label_of
 from uavmarl.evaluation.stats import seeds_for_gap
 from uavmarl.evaluation.views import agent_columns, markdown, mean_pm, per_run, select
 from uavmarl.run_dir import RunDir, results_files
 
+REFERENCE = "proposed"  # the method a paired one-setting study sets its variants against
 GAP = EQUIVALENCE["return"]  # the gap the "seeds for 20" column is for: the bound of a level claim
 # the orderings of communication asked of this sweep, and the paper's orderings of the return again with
 # the critic whose every advantage reads the own observation (``critic.advantage: own``: ``*_own``)
@@ -166,6 +168,28 @@ def claims(df: pd.DataFrame, table: tuple[Claim, ...] = paper.CLAIMS + COMM_CLAI
                      "seeds for 20"], rows) + [""]
 
 
+def paired(df: pd.DataFrame, reference: str = REFERENCE) -> list[str]:
+    """Each method against ``reference`` in the same env, paired by seed on the same worlds (a
+    one-setting study, each variant run beside the reference of its seed): the difference per seed,
+    its mean ± the paired 95 % t half-width, Welch's half-width, the worst seed and the verdict."""
+    seeds, rows = per_run(df), []
+    for env, by_env in seeds.groupby("env", sort=True):
+        base = by_env[by_env["method"] == reference].set_index("seed")["return"]
+        for method in (m for m in method_order(by_env["method"]) if m != reference and len(base)):
+            other = by_env[by_env["method"] == method].set_index("seed")["return"]
+            both = other.index.intersection(base.index)
+            if not len(both):
+                continue
+            d = difference(other, base)
+            rows.append([env.upper(), f"{label_of(method)} − {label_of(reference)}", str(d.seeds),
+                         " / ".join(f"{v:+.0f}" for v in (other[both] - base[both]).sort_index()), f"{d.mean:+.1f}",
+                         f"± {d.paired:.1f}", f"± {d.welch:.1f}", f"{(other[both] - base[both]).min():+.0f}", d.verdict])
+    if not rows:
+        return [f"(no method beside {label_of(reference)} on a seed it ran)", ""]
+    return markdown(["env", "difference", "seeds", "per seed", "mean", "paired 95 %", "Welch 95 %", "worst seed", "verdict"],
+                    rows) + [""]
+
+
 def runs(df: pd.DataFrame) -> list[str]:
     """One row per run: its folder, method, seed, team and leader return, the agent that earns the
     most (the one that holds the map's centre), the policy entropy of the leader and of the
@@ -189,7 +213,7 @@ def runs(df: pd.DataFrame) -> list[str]:
 
 SECTIONS = (("Headline: team return on the test worlds", headline), ("Per-agent return", per_agent),
             ("Does communication matter? The leader's view of the others at test time", communication),
-            ("The orderings, tested", claims), ("Every run", runs))
+            ("The orderings, tested", claims), ("Against the reference, paired by seed", paired), ("Every run", runs))
 
 
 def render(folders: tuple[Path, ...], only: tuple[str, ...] = ()) -> str:
