@@ -36,6 +36,20 @@ def test_the_difference_is_paired_by_seed_with_welch_beside_it():
     assert d.welch == pytest.approx(scipy.stats.t.ppf(0.975, dof) * se)
 
 
+def test_two_sweeps_on_different_seeds_differ_by_their_means_judged_on_welch():
+    a = pd.Series([10.0, 12.0, 14.0], index=[1, 2, 3])
+    b = pd.Series([1.0, 3.0], index=[7, 8])
+    d = obs.difference(a, b)
+    # means 12 and 2; Welch: var(a) = 4 over 3, var(b) = 2 over 2: se = sqrt(4/3 + 1) = 1.528,
+    # dof = se^4 / ((4/3)^2 / 2 + 1^2 / 1) = 5.444 / 1.889 = 2.882
+    se = math.sqrt(4 / 3 + 1)
+    assert d.seeds == 0 and d.mean == pytest.approx(10.0) and math.isnan(d.paired)
+    assert d.welch == pytest.approx(scipy.stats.t.ppf(0.975, se**4 / ((4 / 3) ** 2 / 2 + 1)) * se)
+    assert d.verdict == "ahead, Welch" and obs.half_text(d.paired) == "—"
+    assert obs.Difference(-3.0, math.nan, 5.0, 0).verdict == "not separated, Welch (within ± 8 at 95 %)"
+    assert obs.difference(a, b.iloc[:1]).verdict == "no CI"  # one seed on a side, none paired
+
+
 @pytest.mark.parametrize("mean,half,seeds,verdict", [
     (30.0, 10.0, 5, "ahead"), (-30.0, 10.0, 5, "behind"),
     (5.0, 12.0, 5, "not separated at 5 seeds (within ± 17 at 95 %)"),

@@ -11,7 +11,8 @@ is one value, its mean over the test worlds.
 - **gains**: a method minus its control (:data:`GAINS`) at the same radius, paired on the same
   test worlds by seed: the mean of the per-seed differences ± its t-CI, with Welch's CI beside it.
   The verdict is "ahead" or "behind" when the paired CI excludes 0, otherwise "not separated at
-  n seeds (within ± X at 95 %)", X the larger end of the CI in absolute value;
+  n seeds (within ± X at 95 %)", X the larger end of the CI in absolute value. Two sweeps on
+  different seeds pair on none: their gain is the difference of the means, judged on Welch's CI;
 - **listening**: the team's cost of the shuffled view (the leader hears another world's agents;
   % of the real return), the leader's and the followers' actions that view changes, and the
   causal influence of what the leader hears on the leader and on the followers (nats;
@@ -71,7 +72,9 @@ def _seeds(df: pd.DataFrame, view: str = "real") -> pd.DataFrame:
 
 @dataclass
 class Difference:
-    """``a - b`` over seeds: the paired mean and CI half-width (by seed), Welch's half-width, seeds."""
+    """``a - b`` over seeds: the paired mean and CI half-width (by seed), Welch's half-width, the seeds
+    paired. Runs on different seeds (two sweeps side by side) pair on none: the mean is then the
+    difference of the means, the paired half-width NaN, and the verdict rests on Welch's interval."""
 
     mean: float
     paired: float
@@ -80,21 +83,31 @@ class Difference:
 
     @property
     def verdict(self) -> str:
-        lo, hi = self.mean - self.paired, self.mean + self.paired
-        if self.seeds < 2:
-            return f"{self.seeds} seed: no CI"
+        half, how = (self.paired, "") if self.seeds else (self.welch, ", Welch")
+        lo, hi = self.mean - half, self.mean + half
+        if self.seeds == 1:
+            return "1 seed: no CI"
+        if math.isnan(half):  # unpaired, and a side with one seed
+            return "no CI"
         if lo > 0:
-            return "ahead"
+            return f"ahead{how}"
         if hi < 0:
-            return "behind"
-        return f"not separated at {self.seeds} seeds (within ± {max(abs(lo), abs(hi)):.0f} at 95 %)"
+            return f"behind{how}"
+        at = f" at {self.seeds} seeds" if self.seeds else ""
+        return f"not separated{at}{how} (within ± {max(abs(lo), abs(hi)):.0f} at 95 %)"
 
 
 def difference(a: pd.Series, b: pd.Series) -> Difference:
-    """``a - b`` for two per-seed series indexed by seed, paired on the seeds both hold."""
+    """``a - b`` for two per-seed series indexed by seed, paired on the seeds both hold (none: unpaired)."""
     both = a.index.intersection(b.index)
-    mean, paired = paired_ci95(a[both].tolist(), b[both].tolist())
-    return Difference(mean, paired, welch_ci95(a.tolist(), b.tolist())[1], len(both))
+    unpaired, welch = welch_ci95(a.tolist(), b.tolist())
+    mean, paired = paired_ci95(a[both].tolist(), b[both].tolist()) if len(both) else (unpaired, math.nan)
+    return Difference(mean, paired, welch, len(both))
+
+
+def half_text(half: float) -> str:
+    """``± h`` of a half-width, ``—`` where there is none (a difference of unpaired runs)."""
+    return "—" if math.isnan(half) else f"± {half:.1f}"
 
 
 def levels(df: pd.DataFrame) -> list[str]:
@@ -144,7 +157,7 @@ def gains(df: pd.DataFrame) -> list[str]:
             if len(a) and len(b):
                 d = difference(a, b)
                 rows.append([radius_text(radius), f"{label_of(method)} − {label_of(control)}{note}", f"{d.mean:+.1f}",
-                             f"± {d.paired:.1f}", f"± {d.welch:.1f}", d.verdict])
+                             half_text(d.paired), half_text(d.welch), d.verdict])
     return markdown(["radius", "gain", "mean", "paired 95 %", "Welch 95 %", "verdict"], rows) + [""]
 
 

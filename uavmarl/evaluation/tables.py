@@ -20,7 +20,7 @@ from uavmarl.envs.rollout import TEST_SEED
 from uavmarl.evaluation import paper, shown
 from uavmarl.evaluation.claims import EQUIVALENCE, judge
 from uavmarl.evaluation.curves import method_order
-from uavmarl.evaluation.observability import difference
+from uavmarl.evaluation.observability import difference, half_text
 from uavmarl.evaluation.paper import Claim
 from uavmarl.evaluation.shown import label_of
 from uavmarl.evaluation.stats import seeds_for_gap
@@ -183,7 +183,7 @@ def paired(df: pd.DataFrame, reference: str = REFERENCE) -> list[str]:
             d = difference(other, base)
             rows.append([env.upper(), f"{label_of(method)} − {label_of(reference)}", str(d.seeds),
                          " / ".join(f"{v:+.0f}" for v in (other[both] - base[both]).sort_index()), f"{d.mean:+.1f}",
-                         f"± {d.paired:.1f}", f"± {d.welch:.1f}", f"{(other[both] - base[both]).min():+.0f}", d.verdict])
+                         half_text(d.paired), half_text(d.welch), f"{(other[both] - base[both]).min():+.0f}", d.verdict])
     if not rows:
         return [f"(no method beside {label_of(reference)} on a seed it ran)", ""]
     return markdown(["env", "difference", "seeds", "per seed", "mean", "paired 95 %", "Welch 95 %", "worst seed", "verdict"],
