@@ -29,7 +29,10 @@ def test_the_map_line_takes_the_best_method_per_radius_and_applies_the_aim(monke
     remember(*((m, "pomdp") for m in ("proposed_heard", "comp2_heard", "broadcast_heard", "ctde_dnn")))
     line = findings.map_verdict(RESULTS)
     assert "1,400 m: Proposed (A: heard) − CTDE-DNN +25 ± 10; 2,100 m: Broadcast (A: heard) − CTDE-DNN +30 ± 40" in line
-    assert line.endswith("is met at 1,400 m.")
+    quick, paper = line.split(" At the paper's scale ")
+    assert quick.endswith("is met at 1,400 m.")  # the paper's folders get the same fake: the same verdict
+    assert paper == ("(50,000 episodes, 5 seeds), 1,400 m: Proposed (A: heard) − CTDE-DNN +25 ± 10; "
+                     "2,100 m: Broadcast (A: heard) − CTDE-DNN +30 ± 40: the aim is met at 1,400 m.")
 
 
 def test_the_map_line_of_today_names_each_radius_run():
