@@ -22,3 +22,4 @@ argv:
 - trainer.precision=bf16
 - hydra.run.dir=/work/runs/levers/bf16/proposed_bf16_seed601
 time: '2026-12-25T15:33:27+00:00'
+amended: 'method.color #D55E00 replaced by #0072B2 in config.yaml at 14708ea: display only (the variant drawn apart from its control)'

@@ -23,3 +23,4 @@ argv:
 - method.critic.batch_renorm=true
 - hydra.run.dir=/work/runs/levers/crossq/proposed_crossq_seed601
 time: '2026-12-25T15:48:47+00:00'
+amended: 'method.color #D55E00 replaced by #0072B2 in config.yaml at 14708ea: display only (the variant drawn apart from its control)'

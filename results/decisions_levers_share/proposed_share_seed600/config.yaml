@@ -97,7 +97,7 @@ method:
   algorithm: ctde_sac
   module: ''
   label: Proposed (share)
-  color: '#D55E00'
+  color: '#0072B2'
   actor:
     depth: 5
     num_cells: 64

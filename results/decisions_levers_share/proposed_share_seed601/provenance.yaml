@@ -22,3 +22,4 @@ argv:
 - method.actor.share_params=true
 - hydra.run.dir=/work/runs/levers/share/proposed_share_seed601
 time: '2026-12-25T16:04:11+00:00'
+amended: 'method.color #D55E00 replaced by #0072B2 in config.yaml at 14708ea: display only (the variant drawn apart from its control)'
