@@ -1,0 +1,168 @@
+env:
+  name: pomdp
+  observability: partial
+  n_ues: 25
+  n_agents: 4
+  n_nonagents: 3
+  episode_steps: 40
+  dt_s: 45.0
+  map_size_m: 6000.0
+  max_altitude_m: 2500.0
+  altitude_levels_m:
+  - 1500.0
+  - 2000.0
+  - 2500.0
+  leader_altitude_levels_m: []
+  agent_start_xy_m:
+  - 3000.0
+  - 3000.0
+  agent_start_level: 0
+  nonagent_radius_m: 3000.0
+  nonagent_first_angle_deg: 90.0
+  nonagent_altitude_m: 2500.0
+  nonagent_failure_prob: 0.03
+  ue_placement: exponential
+  ue_distance_mean_m: 3000.0
+  ue_altitude_mean_m: 20.0
+  ue_max_speed_kmh: 3.0
+  ue_service_probs:
+  - 0.25
+  - 0.25
+  - 0.25
+  - 0.25
+  uav_speed_mps: 20.0
+  battery_mah: 5870.0
+  battery_v: 15.2
+  blade_profile: zeng2019
+  profile_drag_coef: 0.012
+  air_density: 1.225
+  rotor_solidity: 0.05
+  rotor_disc_area_m2: 0.503
+  blade_angular_velocity: 300.0
+  rotor_radius_m: 0.4
+  induced_power_factor: 0.1
+  uav_mass_kg: 1.375
+  gravity_mps2: 9.80665
+  tip_speed_mps: 120.0
+  hover_induced_velocity_mps: 4.03
+  fuselage_drag_ratio: 0.6
+  beamwidth_deg: 80.0
+  carrier_ghz: 60.0
+  pathloss_const_db: 32.5
+  tx_gain_dbi: 19.0
+  tx_power_dbm: 24.0
+  rx_gain_dbi: 3.0
+  bandwidth_hz: 2160000000.0
+  thermal_noise_dbm_hz: -174.0
+  noise_figure_db: 15.0
+  antenna_3db_deg: 10.0
+  pattern_log: log10
+  rate_model: shannon
+  mcs_sensitivity_dbm:
+  - -78.0
+  - -68.0
+  - -66.0
+  - -65.0
+  - -64.0
+  - -63.0
+  - -62.0
+  - -61.0
+  - -59.0
+  - -55.0
+  - -54.0
+  - -53.0
+  mcs_rate_mbps:
+  - 27.5
+  - 385.0
+  - 770.0
+  - 962.5
+  - 1155.0
+  - 1540.0
+  - 1925.0
+  - 2310.0
+  - 2502.5
+  - 3080.0
+  - 3850.0
+  - 4620.0
+  video_qos_slope: 0.01
+  video_qos_midpoint_mbps: 1024.0
+  overlap: union_ratio
+  overlap_raster_rows: 32
+  obs_radius_m: 2100.0
+  obs_features: offset
+  obs_time: true
+  obs_ue_order: nearest
+method:
+  name: proposed_resets
+  algorithm: ctde_sac
+  module: ''
+  label: Proposed (resets)
+  color: '#0072B2'
+  actor:
+    depth: 5
+    num_cells: 64
+    activation: relu
+    init: xavier
+    actor: leader_commnet
+    share_params: false
+    message_dim: 16
+  reward: team
+  reward_scale: 0.1
+  lr: 0.001
+  max_grad_norm: 10.0
+  gamma: 0.8
+  n_step: 1
+  eps_init: 0.5
+  eps_end: 0.0
+  eps_anneal_fraction: 0.5
+  target_update: soft
+  target_update_episodes: 20
+  tau: 0.01
+  reset_every: 1000
+  critic:
+    depth: 5
+    num_cells: 64
+    activation: relu
+    init: xavier
+    trunk: dueling
+    advantage: own
+    layer_norm: false
+    residual: false
+    batch_renorm: false
+    heads: 4
+  actor_lr: 0.001
+  alpha_lr: 0.001
+  alpha_init: 0.05
+  fixed_alpha: false
+  target_entropy_weight: 0.2
+  num_qvalue_nets: 2
+  actor_loss: sac
+  value_target: actor
+  critic_loss: l2
+  crossq: false
+trainer:
+  name: quick
+  episodes: null
+  max_minutes: 5.0
+  updates_per_batch: 64
+  batch_size: 256
+  buffer_size: 100000
+  priority_alpha: 0.0
+  priority_beta: 0.4
+  warmup_episodes: 128
+  eval_every: 8
+  eval_envs: 64
+  final_eval_envs: 100
+  final_eval_seed: 987654321
+  checkpoint_every: 16
+  checkpoint_buffer: false
+  num_threads: 1
+  compile: false
+  precision: fp32
+  progress: false
+logger:
+  backend: tensorboard
+seed: 602
+device: cpu
+num_envs: 64
+resume: null
