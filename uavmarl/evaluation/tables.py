@@ -175,15 +175,15 @@ def paired(df: pd.DataFrame, reference: str = REFERENCE) -> list[str]:
     seeds, rows = per_run(df), []
     for env, by_env in seeds.groupby("env", sort=True):
         base = by_env[by_env["method"] == reference].set_index("seed")["return"]
-        for method in (m for m in method_order(by_env["method"]) if m != reference and len(base)):
+        for method in (m for m in method_order(by_env["method"]) if m != reference):
             other = by_env[by_env["method"] == method].set_index("seed")["return"]
-            both = other.index.intersection(base.index)
-            if not len(both):
+            per_seed = (other - base).dropna().sort_index()  # the seeds both ran
+            if not len(per_seed):
                 continue
             d = difference(other, base)
             rows.append([env.upper(), f"{label_of(method)} − {label_of(reference)}", str(d.seeds),
-                         " / ".join(f"{v:+.0f}" for v in (other[both] - base[both]).sort_index()), f"{d.mean:+.1f}",
-                         half_text(d.paired), half_text(d.welch), f"{(other[both] - base[both]).min():+.0f}", d.verdict])
+                         " / ".join(f"{v:+.0f}" for v in per_seed), f"{d.mean:+.1f}",
+                         half_text(d.paired), half_text(d.welch), f"{per_seed.min():+.0f}", d.verdict])
     if not rows:
         return [f"(no method beside {label_of(reference)} on a seed it ran)", ""]
     return markdown(["env", "difference", "seeds", "per seed", "mean", "paired 95 %", "Welch 95 %", "worst seed", "verdict"],
